@@ -1,0 +1,121 @@
+//! The spec file exactly as written: serde targets for the TOML text, with
+//! spans kept on every field an error may have to point at.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+pub type S<T> = Spanned<T>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSpec {
+    pub model: S<RawModel>,
+    #[serde(default)]
+    pub coordinate: Vec<S<RawNamed>>,
+    #[serde(default)]
+    pub input: Vec<S<RawNamed>>,
+    #[serde(default)]
+    pub parameter: Vec<S<RawParameter>>,
+    #[serde(default)]
+    pub frame: Vec<S<RawFrame>>,
+    #[serde(default)]
+    pub body: Vec<S<RawBody>>,
+    pub lagrangian: S<RawLagrangian>,
+    #[serde(default)]
+    pub selector: BTreeMap<String, S<RawSelector>>,
+    #[serde(default)]
+    pub force_law: Vec<S<RawForceLaw>>,
+    #[serde(default)]
+    pub force: Vec<S<RawForce>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawModel {
+    pub name: S<String>,
+    #[serde(default)]
+    pub doc: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawNamed {
+    pub name: S<String>,
+    pub unit: Option<S<String>>,
+    #[serde(default)]
+    pub doc: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawParameter {
+    pub name: S<String>,
+    pub value: S<f64>,
+    pub unit: Option<S<String>>,
+    #[serde(default)]
+    pub doc: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFrame {
+    pub name: S<String>,
+    pub parent: S<String>,
+    pub offset: S<Vec<S<String>>>,
+    #[serde(default)]
+    pub rotations: Vec<S<(S<String>, S<String>)>>,
+    #[serde(default)]
+    pub doc: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBody {
+    pub name: S<String>,
+    pub frame: S<String>,
+    pub mass: S<String>,
+    pub inertia: S<Vec<S<String>>>,
+    pub center_of_mass: S<Vec<S<String>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLagrangian {
+    pub rule: S<String>,
+    #[serde(default)]
+    pub potential: Option<S<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSelector {
+    pub options: S<Vec<S<String>>>,
+    #[serde(default)]
+    pub doc: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawForceLaw {
+    pub name: S<String>,
+    #[serde(default)]
+    pub doc: String,
+    #[serde(default)]
+    pub arguments: Vec<S<String>>,
+    #[serde(default)]
+    pub observed: Vec<S<String>>,
+    pub definitions: S<Vec<S<String>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawForce {
+    pub name: S<String>,
+    pub frame: S<String>,
+    pub point: S<Vec<S<String>>>,
+    pub law: S<String>,
+    #[serde(default)]
+    pub arguments: BTreeMap<String, S<String>>,
+}
