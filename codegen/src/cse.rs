@@ -1,0 +1,382 @@
+//! Common-subexpression elimination and the translation of Symbolica
+//! expressions into Rust expression tokens.
+//!
+//! Every compound subexpression that occurs twice or more in a block becomes
+//! a `let tN = ...;`, emitted before its first use. Operator precedence is
+//! tracked so the emitted code has only the parentheses it needs.
+
+use std::collections::HashMap;
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+use symbolica::atom::{Atom, AtomCore, AtomView, Symbol};
+use symbolica::coefficient::CoefficientView;
+
+/// How tightly an emitted expression binds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Sum,
+    Product,
+    Unary,
+    Primary,
+}
+
+/// Arithmetic counted in the emitted code, per evaluation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct OpCount {
+    pub additions: usize,
+    pub multiplications: usize,
+    pub divisions: usize,
+    /// sin, cos, sqrt, atan2, abs, sign, ...
+    pub functions: usize,
+}
+
+impl OpCount {
+    pub fn total(&self) -> usize {
+        self.additions + self.multiplications + self.divisions + self.functions
+    }
+
+    pub fn add(&mut self, other: OpCount) {
+        self.additions += other.additions;
+        self.multiplications += other.multiplications;
+        self.divisions += other.divisions;
+        self.functions += other.functions;
+    }
+}
+
+/// How a function of the spec's expressions is written in Rust.
+#[derive(Debug, Clone, Copy)]
+enum Func {
+    Method(&'static str),
+    Atan2,
+    Call(&'static str),
+}
+
+fn function_of(name: &str) -> Option<(Func, usize)> {
+    Some(match name {
+        "sin" => (Func::Method("sin"), 1),
+        "cos" => (Func::Method("cos"), 1),
+        "sqrt" => (Func::Method("sqrt"), 1),
+        "abs" => (Func::Method("abs"), 1),
+        "exp" => (Func::Method("exp"), 1),
+        "log" => (Func::Method("ln"), 1),
+        "atan2" => (Func::Atan2, 2),
+        "sign" => (Func::Call("sgn"), 1),
+        "atan_folded" => (Func::Call("atan_folded"), 2),
+        _ => return None,
+    })
+}
+
+/// A block of `let` statements being built, with its CSE state.
+pub struct Block<'a> {
+    leaves: &'a HashMap<Symbol, TokenStream>,
+    counts: HashMap<Atom, usize>,
+    cache: HashMap<Atom, TokenStream>,
+    pub statements: Vec<TokenStream>,
+    next_temp: &'a mut usize,
+    pub ops: OpCount,
+}
+
+impl<'a> Block<'a> {
+    /// `leaves` maps every symbol that may appear to its Rust tokens.
+    pub fn new(leaves: &'a HashMap<Symbol, TokenStream>, next_temp: &'a mut usize) -> Self {
+        Block {
+            leaves,
+            counts: HashMap::new(),
+            cache: HashMap::new(),
+            statements: Vec::new(),
+            next_temp,
+            ops: OpCount::default(),
+        }
+    }
+
+    /// A nested block (a `match` arm): it may reuse this block's temporaries,
+    /// and its own die with it.
+    pub fn child<'b>(&'b mut self) -> Block<'b> {
+        Block {
+            leaves: self.leaves,
+            counts: HashMap::new(),
+            cache: self.cache.clone(),
+            statements: Vec::new(),
+            next_temp: self.next_temp,
+            ops: OpCount::default(),
+        }
+    }
+
+    /// Count the occurrences of `expr`'s subexpressions. Call this for
+    /// every expression of the block before emitting any of them.
+    pub fn count(&mut self, expr: &Atom) {
+        self.count_view(expr.as_view());
+    }
+
+    fn count_view(&mut self, view: AtomView<'_>) {
+        if matches!(view, AtomView::Num(_) | AtomView::Var(_)) {
+            return;
+        }
+        let c = self.counts.entry(view.to_owned()).or_insert(0);
+        *c += 1;
+        if *c > 1 {
+            return;
+        }
+        match view {
+            AtomView::Add(a) => a.iter().for_each(|v| self.count_view(v)),
+            AtomView::Mul(m) => m.iter().for_each(|v| self.count_view(v)),
+            AtomView::Fun(f) => f.iter().for_each(|v| self.count_view(v)),
+            AtomView::Pow(p) => {
+                let (b, _) = p.get_base_exp();
+                self.count_view(b);
+            }
+            _ => {}
+        }
+    }
+
+    /// Rust tokens computing `expr`, emitting shared parts as temporaries.
+    pub fn emit(&mut self, expr: &Atom) -> Result<TokenStream, String> {
+        let (tokens, _) = self.emit_view(expr.as_view())?;
+        Ok(tokens)
+    }
+
+    /// Tokens for `expr` used as a factor of a product (parenthesized if needed).
+    pub fn emit_factor(&mut self, expr: &Atom) -> Result<TokenStream, String> {
+        self.operand(expr.as_view(), Prec::Unary)
+    }
+
+    /// Bind `expr` to a named local.
+    pub fn bind(&mut self, name: &proc_macro2::Ident, expr: &Atom) -> Result<(), String> {
+        let value = self.emit(expr)?;
+        self.statements.push(quote! { let #name = #value; });
+        Ok(())
+    }
+
+    fn emit_view(&mut self, view: AtomView<'_>) -> Result<(TokenStream, Prec), String> {
+        match view {
+            AtomView::Num(n) => number(n.get_coeff_view(), &view),
+            AtomView::Var(v) => {
+                let s = v.get_symbol();
+                let t = self
+                    .leaves
+                    .get(&s)
+                    .ok_or_else(|| format!("unknown symbol `{}`", s.get_stripped_name()))?;
+                Ok((t.clone(), Prec::Primary))
+            }
+            _ => {
+                let key = view.to_owned();
+                if let Some(t) = self.cache.get(&key) {
+                    return Ok((t.clone(), Prec::Primary));
+                }
+                let (tokens, prec) = self.compound(view)?;
+                if self.counts.get(&key).copied().unwrap_or(0) >= 2 {
+                    let ident = format_ident!("t{}", *self.next_temp);
+                    *self.next_temp += 1;
+                    self.statements.push(quote! { let #ident = #tokens; });
+                    let t = quote! { #ident };
+                    self.cache.insert(key, t.clone());
+                    Ok((t, Prec::Primary))
+                } else {
+                    Ok((tokens, prec))
+                }
+            }
+        }
+    }
+
+    fn operand(&mut self, view: AtomView<'_>, at_least: Prec) -> Result<TokenStream, String> {
+        let (t, p) = self.emit_view(view)?;
+        Ok(if p < at_least { quote! { (#t) } } else { t })
+    }
+
+    fn compound(&mut self, view: AtomView<'_>) -> Result<(TokenStream, Prec), String> {
+        match view {
+            AtomView::Add(a) => {
+                let mut out = TokenStream::new();
+                let mut first = true;
+                for term in a.iter() {
+                    let (negative, magnitude) = split_sign(term);
+                    let t = match &magnitude {
+                        Some(m) => self.operand(m.as_view(), Prec::Product)?,
+                        None => self.operand(term, Prec::Product)?,
+                    };
+                    if first {
+                        out = if negative { quote! { -#t } } else { t };
+                        first = false;
+                    } else {
+                        self.ops.additions += 1;
+                        out = if negative { quote! { #out - #t } } else { quote! { #out + #t } };
+                    }
+                }
+                Ok((out, Prec::Sum))
+            }
+            AtomView::Mul(_) => {
+                let (negative, magnitude) = split_sign(view);
+                if let Some(m) = magnitude {
+                    let t = self.operand(m.as_view(), Prec::Unary)?;
+                    return Ok((quote! { -#t }, Prec::Unary));
+                }
+                debug_assert!(!negative);
+                let AtomView::Mul(m) = view else { unreachable!() };
+                let mut numerator: Vec<TokenStream> = Vec::new();
+                let mut denominator: Vec<TokenStream> = Vec::new();
+                for f in m.iter() {
+                    match reciprocal(f) {
+                        Some(d) => denominator.push(self.operand(d.as_view(), Prec::Primary)?),
+                        None => numerator.push(self.operand(f, Prec::Unary)?),
+                    }
+                }
+                let mut out = match numerator.split_first() {
+                    Some((first, rest)) => {
+                        let mut out = first.clone();
+                        for t in rest {
+                            self.ops.multiplications += 1;
+                            out = quote! { #out * #t };
+                        }
+                        out
+                    }
+                    None => quote! { 1.0 },
+                };
+                for d in denominator {
+                    self.ops.divisions += 1;
+                    out = quote! { #out / #d };
+                }
+                Ok((out, Prec::Product))
+            }
+            AtomView::Pow(p) => {
+                let (base, exp) = p.get_base_exp();
+                let b = self.operand(base, Prec::Primary)?;
+                let AtomView::Num(e) = exp else {
+                    return Err(format!("non-numeric exponent in `{}`", view.to_owned()));
+                };
+                match e.get_coeff_view() {
+                    CoefficientView::Natural(n, 1, 0, _) if n >= 2 => {
+                        self.ops.multiplications += powi_multiplications(n as u64);
+                        if n == 2 {
+                            Ok((quote! { #b * #b }, Prec::Product))
+                        } else {
+                            let n = Literal::i32_unsuffixed(n as i32);
+                            Ok((quote! { #b.powi(#n) }, Prec::Primary))
+                        }
+                    }
+                    CoefficientView::Natural(n, 1, 0, _) if n <= -1 => {
+                        self.ops.divisions += 1;
+                        if n == -1 {
+                            Ok((quote! { 1.0 / #b }, Prec::Product))
+                        } else {
+                            self.ops.multiplications += powi_multiplications((-n) as u64);
+                            let n = Literal::i32_unsuffixed((-n) as i32);
+                            Ok((quote! { 1.0 / #b.powi(#n) }, Prec::Product))
+                        }
+                    }
+                    CoefficientView::Natural(1, 2, 0, _) => {
+                        self.ops.functions += 1;
+                        Ok((quote! { #b.sqrt() }, Prec::Primary))
+                    }
+                    CoefficientView::Natural(-1, 2, 0, _) => {
+                        self.ops.functions += 1;
+                        self.ops.divisions += 1;
+                        Ok((quote! { 1.0 / #b.sqrt() }, Prec::Product))
+                    }
+                    _ => {
+                        let (e, _) = number(e.get_coeff_view(), &exp)?;
+                        self.ops.functions += 1;
+                        Ok((quote! { #b.powf(#e) }, Prec::Primary))
+                    }
+                }
+            }
+            AtomView::Fun(f) => {
+                let name = f.get_symbol().get_stripped_name().to_string();
+                let (func, arity) =
+                    function_of(&name).ok_or_else(|| format!("unknown function `{name}`"))?;
+                if f.get_nargs() != arity {
+                    return Err(format!(
+                        "function `{name}` takes {arity} argument(s), found {}",
+                        f.get_nargs()
+                    ));
+                }
+                self.ops.functions += 1;
+                let args: Vec<AtomView<'_>> = f.iter().collect();
+                match func {
+                    Func::Method(m) => {
+                        let m = format_ident!("{m}");
+                        let x = self.operand(args[0], Prec::Primary)?;
+                        Ok((quote! { #x.#m() }, Prec::Primary))
+                    }
+                    Func::Atan2 => {
+                        let y = self.operand(args[0], Prec::Primary)?;
+                        let (x, _) = self.emit_view(args[1])?;
+                        Ok((quote! { #y.atan2(#x) }, Prec::Primary))
+                    }
+                    Func::Call(c) => {
+                        let c = format_ident!("{c}");
+                        let mut ts = Vec::new();
+                        for a in args {
+                            ts.push(self.emit_view(a)?.0);
+                        }
+                        Ok((quote! { #c(#(#ts),*) }, Prec::Primary))
+                    }
+                }
+            }
+            _ => unreachable!("leaves are handled by emit_view"),
+        }
+    }
+}
+
+/// Multiplications `powi(n)` costs by repeated squaring.
+fn powi_multiplications(n: u64) -> usize {
+    (63 - n.leading_zeros() as usize) + n.count_ones() as usize - 1
+}
+
+/// A product with a negative numeric factor, as (true, the product negated).
+fn split_sign(view: AtomView<'_>) -> (bool, Option<Atom>) {
+    if let AtomView::Mul(m) = view
+        && let Some(AtomView::Num(n)) = m.iter().find(|f| matches!(f, AtomView::Num(_)))
+        && is_negative(n.get_coeff_view())
+    {
+        return (true, Some(-view.to_owned()));
+    }
+    (false, None)
+}
+
+fn is_negative(c: CoefficientView<'_>) -> bool {
+    match c {
+        CoefficientView::Natural(n, _, 0, _) => n < 0,
+        _ => false,
+    }
+}
+
+/// `x^-n` as `Some(x^n)`.
+fn reciprocal(view: AtomView<'_>) -> Option<Atom> {
+    if let AtomView::Pow(p) = view {
+        let (base, exp) = p.get_base_exp();
+        if let AtomView::Num(e) = exp
+            && let CoefficientView::Natural(n, 1, 0, _) = e.get_coeff_view()
+            && n < 0
+        {
+            return Some(if n == -1 {
+                base.to_owned()
+            } else {
+                base.to_owned().pow(Atom::num(-n))
+            });
+        }
+    }
+    None
+}
+
+fn number(c: CoefficientView<'_>, view: &AtomView<'_>) -> Result<(TokenStream, Prec), String> {
+    let value = match c {
+        CoefficientView::Natural(n, d, 0, _) => n as f64 / d as f64,
+        CoefficientView::Float(..) | CoefficientView::Large(..) => {
+            let text = view.to_owned().to_string();
+            let text = text.split('`').next().unwrap_or("");
+            text.parse::<f64>()
+                .map_err(|_| format!("cannot write the number `{text}` as f64"))?
+        }
+        _ => return Err(format!("unsupported number `{}`", view.to_owned())),
+    };
+    if !value.is_finite() {
+        return Err(format!("the number `{}` is not finite", view.to_owned()));
+    }
+    let lit = Literal::f64_unsuffixed(value.abs());
+    if value < 0.0 {
+        Ok((quote! { -#lit }, Prec::Unary))
+    } else {
+        Ok((quote! { #lit }, Prec::Primary))
+    }
+}

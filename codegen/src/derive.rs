@@ -1,0 +1,320 @@
+//! Derivation: from the spec's frames and bodies to the Lagrangian, the mass
+//! matrix, the rest of the Euler-Lagrange equations, and the kinematics every
+//! applied force needs. All algebra is Symbolica's.
+
+use boxfish_model_spec::{Axis, Spec, Term};
+use symbolica::atom::{Atom, AtomCore, Symbol};
+use symbolica::symbol;
+
+pub type Vec3 = [Atom; 3];
+pub type Mat3 = [[Atom; 3]; 3];
+
+/// The name of a time derivative as MODEL.md writes it: `psi -> psid`,
+/// `theta_L -> thetad_L` (the suffix after the first `_` stays last).
+pub fn rate_name(name: &str, order: usize) -> String {
+    let d = "d".repeat(order);
+    match name.split_once('_') {
+        Some((head, tail)) => format!("{head}{d}_{tail}"),
+        None => format!("{name}{d}"),
+    }
+}
+
+/// Symbolica symbols of one model: coordinates, inputs, their rates, and
+/// the parameters, each in spec order.
+pub struct Symbols {
+    pub q: Vec<Symbol>,
+    pub qd: Vec<Symbol>,
+    pub u: Vec<Symbol>,
+    pub ud: Vec<Symbol>,
+    pub udd: Vec<Symbol>,
+    pub params: Vec<Symbol>,
+}
+
+impl Symbols {
+    pub fn new(spec: &Spec) -> Symbols {
+        let mk = |names: Vec<String>| names.iter().map(|n| symbol!(n.as_str())).collect::<Vec<_>>();
+        let coords: Vec<String> = spec.coordinates.iter().map(|c| c.name.clone()).collect();
+        let inputs: Vec<String> = spec.inputs.iter().map(|c| c.name.clone()).collect();
+        Symbols {
+            q: mk(coords.clone()),
+            qd: mk(coords.iter().map(|n| rate_name(n, 1)).collect()),
+            u: mk(inputs.clone()),
+            ud: mk(inputs.iter().map(|n| rate_name(n, 1)).collect()),
+            udd: mk(inputs.iter().map(|n| rate_name(n, 2)).collect()),
+            params: mk(spec.parameters.iter().map(|p| p.name.clone()).collect()),
+        }
+    }
+
+    /// The total time derivative of an expression of (q, u), through the
+    /// chain rule with the rates qd and ud.
+    pub fn time_derivative(&self, expr: &Atom) -> Atom {
+        let mut out = Atom::num(0);
+        for (x, xd) in self.q.iter().zip(&self.qd).chain(self.u.iter().zip(&self.ud)) {
+            let d = expr.derivative(*x);
+            if !d.is_zero() {
+                out = out + d * Atom::var(*xd);
+            }
+        }
+        out
+    }
+}
+
+fn zero() -> Atom {
+    Atom::num(0)
+}
+
+fn term_atom(t: &Term) -> Atom {
+    let k = t.coefficient;
+    let coeff = if k.fract() == 0.0 && k.abs() < 1e15 {
+        Atom::num(k as i64)
+    } else {
+        Atom::num(k)
+    };
+    match &t.symbol {
+        Some(s) => coeff * Atom::var(symbol!(s.as_str())),
+        None => coeff,
+    }
+}
+
+pub fn vector(terms: &[Term; 3]) -> Vec3 {
+    [term_atom(&terms[0]), term_atom(&terms[1]), term_atom(&terms[2])]
+}
+
+fn identity() -> Mat3 {
+    let one = || Atom::num(1);
+    [[one(), zero(), zero()], [zero(), one(), zero()], [zero(), zero(), one()]]
+}
+
+/// Elementary rotation by `angle` about `axis` (right-hand rule).
+fn elementary(axis: Axis, angle: &Atom) -> Mat3 {
+    let (c, s) = (angle.cos(), angle.sin());
+    let o = Atom::num(1);
+    let z = zero;
+    match axis {
+        Axis::X => [[o, z(), z()], [z(), c.clone(), -&s], [z(), s, c]],
+        Axis::Y => [[c.clone(), z(), s.clone()], [z(), o, z()], [-&s, z(), c]],
+        Axis::Z => [[c.clone(), -&s, z()], [s, c, z()], [z(), z(), o]],
+    }
+}
+
+pub fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let mut s = zero();
+            for (k, bk) in b.iter().enumerate() {
+                if !a[i][k].is_zero() && !bk[j].is_zero() {
+                    s = s + &a[i][k] * &bk[j];
+                }
+            }
+            s
+        })
+    })
+}
+
+pub fn mat_vec(a: &Mat3, v: &Vec3) -> Vec3 {
+    std::array::from_fn(|i| {
+        let mut s = zero();
+        for (k, vk) in v.iter().enumerate() {
+            if !a[i][k].is_zero() && !vk.is_zero() {
+                s = s + &a[i][k] * vk;
+            }
+        }
+        s
+    })
+}
+
+pub fn transpose(a: &Mat3) -> Mat3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i].clone()))
+}
+
+pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
+    [
+        &a[1] * &b[2] - &a[2] * &b[1],
+        &a[2] * &b[0] - &a[0] * &b[2],
+        &a[0] * &b[1] - &a[1] * &b[0],
+    ]
+}
+
+pub fn dot(a: &Vec3, b: &Vec3) -> Atom {
+    &a[0] * &b[0] + &a[1] * &b[1] + &a[2] * &b[2]
+}
+
+fn add(a: &Vec3, b: &Vec3) -> Vec3 {
+    std::array::from_fn(|i| &a[i] + &b[i])
+}
+
+/// Kinematics of one frame, all as functions of (q, qd, u, ud).
+pub struct FrameKinematics {
+    /// Maps this frame's coordinates to the earth's.
+    pub rotation: Mat3,
+    /// Origin in earth coordinates.
+    pub origin: Vec3,
+    /// Angular velocity in this frame's own coordinates.
+    pub omega: Vec3,
+    /// Angular velocity due to this frame's own joint rates, own coordinates.
+    pub joint_omega: Vec3,
+}
+
+/// Kinematics of a point fixed in a frame.
+pub struct PointKinematics {
+    pub position: Vec3,
+    /// Velocity in earth coordinates.
+    pub velocity: Vec3,
+    /// d position / d q_k, one vector per coordinate.
+    pub jacobian: Vec<Vec3>,
+}
+
+pub struct Kinematics {
+    pub frames: Vec<FrameKinematics>,
+}
+
+impl Kinematics {
+    pub fn new(spec: &Spec, sym: &Symbols) -> Kinematics {
+        let rate_of = |angle: &str| -> Atom {
+            let i = spec.coordinates.iter().position(|c| c.name == angle);
+            match i {
+                Some(i) => Atom::var(sym.qd[i]),
+                None => {
+                    let j = spec.inputs.iter().position(|c| c.name == angle).expect("validated angle");
+                    Atom::var(sym.ud[j])
+                }
+            }
+        };
+        let mut frames: Vec<FrameKinematics> = Vec::new();
+        for f in &spec.frames {
+            // R = R_1 R_2 ... R_k, and the joint part of omega in own coordinates:
+            // sum_j (R_{j+1} ... R_k)^T e_j * rate_j.
+            let elems: Vec<Mat3> = f
+                .rotations
+                .iter()
+                .map(|r| elementary(r.axis, &Atom::var(symbol!(r.angle.as_str()))))
+                .collect();
+            let mut local = identity();
+            for e in &elems {
+                local = mat_mul(&local, e);
+            }
+            let mut joint_omega: Vec3 = [zero(), zero(), zero()];
+            let mut tail = identity(); // R_{j+1} ... R_k, built from the end
+            for (j, r) in f.rotations.iter().enumerate().rev() {
+                let mut e = [zero(), zero(), zero()];
+                e[r.axis.index()] = rate_of(&r.angle);
+                joint_omega = add(&joint_omega, &mat_vec(&transpose(&tail), &e));
+                tail = mat_mul(&elems[j], &tail);
+            }
+            let offset = vector(&f.offset);
+            let (rotation, origin, omega) = match f.parent {
+                None => (local.clone(), offset, joint_omega.clone()),
+                Some(p) => {
+                    let parent = &frames[p];
+                    let rotation = mat_mul(&parent.rotation, &local);
+                    let origin = add(&mat_vec(&parent.rotation, &offset), &parent.origin);
+                    let omega = add(&mat_vec(&transpose(&local), &parent.omega), &joint_omega);
+                    (rotation, origin, omega)
+                }
+            };
+            frames.push(FrameKinematics {
+                rotation,
+                origin,
+                omega,
+                joint_omega,
+            });
+        }
+        Kinematics { frames }
+    }
+
+    pub fn point(&self, sym: &Symbols, frame: usize, point: &Vec3) -> PointKinematics {
+        let f = &self.frames[frame];
+        let position = add(&mat_vec(&f.rotation, point), &f.origin);
+        let velocity = std::array::from_fn(|i| sym.time_derivative(&position[i]));
+        let jacobian = sym
+            .q
+            .iter()
+            .map(|x| std::array::from_fn(|i| position[i].derivative(*x)))
+            .collect();
+        PointKinematics {
+            position,
+            velocity,
+            jacobian,
+        }
+    }
+}
+
+/// The symbolic equations of motion `M(q,u) qdd = forcing(q,qd,u,ud,udd) + Q`.
+pub struct Equations {
+    pub lagrangian: Atom,
+    /// dL/dqd_k.
+    pub momenta: Vec<Atom>,
+    /// d2L / dqd_k dqd_l.
+    pub mass_matrix: Vec<Vec<Atom>>,
+    /// dL/dq_k - sum_l d2L/dqd_k dq_l qd_l - sum_j (d2L/dqd_k du_j ud_j + d2L/dqd_k dud_j udd_j).
+    pub forcing: Vec<Atom>,
+}
+
+/// Eq. 14: the kinetic energy of every body, less the potential.
+pub fn lagrangian(spec: &Spec, sym: &Symbols, kin: &Kinematics, potential: Atom) -> Atom {
+    let half = Atom::num((1, 2));
+    let mut l = -potential;
+    for b in &spec.bodies {
+        let m = Atom::var(symbol!(b.mass.as_str()));
+        let cm = kin.point(sym, b.frame, &vector(&b.center_of_mass));
+        let omega = &kin.frames[b.frame].omega;
+        let mut rot = zero();
+        for (k, name) in b.inertia.iter().enumerate() {
+            rot = rot + Atom::var(symbol!(name.as_str())) * omega[k].pow(Atom::num(2));
+        }
+        l = l + &half * m * dot(&cm.velocity, &cm.velocity) + &half * rot;
+    }
+    l
+}
+
+impl Equations {
+    pub fn derive(sym: &Symbols, lagrangian: Atom) -> Equations {
+        let n = sym.q.len();
+        let momenta: Vec<Atom> = sym.qd.iter().map(|x| trig_reduce(&lagrangian.derivative(*x))).collect();
+        let mass_matrix: Vec<Vec<Atom>> = momenta
+            .iter()
+            .map(|p| sym.qd.iter().map(|x| trig_reduce(&p.derivative(*x))).collect())
+            .collect();
+        let mut forcing = Vec::with_capacity(n);
+        for (k, p) in momenta.iter().enumerate() {
+            let mut f = lagrangian.derivative(sym.q[k]);
+            for (x, xd) in sym.q.iter().zip(&sym.qd) {
+                f = f - p.derivative(*x) * Atom::var(*xd);
+            }
+            for ((x, xd), xdd) in sym.u.iter().zip(&sym.ud).zip(&sym.udd) {
+                f = f - p.derivative(*x) * Atom::var(*xd) - p.derivative(*xd) * Atom::var(*xdd);
+            }
+            // In normal form the Horner optimizer finds the most sharing.
+            forcing.push(trig_reduce(&f));
+        }
+        Equations {
+            lagrangian,
+            momenta,
+            mass_matrix,
+            forcing,
+        }
+    }
+}
+
+/// Brings a polynomial in sines and cosines to a normal form: every
+/// `sin(x)^k` with k >= 2 is rewritten through sin^2 = 1 - cos^2 and the
+/// result expanded, until nothing changes. Two expressions equal as
+/// trigonometric polynomials of independent angles then print the same, and
+/// terms such as `m*(sin(psi)^2 + cos(psi)^2)` collapse to `m`.
+pub fn trig_reduce(expr: &Atom) -> Atom {
+    let mut cur = expr.expand();
+    for _ in 0..16 {
+        let mut next = cur.clone();
+        for k in (2..=12).rev() {
+            let pattern = symbolica::parse!(format!("sin(x_)^{k}"));
+            let rhs = symbolica::parse!(format!("sin(x_)^{}*(1-cos(x_)^2)", k - 2));
+            next = next.replace(pattern).with(rhs);
+        }
+        let next = next.expand();
+        if next == cur {
+            return cur;
+        }
+        cur = next;
+    }
+    cur
+}
