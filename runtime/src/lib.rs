@@ -1,0 +1,13 @@
+//! boxfish: simulate the CPG-driven ostraciiform robot with the equations of
+//! motion generated from its spec, and check them.
+//!
+//! Modules follow the pipeline after code generation: [`model`] (the
+//! generated equations solved for the accelerations), [`cpg`] (the joint
+//! inputs), [`simulate`] (integration), [`reference`] (the independent
+//! numeric Euler-Lagrange check), [`analysis`] (what a run measures).
+
+pub mod analysis;
+pub mod cpg;
+pub mod model;
+pub mod reference;
+pub mod simulate;

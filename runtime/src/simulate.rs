@@ -1,0 +1,295 @@
+//! Integration of the 27 states (q, qd, CPG) with an adaptive Dormand-Prince
+//! 5(4) solver (`ode_solvers`), segment by segment between gait changes.
+//!
+//! A numerical failure (singular M, NaN, step-size collapse) stops the run
+//! with a [`Failure`] that names the time and the state, and keeps the
+//! samples computed up to that point so that they can be saved as partial.
+
+use std::cell::RefCell;
+
+use ode_solvers::dop_shared::IntegrationError;
+use ode_solvers::{Dopri5, SVector, System};
+
+use crate::cpg::{CPG_STATES, FinSignals, Gait, Schedule};
+use crate::model::{DynamicsError, Model, N, Observed, STATES, split};
+
+type State = SVector<f64, STATES>;
+
+/// Solver settings of one run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Simulated time, s.
+    pub duration: f64,
+    pub rtol: f64,
+    pub atol: f64,
+    /// Spacing of the output samples, s (dense output; independent of the steps).
+    pub output_interval: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            duration: 20.0,
+            rtol: 1e-6,
+            atol: 1e-9,
+            output_interval: 0.01,
+        }
+    }
+}
+
+/// Initial mechanical state; the CPG always starts at rest (MODEL.md 5).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Initial {
+    pub q: [f64; N],
+    pub qd: [f64; N],
+}
+
+/// One output sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    pub y: [f64; STATES],
+    pub qdd: [f64; N],
+    pub signals: FinSignals,
+    pub observed: Observed,
+}
+
+/// Integrator statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Counts {
+    pub evaluations: u64,
+    pub accepted_steps: u64,
+    pub rejected_steps: u64,
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    pub samples: Vec<Sample>,
+    pub counts: Counts,
+}
+
+/// What stopped a run early.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cause {
+    Dynamics(DynamicsError),
+    StepSizeTooSmall,
+    MaxStepsReached,
+    Stiff,
+}
+
+impl std::fmt::Display for Cause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Cause::Dynamics(e) => write!(f, "{e}"),
+            Cause::StepSizeTooSmall => write!(
+                f,
+                "the step size collapsed (the solution is blowing up or the tolerances are too tight)"
+            ),
+            Cause::MaxStepsReached => write!(f, "the solver reached its step limit"),
+            Cause::Stiff => write!(f, "the problem became stiff (the explicit solver's stiffness test fired)"),
+        }
+    }
+}
+
+/// A run that failed, with what it had computed before.
+#[derive(Debug, Clone)]
+pub struct Failure {
+    pub t: f64,
+    pub state: [f64; STATES],
+    pub cause: Cause,
+    pub partial: Vec<Sample>,
+    pub counts: Counts,
+}
+
+impl Failure {
+    /// A likely explanation for a user.
+    pub fn likely_cause(&self) -> &'static str {
+        match &self.cause {
+            Cause::Dynamics(DynamicsError::PitchSingular { .. }) => {
+                "the robot pitched to the vertical; the Euler-angle model cannot pass +-90 deg"
+            }
+            Cause::Dynamics(DynamicsError::SingularMass) => "a mass or inertia parameter is zero or negative",
+            _ => {
+                "the motion diverged; under the `paper` fin law this is a known defect of eqs. 6-10 (MODEL.md 9), \
+                 otherwise check the parameters and the initial state"
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (q, qd, _) = split(&self.state);
+        write!(
+            f,
+            "the simulation failed at t = {:.6} s: {}.\n  state: X={:.6} m, Y={:.6} m, Z={:.6} m, phi={:.3} deg, theta={:.3} deg, psi={:.3} deg,\n         Xd={:.6} m/s, Yd={:.6} m/s, Zd={:.6} m/s, phid={:.4} rad/s, thetad={:.4} rad/s, psid={:.4} rad/s.\n  likely cause: {}.",
+            self.t,
+            self.cause,
+            q[0],
+            q[1],
+            q[2],
+            q[3].to_degrees(),
+            q[4].to_degrees(),
+            q[5].to_degrees(),
+            qd[0],
+            qd[1],
+            qd[2],
+            qd[3],
+            qd[4],
+            qd[5],
+            self.likely_cause()
+        )
+    }
+}
+
+impl std::error::Error for Failure {}
+
+/// The system seen by the solver during one gait segment.
+struct Segment<'a> {
+    model: &'a Model,
+    gait: Gait,
+    error: &'a RefCell<Option<(f64, [f64; STATES], DynamicsError)>>,
+}
+
+impl System<f64, State> for Segment<'_> {
+    fn system(&self, t: f64, y: &State, dy: &mut State) {
+        let ya: [f64; STATES] = std::array::from_fn(|i| y[i]);
+        match self.model.derivative(&ya, &self.gait) {
+            Ok(d) => {
+                for (i, v) in d.iter().enumerate() {
+                    dy[i] = *v;
+                }
+            }
+            Err(e) => {
+                let mut slot = self.error.borrow_mut();
+                if slot.is_none() {
+                    *slot = Some((t, ya, e));
+                }
+                dy.fill(f64::NAN);
+            }
+        }
+    }
+
+    fn solout(&mut self, _t: f64, y: &State, _dy: &State) -> bool {
+        self.error.borrow().is_some() || !y.iter().all(|v| v.is_finite())
+    }
+}
+
+fn sample(model: &Model, gait: &Gait, t: f64, y: [f64; STATES]) -> Result<Sample, DynamicsError> {
+    let dy = model.derivative(&y, gait)?;
+    let (signals, observed) = model.observe(&y, gait);
+    let qdd = std::array::from_fn(|i| dy[N + i]);
+    Ok(Sample {
+        t,
+        y,
+        qdd,
+        signals,
+        observed,
+    })
+}
+
+/// The initial state vector.
+pub fn initial_state(init: &Initial) -> [f64; STATES] {
+    let mut y = [0.0; STATES];
+    y[..N].copy_from_slice(&init.q);
+    y[N..2 * N].copy_from_slice(&init.qd);
+    // CPG at rest: y[2N..] stays 0.
+    let _ = CPG_STATES;
+    y
+}
+
+/// Integrate from `init` for `settings.duration` seconds. `progress` is told
+/// the simulated time reached after each gait segment.
+pub fn run(
+    model: &Model,
+    schedule: &Schedule,
+    init: &Initial,
+    settings: &Settings,
+    mut progress: impl FnMut(f64),
+) -> Result<Run, Box<Failure>> {
+    let mut y = initial_state(init);
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut counts = Counts::default();
+    let end = settings.duration;
+    let dt = settings.output_interval;
+    // Segment boundaries: gait switches inside (0, end), then end.
+    let mut bounds: Vec<f64> = schedule.switch_times().into_iter().filter(|&s| s > 0.0 && s < end).collect();
+    bounds.push(end);
+    let mut t0 = 0.0;
+    for t1 in bounds {
+        let gait = *schedule.gait_at(t0);
+        let fail = |t: f64, state: [f64; STATES], cause: Cause, samples: Vec<Sample>, counts: Counts| {
+            Box::new(Failure {
+                t,
+                state,
+                cause,
+                partial: samples,
+                counts,
+            })
+        };
+        if samples.is_empty() {
+            match sample(model, &gait, t0, y) {
+                Ok(s) => samples.push(s),
+                Err(e) => return Err(fail(t0, y, Cause::Dynamics(e), samples, counts)),
+            }
+        }
+        let error = RefCell::new(None);
+        let segment = Segment {
+            model,
+            gait,
+            error: &error,
+        };
+        let y0 = State::from_fn(|i, _| y[i]);
+        // Output on the global grid k*dt: the solver's dense output starts at t0.
+        let mut stepper = Dopri5::new(segment, t0, t1, dt, y0, settings.rtol, settings.atol);
+        let result = stepper.integrate();
+        let xs = stepper.x_out().clone();
+        let ys = stepper.y_out().clone();
+        drop(stepper);
+        if let Ok(stats) = &result {
+            counts.evaluations += u64::from(stats.num_eval);
+            counts.accepted_steps += u64::from(stats.accepted_steps);
+            counts.rejected_steps += u64::from(stats.rejected_steps);
+        }
+        for (t, yv) in xs.iter().zip(ys.iter()).skip(1) {
+            let ya: [f64; STATES] = std::array::from_fn(|i| yv[i]);
+            if !ya.iter().all(|v| v.is_finite()) {
+                break;
+            }
+            match sample(model, &gait, *t, ya) {
+                Ok(s) => samples.push(s),
+                Err(_) => break,
+            }
+        }
+        if let Some((t, state, e)) = error.borrow_mut().take() {
+            return Err(fail(t, state, Cause::Dynamics(e), samples, counts));
+        }
+        match result {
+            Err(IntegrationError::StepSizeUnderflow { x }) => {
+                let state = samples.last().map_or(y, |s| s.y);
+                return Err(fail(x, state, Cause::StepSizeTooSmall, samples, counts));
+            }
+            Err(IntegrationError::MaxNumStepReached { x, .. }) => {
+                let state = samples.last().map_or(y, |s| s.y);
+                return Err(fail(x, state, Cause::MaxStepsReached, samples, counts));
+            }
+            Err(IntegrationError::StiffnessDetected { x }) => {
+                let state = samples.last().map_or(y, |s| s.y);
+                return Err(fail(x, state, Cause::Stiff, samples, counts));
+            }
+            Ok(_) => {}
+        }
+        let Some(last) = ys.last() else {
+            return Err(fail(t0, y, Cause::StepSizeTooSmall, samples, counts));
+        };
+        y = std::array::from_fn(|i| last[i]);
+        if !y.iter().all(|v| v.is_finite()) {
+            let t = samples.last().map_or(t0, |s| s.t);
+            return Err(fail(t, y, Cause::Dynamics(DynamicsError::NonFinite { what: "the state" }), samples, counts));
+        }
+        t0 = t1;
+        progress(t1);
+    }
+    Ok(Run { samples, counts })
+}
