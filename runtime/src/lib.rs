@@ -8,6 +8,9 @@
 
 pub mod analysis;
 pub mod cpg;
+pub mod figures;
 pub mod model;
 pub mod reference;
+pub mod scenario;
 pub mod simulate;
+pub mod sweep;
