@@ -76,7 +76,7 @@ pub fn generator_fingerprint() -> u64 {
         include_str!("../Cargo.toml"),
     ];
     let mut h = Fnv::default();
-    for s in SOURCES {
+    for s in SOURCES.iter().chain(boxfish_model_spec::SOURCES) {
         h.write(s.as_bytes());
     }
     h.finish()

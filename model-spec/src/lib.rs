@@ -11,6 +11,7 @@
 //! spec for its independent numeric reference.
 
 mod error;
+pub mod expr;
 mod raw;
 pub mod units;
 
@@ -29,6 +30,16 @@ pub const BOXFISH_SPEC_PATH: &str = "model-spec/specs/boxfish.toml";
 pub const CART_ARM_SPEC: &str = include_str!("../specs/cart_arm.toml");
 /// Path of the cart-arm spec relative to the workspace root.
 pub const CART_ARM_SPEC_PATH: &str = "model-spec/specs/cart_arm.toml";
+
+/// This crate's own source, part of the generator's stamp: a change in how
+/// specs are read may change what is generated.
+pub const SOURCES: &[&str] = &[
+    include_str!("lib.rs"),
+    include_str!("error.rs"),
+    include_str!("expr.rs"),
+    include_str!("raw.rs"),
+    include_str!("units.rs"),
+];
 
 /// Names that force laws get from the kinematics of their point.
 pub const KINEMATIC_BUILTINS: &[&str] = &[
@@ -297,7 +308,14 @@ impl Loader<'_> {
         let frames = self.frames(&raw, &symbols)?;
         let bodies = self.bodies(&raw, &frames, &symbols)?;
         let potential = match &raw.lagrangian.get_ref().potential {
-            Some(p) => p.get_ref().clone(),
+            Some(p) => {
+                // The potential is a function of the coordinates, inputs and parameters.
+                let start = p.span().start + 1;
+                self.check_expression(p.get_ref(), start, "lagrangian.potential", &|n: &str| {
+                    symbols.dimension(n).is_some()
+                }, &|| symbols.all_names().map(str::to_string).collect())?;
+                p.get_ref().clone()
+            }
             None => "0".to_string(),
         };
         let rule = raw.lagrangian.get_ref().rule.get_ref();
@@ -326,6 +344,41 @@ impl Loader<'_> {
             selectors,
             force_laws,
             forces,
+        })
+    }
+
+    /// Check one expression; `offset` is where its text starts in the file.
+    fn check_expression(
+        &self,
+        text: &str,
+        offset: usize,
+        field: &str,
+        is_variable: &dyn Fn(&str) -> bool,
+        names: &dyn Fn() -> Vec<String>,
+    ) -> Result<(), SpecError> {
+        let ctx = expr::Context {
+            is_variable,
+            functions: FUNCTIONS,
+        };
+        expr::check(text, &ctx).map_err(|e| {
+            let span = offset + e.span.start..offset + e.span.end;
+            let kind = if e.unknown_name.is_some() { "" } else { "malformed expression: " };
+            let mut err = self.err(span, field, format!("{kind}{}", e.message));
+            if let Some(name) = &e.unknown_name {
+                let is_fn = e.message.contains("function");
+                let candidates: Vec<String> = if is_fn {
+                    FUNCTIONS.iter().map(|(f, _)| f.to_string()).collect()
+                } else {
+                    names()
+                };
+                if let Some(n) = nearest(name, candidates.iter().map(String::as_str)) {
+                    err = err.with_help(format!("did you mean `{n}`?"));
+                } else if is_fn {
+                    let all: Vec<&str> = FUNCTIONS.iter().map(|(f, _)| *f).collect();
+                    err = err.with_help(format!("the functions are {}", all.join(", ")));
+                }
+            }
+            err
         })
     }
 
@@ -767,7 +820,6 @@ impl Loader<'_> {
                         format!("`{name_s}` is already defined; each name is defined once"),
                     ));
                 }
-                defined.push(name_s.to_string());
                 let expr_offset = inner.start + line.len() - expression.len();
                 let lead = expression.len() - expression.trim_start().len();
                 let expr_trim = expression.trim();
@@ -775,6 +827,17 @@ impl Loader<'_> {
                 if expr_trim.is_empty() {
                     return Err(self.err(inner, &field, "the expression after `=` is empty"));
                 }
+                self.check_expression(expr_trim, expr_span.start, &field, &|n: &str| {
+                    defined.iter().any(|d| d == n)
+                        || symbols.parameters.iter().any(|p| p.name == n)
+                        || KINEMATIC_BUILTINS.contains(&n)
+                }, &|| {
+                    let mut names: Vec<String> = defined.clone();
+                    names.extend(symbols.parameters.iter().map(|p| p.name.clone()));
+                    names.extend(KINEMATIC_BUILTINS.iter().map(|s| s.to_string()));
+                    names
+                })?;
+                defined.push(name_s.to_string());
                 definitions.push(Definition {
                     name: name_s.to_string(),
                     expression: expr_trim.to_string(),
