@@ -14,7 +14,8 @@ use std::time::Instant;
 const SPECS: &[&str] = &["boxfish", "cart_arm"];
 
 fn main() -> ExitCode {
-    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let manifest =
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let out_dir = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     let specs_dir = manifest.join("../model-spec/specs");
     println!("cargo:rerun-if-changed=build.rs");
@@ -50,7 +51,10 @@ fn main() -> ExitCode {
         );
         let files = [
             (format!("{name}.md"), generated.math.as_str()),
-            (format!("{name}.derivatives.txt"), generated.derivatives.as_str()),
+            (
+                format!("{name}.derivatives.txt"),
+                generated.derivatives.as_str(),
+            ),
             (format!("{name}.timing.txt"), timing.as_str()),
             // Last: its stamp marks the set as complete.
             (format!("{name}.rs"), generated.rust.as_str()),

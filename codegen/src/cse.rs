@@ -181,7 +181,11 @@ impl<'a> Block<'a> {
 
     fn operand(&mut self, view: AtomView<'_>, at_least: Prec) -> Result<TokenStream, String> {
         let (t, p) = self.emit_view(view)?;
-        Ok(if p < at_least { quote! { (#t) } } else { t })
+        Ok(if p < at_least {
+            quote! { (#t) }
+        } else {
+            t
+        })
     }
 
     fn compound(&mut self, view: AtomView<'_>) -> Result<(TokenStream, Prec), String> {
@@ -196,11 +200,19 @@ impl<'a> Block<'a> {
                         None => self.operand(term, Prec::Product)?,
                     };
                     if first {
-                        out = if negative { quote! { -#t } } else { t };
+                        out = if negative {
+                            quote! { -#t }
+                        } else {
+                            t
+                        };
                         first = false;
                     } else {
                         self.ops.additions += 1;
-                        out = if negative { quote! { #out - #t } } else { quote! { #out + #t } };
+                        out = if negative {
+                            quote! { #out - #t }
+                        } else {
+                            quote! { #out + #t }
+                        };
                     }
                 }
                 Ok((out, Prec::Sum))
@@ -212,7 +224,9 @@ impl<'a> Block<'a> {
                     return Ok((quote! { -#t }, Prec::Unary));
                 }
                 debug_assert!(!negative);
-                let AtomView::Mul(m) = view else { unreachable!() };
+                let AtomView::Mul(m) = view else {
+                    unreachable!()
+                };
                 let mut numerator: Vec<TokenStream> = Vec::new();
                 let mut denominator: Vec<TokenStream> = Vec::new();
                 for f in m.iter() {

@@ -32,7 +32,12 @@ pub struct Symbols {
 
 impl Symbols {
     pub fn new(spec: &Spec) -> Symbols {
-        let mk = |names: Vec<String>| names.iter().map(|n| symbol!(n.as_str())).collect::<Vec<_>>();
+        let mk = |names: Vec<String>| {
+            names
+                .iter()
+                .map(|n| symbol!(n.as_str()))
+                .collect::<Vec<_>>()
+        };
         let coords: Vec<String> = spec.coordinates.iter().map(|c| c.name.clone()).collect();
         let inputs: Vec<String> = spec.inputs.iter().map(|c| c.name.clone()).collect();
         Symbols {
@@ -49,10 +54,15 @@ impl Symbols {
     /// chain rule with the rates qd and ud.
     pub fn time_derivative(&self, expr: &Atom) -> Atom {
         let mut out = Atom::num(0);
-        for (x, xd) in self.q.iter().zip(&self.qd).chain(self.u.iter().zip(&self.ud)) {
+        for (x, xd) in self
+            .q
+            .iter()
+            .zip(&self.qd)
+            .chain(self.u.iter().zip(&self.ud))
+        {
             let d = expr.derivative(*x);
             if !d.is_zero() {
-                out = out + d * Atom::var(*xd);
+                out += d * Atom::var(*xd);
             }
         }
         out
@@ -77,12 +87,20 @@ fn term_atom(t: &Term) -> Atom {
 }
 
 pub fn vector(terms: &[Term; 3]) -> Vec3 {
-    [term_atom(&terms[0]), term_atom(&terms[1]), term_atom(&terms[2])]
+    [
+        term_atom(&terms[0]),
+        term_atom(&terms[1]),
+        term_atom(&terms[2]),
+    ]
 }
 
 fn identity() -> Mat3 {
     let one = || Atom::num(1);
-    [[one(), zero(), zero()], [zero(), one(), zero()], [zero(), zero(), one()]]
+    [
+        [one(), zero(), zero()],
+        [zero(), one(), zero()],
+        [zero(), zero(), one()],
+    ]
 }
 
 /// Elementary rotation by `angle` about `axis` (right-hand rule).
@@ -103,7 +121,7 @@ pub fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
             let mut s = zero();
             for (k, bk) in b.iter().enumerate() {
                 if !a[i][k].is_zero() && !bk[j].is_zero() {
-                    s = s + &a[i][k] * &bk[j];
+                    s += &a[i][k] * &bk[j];
                 }
             }
             s
@@ -116,7 +134,7 @@ pub fn mat_vec(a: &Mat3, v: &Vec3) -> Vec3 {
         let mut s = zero();
         for (k, vk) in v.iter().enumerate() {
             if !a[i][k].is_zero() && !vk.is_zero() {
-                s = s + &a[i][k] * vk;
+                s += &a[i][k] * vk;
             }
         }
         s
@@ -175,7 +193,11 @@ impl Kinematics {
             match i {
                 Some(i) => Atom::var(sym.qd[i]),
                 None => {
-                    let j = spec.inputs.iter().position(|c| c.name == angle).expect("validated angle");
+                    let j = spec
+                        .inputs
+                        .iter()
+                        .position(|c| c.name == angle)
+                        .expect("validated angle");
                     Atom::var(sym.ud[j])
                 }
             }
@@ -260,7 +282,7 @@ pub fn lagrangian(spec: &Spec, sym: &Symbols, kin: &Kinematics, potential: Atom)
         let omega = &kin.frames[b.frame].omega;
         let mut rot = zero();
         for (k, name) in b.inertia.iter().enumerate() {
-            rot = rot + Atom::var(symbol!(name.as_str())) * omega[k].pow(Atom::num(2));
+            rot += Atom::var(symbol!(name.as_str())) * omega[k].pow(Atom::num(2));
         }
         l = l + &half * m * dot(&cm.velocity, &cm.velocity) + &half * rot;
     }
@@ -270,16 +292,25 @@ pub fn lagrangian(spec: &Spec, sym: &Symbols, kin: &Kinematics, potential: Atom)
 impl Equations {
     pub fn derive(sym: &Symbols, lagrangian: Atom) -> Equations {
         let n = sym.q.len();
-        let momenta: Vec<Atom> = sym.qd.iter().map(|x| trig_reduce(&lagrangian.derivative(*x))).collect();
+        let momenta: Vec<Atom> = sym
+            .qd
+            .iter()
+            .map(|x| trig_reduce(&lagrangian.derivative(*x)))
+            .collect();
         let mass_matrix: Vec<Vec<Atom>> = momenta
             .iter()
-            .map(|p| sym.qd.iter().map(|x| trig_reduce(&p.derivative(*x))).collect())
+            .map(|p| {
+                sym.qd
+                    .iter()
+                    .map(|x| trig_reduce(&p.derivative(*x)))
+                    .collect()
+            })
             .collect();
         let mut forcing = Vec::with_capacity(n);
         for (k, p) in momenta.iter().enumerate() {
             let mut f = lagrangian.derivative(sym.q[k]);
             for (x, xd) in sym.q.iter().zip(&sym.qd) {
-                f = f - p.derivative(*x) * Atom::var(*xd);
+                f -= p.derivative(*x) * Atom::var(*xd);
             }
             for ((x, xd), xdd) in sym.u.iter().zip(&sym.ud).zip(&sym.udd) {
                 f = f - p.derivative(*x) * Atom::var(*xd) - p.derivative(*xd) * Atom::var(*xdd);

@@ -34,7 +34,7 @@ pub struct Stats {
 }
 
 fn camel(name: &str) -> String {
-    name.split(|c: char| c == '-' || c == '_')
+    name.split(['-', '_'])
         .filter(|s| !s.is_empty())
         .map(|s| {
             let mut c = s.chars();
@@ -68,7 +68,13 @@ impl Model<'_> {
     /// argument arrays, parameters are fields of `p`.
     fn leaves(&self) -> HashMap<Symbol, TokenStream> {
         let mut map = HashMap::new();
-        let groups = [&self.sym.q, &self.sym.qd, &self.sym.u, &self.sym.ud, &self.sym.udd];
+        let groups = [
+            &self.sym.q,
+            &self.sym.qd,
+            &self.sym.u,
+            &self.sym.ud,
+            &self.sym.udd,
+        ];
         for g in groups {
             for s in g.iter() {
                 let id = format_ident!("{}", s.get_stripped_name());
@@ -86,7 +92,10 @@ impl Model<'_> {
         let mut out = TokenStream::new();
         for (arg, syms) in which {
             let arg = format_ident!("{arg}");
-            let ids: Vec<Ident> = syms.iter().map(|s| format_ident!("{}", s.get_stripped_name())).collect();
+            let ids: Vec<Ident> = syms
+                .iter()
+                .map(|s| format_ident!("{}", s.get_stripped_name()))
+                .collect();
             out.extend(quote! { let [#(#ids),*] = *#arg; });
         }
         out
@@ -94,7 +103,12 @@ impl Model<'_> {
 
     fn order_doc(&self) -> TokenStream {
         let names = |v: &[String]| v.join(", ");
-        let q: Vec<String> = self.spec.coordinates.iter().map(|c| c.name.clone()).collect();
+        let q: Vec<String> = self
+            .spec
+            .coordinates
+            .iter()
+            .map(|c| c.name.clone())
+            .collect();
         let qd: Vec<String> = q.iter().map(|n| rate_name(n, 1)).collect();
         let u: Vec<String> = self.spec.inputs.iter().map(|c| c.name.clone()).collect();
         let ud: Vec<String> = u.iter().map(|n| rate_name(n, 1)).collect();
@@ -102,7 +116,10 @@ impl Model<'_> {
         let lines = [
             String::new(),
             "Argument order:".to_string(),
-            format!("- `q = [{}]` (generalized coordinates, SI / rad)", names(&q)),
+            format!(
+                "- `q = [{}]` (generalized coordinates, SI / rad)",
+                names(&q)
+            ),
             format!("- `qd = [{}]`", names(&qd)),
             format!("- `u = [{}]` (prescribed inputs)", names(&u)),
             format!("- `ud = [{}]`, `udd = [{}]`", names(&ud), names(&udd)),
@@ -122,11 +139,16 @@ impl Model<'_> {
         let leaves = self.leaves();
 
         // lagrangian
-        let (lag, ops) = self.scalar_fn(&leaves, &[self.eqs.lagrangian.clone()])?;
+        let (lag, ops) = self.scalar_fn(&leaves, std::slice::from_ref(&self.eqs.lagrangian))?;
         stats.functions.push(("lagrangian".into(), ops));
         let lag_value = &lag.1[0];
         let lag_stmts = &lag.0;
-        let unpack_qqd = self.unpack(&[("q", &self.sym.q), ("qd", &self.sym.qd), ("u", &self.sym.u), ("ud", &self.sym.ud)]);
+        let unpack_qqd = self.unpack(&[
+            ("q", &self.sym.q),
+            ("qd", &self.sym.qd),
+            ("u", &self.sym.u),
+            ("ud", &self.sym.ud),
+        ]);
 
         // momenta
         let (mom, ops) = self.scalar_fn(&leaves, &self.eqs.momenta)?;
@@ -303,11 +325,12 @@ impl Model<'_> {
         exprs: &[Atom],
     ) -> Result<((Vec<TokenStream>, Vec<TokenStream>), OpCount), String> {
         let sym = self.sym;
-        let inputs: Vec<(Symbol, TokenStream)> = [&sym.q, &sym.qd, &sym.u, &sym.ud, &sym.udd, &sym.params]
-            .into_iter()
-            .flatten()
-            .map(|s| (*s, leaves[s].clone()))
-            .collect();
+        let inputs: Vec<(Symbol, TokenStream)> =
+            [&sym.q, &sym.qd, &sym.u, &sym.ud, &sym.udd, &sym.params]
+                .into_iter()
+                .flatten()
+                .map(|s| (*s, leaves[s].clone()))
+                .collect();
         let o = optimize(exprs, &inputs)?;
         Ok(((o.statements, o.outputs), o.ops))
     }
@@ -315,8 +338,16 @@ impl Model<'_> {
     fn emit_header(&self) -> TokenStream {
         let spec = self.spec;
         let q: Vec<Literal> = spec.coordinates.iter().map(|c| lit_str(&c.name)).collect();
-        let qd: Vec<Literal> = spec.coordinates.iter().map(|c| lit_str(&rate_name(&c.name, 1))).collect();
-        let qdd: Vec<Literal> = spec.coordinates.iter().map(|c| lit_str(&rate_name(&c.name, 2))).collect();
+        let qd: Vec<Literal> = spec
+            .coordinates
+            .iter()
+            .map(|c| lit_str(&rate_name(&c.name, 1)))
+            .collect();
+        let qdd: Vec<Literal> = spec
+            .coordinates
+            .iter()
+            .map(|c| lit_str(&rate_name(&c.name, 2)))
+            .collect();
         let u: Vec<Literal> = spec.inputs.iter().map(|c| lit_str(&c.name)).collect();
         let n = Literal::usize_unsuffixed(self.n());
         let m = Literal::usize_unsuffixed(self.m());
@@ -437,13 +468,22 @@ impl Model<'_> {
         for s in &self.spec.selectors {
             let ty = format_ident!("{}", camel(&s.name));
             let field = format_ident!("{}", s.name);
-            let variants: Vec<Ident> = s.options.iter().map(|o| format_ident!("{}", camel(o))).collect();
+            let variants: Vec<Ident> = s
+                .options
+                .iter()
+                .map(|o| format_ident!("{}", camel(o)))
+                .collect();
             let names: Vec<Literal> = s.options.iter().map(|o| lit_str(o)).collect();
             let first = &variants[0];
             let count = Literal::usize_unsuffixed(variants.len());
             let d = doc(&s.doc);
             let vdocs = s.options.iter().map(|o| {
-                let law = self.spec.force_laws.iter().find(|l| &l.name == o).expect("validated");
+                let law = self
+                    .spec
+                    .force_laws
+                    .iter()
+                    .find(|l| &l.name == o)
+                    .expect("validated");
                 doc(&format!("`{}`: {}", o, law.doc))
             });
             enums.extend(quote! {
@@ -491,19 +531,62 @@ impl Model<'_> {
         for f in &self.spec.forces {
             let law = &self.spec.force_laws[f.laws[0]];
             let frame = &self.spec.frames[f.frame].name;
-            out.push((format!("F_{}", f.name), format!("Force `{}` in earth coordinates [N].", f.name), true));
-            out.push((format!("r_{}", f.name), format!("Position of the point of force `{}` (frame `{frame}`), earth coordinates [m].", f.name), true));
-            out.push((format!("v_{}", f.name), format!("Velocity of the point of force `{}`, earth coordinates [m/s].", f.name), true));
+            out.push((
+                format!("F_{}", f.name),
+                format!("Force `{}` in earth coordinates [N].", f.name),
+                true,
+            ));
+            out.push((
+                format!("r_{}", f.name),
+                format!(
+                    "Position of the point of force `{}` (frame `{frame}`), earth coordinates [m].",
+                    f.name
+                ),
+                true,
+            ));
+            out.push((
+                format!("v_{}", f.name),
+                format!(
+                    "Velocity of the point of force `{}`, earth coordinates [m/s].",
+                    f.name
+                ),
+                true,
+            ));
             for o in &law.observed {
-                out.push((format!("{o}_{}", f.name), format!("`{o}` of force `{}`, as its law defines it.", f.name), false));
+                out.push((
+                    format!("{o}_{}", f.name),
+                    format!("`{o}` of force `{}`, as its law defines it.", f.name),
+                    false,
+                ));
             }
         }
         for fr in &self.spec.frames {
-            out.push((format!("velocity_{}", fr.name), format!("Velocity of the origin of frame `{}`, in its own coordinates [m/s].", fr.name), true));
-            out.push((format!("omega_{}", fr.name), format!("Angular velocity of frame `{}`, in its own coordinates [rad/s].", fr.name), true));
+            out.push((
+                format!("velocity_{}", fr.name),
+                format!(
+                    "Velocity of the origin of frame `{}`, in its own coordinates [m/s].",
+                    fr.name
+                ),
+                true,
+            ));
+            out.push((
+                format!("omega_{}", fr.name),
+                format!(
+                    "Angular velocity of frame `{}`, in its own coordinates [rad/s].",
+                    fr.name
+                ),
+                true,
+            ));
         }
         for b in &self.spec.bodies {
-            out.push((format!("cm_{}", b.name), format!("Centre of mass of body `{}`, earth coordinates [m].", b.name), true));
+            out.push((
+                format!("cm_{}", b.name),
+                format!(
+                    "Centre of mass of body `{}`, earth coordinates [m].",
+                    b.name
+                ),
+                true,
+            ));
         }
         out
     }
@@ -533,7 +616,11 @@ impl Model<'_> {
     }
 
     /// The body of `generalized_forces` (observe = false) or `observe`.
-    fn forces_body(&self, leaves: &HashMap<Symbol, TokenStream>, observe: bool) -> Result<(TokenStream, OpCount), String> {
+    fn forces_body(
+        &self,
+        leaves: &HashMap<Symbol, TokenStream>,
+        observe: bool,
+    ) -> Result<(TokenStream, OpCount), String> {
         let spec = self.spec;
         let sym = self.sym;
         let n = self.n();
@@ -563,7 +650,9 @@ impl Model<'_> {
                 }
             }
             let parent_velocity: Vec3 = match frame.parent {
-                Some(pi) => std::array::from_fn(|i| sym.time_derivative(&self.kin.frames[pi].origin[i])),
+                Some(pi) => {
+                    std::array::from_fn(|i| sym.time_derivative(&self.kin.frames[pi].origin[i]))
+                }
                 None => [Atom::num(0), Atom::num(0), Atom::num(0)],
             };
             sites.push(Site {
@@ -592,7 +681,11 @@ impl Model<'_> {
         let body_cms: Vec<Vec3> = if observe {
             spec.bodies
                 .iter()
-                .map(|b| self.kin.point(sym, b.frame, &vector(&b.center_of_mass)).position)
+                .map(|b| {
+                    self.kin
+                        .point(sym, b.frame, &vector(&b.center_of_mass))
+                        .position
+                })
                 .collect()
         } else {
             Vec::new()
@@ -633,9 +726,18 @@ impl Model<'_> {
             let mut builtin_leaves = leaves.clone();
             for (k, axis) in ["x", "y", "z"].iter().enumerate() {
                 let kl = Literal::usize_unsuffixed(k);
-                builtin_leaves.insert(symbol!(format!("v_{axis}").as_str()), quote! { #local_v[#kl] });
-                builtin_leaves.insert(symbol!(format!("vj_{axis}").as_str()), quote! { #local_vj[#kl] });
-                builtin_leaves.insert(symbol!(format!("vp_{axis}").as_str()), quote! { #local_vp[#kl] });
+                builtin_leaves.insert(
+                    symbol!(format!("v_{axis}").as_str()),
+                    quote! { #local_v[#kl] },
+                );
+                builtin_leaves.insert(
+                    symbol!(format!("vj_{axis}").as_str()),
+                    quote! { #local_vj[#kl] },
+                );
+                builtin_leaves.insert(
+                    symbol!(format!("vp_{axis}").as_str()),
+                    quote! { #local_vp[#kl] },
+                );
             }
             if frame.rotations.len() == 1 {
                 let a = &frame.rotations[0].angle;
@@ -678,15 +780,24 @@ impl Model<'_> {
                 // Arm temporaries live in the arm's own scope.
                 let mut arm_next = 0;
                 let mut arm = Block::new(&arm_leaves, &mut arm_next);
-                let bound: Vec<Atom> = law.definitions.iter().map(|d| bind_arguments(&d.expression, &bindings)).collect();
+                let bound: Vec<Atom> = law
+                    .definitions
+                    .iter()
+                    .map(|d| bind_arguments(&d.expression, &bindings))
+                    .collect();
                 for b in &bound {
                     arm.count(b);
                 }
                 for (d, b) in law.definitions.iter().zip(&bound) {
                     let id = format_ident!("{}", d.name);
-                    arm.bind(&id, b).map_err(|e| format!("force `{name}`, law `{}`, `{}`: {e}", law.name, d.name))?;
+                    arm.bind(&id, b).map_err(|e| {
+                        format!("force `{name}`, law `{}`, `{}`: {e}", law.name, d.name)
+                    })?;
                 }
-                let obs: Vec<Ident> = observed_names.iter().map(|o| format_ident!("{o}")).collect();
+                let obs: Vec<Ident> = observed_names
+                    .iter()
+                    .map(|o| format_ident!("{o}"))
+                    .collect();
                 let body = &arm.statements;
                 let out = if observe {
                     quote! { ([F_x, F_y, F_z], #(#obs),*) }
@@ -697,10 +808,17 @@ impl Model<'_> {
                 arms.push((law.name.clone(), quote! { { #(#body)* #out } }));
             }
             // Count the most expensive option (a run uses one of them).
-            let worst = arm_ops.iter().copied().max_by_key(OpCount::total).unwrap_or_default();
+            let worst = arm_ops
+                .iter()
+                .copied()
+                .max_by_key(OpCount::total)
+                .unwrap_or_default();
             extra_ops.add(worst);
             let local_f = format_ident!("f_local_{name}");
-            let obs_ids: Vec<Ident> = observed_names.iter().map(|o| format_ident!("{o}_{name}")).collect();
+            let obs_ids: Vec<Ident> = observed_names
+                .iter()
+                .map(|o| format_ident!("{o}_{name}"))
+                .collect();
             let pattern = if observe {
                 quote! { (#local_f, #(#obs_ids),*) }
             } else {
@@ -709,7 +827,11 @@ impl Model<'_> {
             let value = match &f.selector {
                 None => arms.remove(0).1,
                 Some(sel) => {
-                    let s = spec.selectors.iter().find(|s| &s.name == sel).expect("validated");
+                    let s = spec
+                        .selectors
+                        .iter()
+                        .find(|s| &s.name == sel)
+                        .expect("validated");
                     let ty = format_ident!("{}", camel(&s.name));
                     let field = format_ident!("{}", s.name);
                     let match_arms = arms.into_iter().map(|(law, body)| {
@@ -738,7 +860,8 @@ impl Model<'_> {
                     parts.push(quote! { #f_id[#il] * #t });
                     extra_ops.multiplications += 1;
                 }
-                extra_ops.additions += parts.len().saturating_sub(1) + usize::from(!q_terms[k].is_empty());
+                extra_ops.additions +=
+                    parts.len().saturating_sub(1) + usize::from(!q_terms[k].is_empty());
                 q_terms[k].push(quote! { #(#parts)+* });
             }
             per_force.push(stmts);
@@ -751,7 +874,13 @@ impl Model<'_> {
         }
         let q_values: Vec<TokenStream> = q_terms
             .iter()
-            .map(|t| if t.is_empty() { quote! { 0.0 } } else { quote! { #(#t)+* } })
+            .map(|t| {
+                if t.is_empty() {
+                    quote! { 0.0 }
+                } else {
+                    quote! { #(#t)+* }
+                }
+            })
             .collect();
 
         let mut frame_stmts = Vec::new();
@@ -807,8 +936,11 @@ fn rate_symbol(spec: &Spec, sym: &Symbols, angle: &str) -> Symbol {
     if let Some(i) = spec.coordinates.iter().position(|c| c.name == angle) {
         sym.qd[i]
     } else {
-        let j = spec.inputs.iter().position(|c| c.name == angle).expect("validated angle");
+        let j = spec
+            .inputs
+            .iter()
+            .position(|c| c.name == angle)
+            .expect("validated angle");
         sym.ud[j]
     }
 }
-

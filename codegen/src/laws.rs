@@ -52,11 +52,8 @@ pub fn parse_law(spec: &Spec, law: &ForceLaw) -> Result<ParsedLaw, SpecError> {
             match FUNCTIONS.iter().find(|(name, _)| *name == f) {
                 None => {
                     let names = FUNCTIONS.iter().map(|(n, _)| *n);
-                    let mut e = spec.error(
-                        d.span.clone(),
-                        &d.field,
-                        format!("unknown function `{f}`"),
-                    );
+                    let mut e =
+                        spec.error(d.span.clone(), &d.field, format!("unknown function `{f}`"));
                     if let Some(n) = nearest(&f, names) {
                         e = e.with_help(format!("did you mean `{n}`?"));
                     } else {
@@ -119,7 +116,10 @@ fn collect_names(view: AtomView<'_>, vars: &mut HashSet<String>, funs: &mut Vec<
             }
         }
         AtomView::Fun(f) => {
-            funs.push((f.get_symbol().get_stripped_name().to_string(), f.get_nargs()));
+            funs.push((
+                f.get_symbol().get_stripped_name().to_string(),
+                f.get_nargs(),
+            ));
             f.iter().for_each(|a| collect_names(a, vars, funs));
         }
         AtomView::Add(a) => a.iter().for_each(|t| collect_names(t, vars, funs)),
@@ -144,7 +144,11 @@ pub fn bind_arguments(expr: &Atom, bindings: &[(Symbol, Atom)]) -> Atom {
 
 /// Substitute every definition into the later ones, so that a defined name
 /// becomes an explicit function of the built-ins and parameters.
-pub fn inline_definitions(law: &ParsedLaw, upto: &str, bindings: &[(Symbol, Atom)]) -> Option<Atom> {
+pub fn inline_definitions(
+    law: &ParsedLaw,
+    upto: &str,
+    bindings: &[(Symbol, Atom)],
+) -> Option<Atom> {
     let mut done: Vec<(Symbol, Atom)> = Vec::new();
     for d in &law.definitions {
         let mut e = bind_arguments(&d.expression, bindings);

@@ -10,6 +10,10 @@
 //! Only this crate links Symbolica, and only the build script of
 //! `boxfish-generated` (or the `boxfish-codegen` command) calls it.
 
+// Spec errors carry the spec text to render themselves; they are rare and
+// end the run.
+#![allow(clippy::result_large_err)]
+
 pub mod cse;
 pub mod derive;
 pub mod emit_math;
@@ -125,7 +129,11 @@ pub fn generate(path: &str, text: &str) -> Result<Generated, CodegenError> {
         .collect::<Result<Vec<_>, _>>()?;
     let potential = symbolica::try_parse!(spec.potential.as_str()).map_err(|e| {
         let span = potential_span(&spec);
-        CodegenError::Spec(spec.error(span, "lagrangian.potential", format!("malformed expression: {e}")))
+        CodegenError::Spec(spec.error(
+            span,
+            "lagrangian.potential",
+            format!("malformed expression: {e}"),
+        ))
     })?;
     let sym = Symbols::new(&spec);
     let kin = Kinematics::new(&spec, &sym);
@@ -186,10 +194,17 @@ fn check_names(spec: &Spec) -> Result<(), CodegenError> {
         .coordinates
         .iter()
         .flat_map(|c| [rate_name(&c.name, 1), rate_name(&c.name, 2)])
-        .chain(spec.inputs.iter().flat_map(|c| [rate_name(&c.name, 1), rate_name(&c.name, 2)]));
+        .chain(
+            spec.inputs
+                .iter()
+                .flat_map(|c| [rate_name(&c.name, 1), rate_name(&c.name, 2)]),
+        );
     for d in derived {
         if declared.contains(&d.as_str()) {
-            let at = spec.text.find(&format!("\"{d}\"")).map_or(0..0, |i| i..i + d.len() + 2);
+            let at = spec
+                .text
+                .find(&format!("\"{d}\""))
+                .map_or(0..0, |i| i..i + d.len() + 2);
             return Err(CodegenError::Spec(spec.error(
                 at,
                 "name",
@@ -199,7 +214,10 @@ fn check_names(spec: &Spec) -> Result<(), CodegenError> {
     }
     for law in &spec.force_laws {
         for d in &law.definitions {
-            let is_temp = d.name.strip_prefix('t').is_some_and(|r| !r.is_empty() && r.chars().all(|c| c.is_ascii_digit()));
+            let is_temp = d
+                .name
+                .strip_prefix('t')
+                .is_some_and(|r| !r.is_empty() && r.chars().all(|c| c.is_ascii_digit()));
             if is_temp {
                 return Err(CodegenError::Spec(spec.error(
                     d.span.clone(),
@@ -211,4 +229,3 @@ fn check_names(spec: &Spec) -> Result<(), CodegenError> {
     }
     Ok(())
 }
-

@@ -51,25 +51,33 @@ pub fn optimize(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Op
     let mut ops = OpCount::default();
     let mut statements = Vec::new();
     let mut out_slots: HashMap<usize, TokenStream> = HashMap::new();
-    let read = |slot: &Slot, out_slots: &HashMap<usize, TokenStream>| -> Result<TokenStream, String> {
-        Ok(match slot {
-            Slot::Param(i) => inputs[*i].1.clone(),
-            Slot::Const(i) => {
-                let v = constants[*i];
-                let l = Literal::f64_unsuffixed(v.abs());
-                if v < 0.0 { quote! { (-#l) } } else { quote! { #l } }
-            }
-            Slot::Temp(i) => {
-                let id = format_ident!("t{i}");
-                quote! { #id }
-            }
-            Slot::Out(i) => out_slots
-                .get(i)
-                .cloned()
-                .ok_or_else(|| format!("output {i} read before it is written"))?,
-        })
-    };
-    let write = |slot: &Slot, value: TokenStream, statements: &mut Vec<TokenStream>, out_slots: &mut HashMap<usize, TokenStream>| {
+    let read =
+        |slot: &Slot, out_slots: &HashMap<usize, TokenStream>| -> Result<TokenStream, String> {
+            Ok(match slot {
+                Slot::Param(i) => inputs[*i].1.clone(),
+                Slot::Const(i) => {
+                    let v = constants[*i];
+                    let l = Literal::f64_unsuffixed(v.abs());
+                    if v < 0.0 {
+                        quote! { (-#l) }
+                    } else {
+                        quote! { #l }
+                    }
+                }
+                Slot::Temp(i) => {
+                    let id = format_ident!("t{i}");
+                    quote! { #id }
+                }
+                Slot::Out(i) => out_slots
+                    .get(i)
+                    .cloned()
+                    .ok_or_else(|| format!("output {i} read before it is written"))?,
+            })
+        };
+    let write = |slot: &Slot,
+                 value: TokenStream,
+                 statements: &mut Vec<TokenStream>,
+                 out_slots: &mut HashMap<usize, TokenStream>| {
         let id = match slot {
             Slot::Temp(i) => format_ident!("t{i}"),
             Slot::Out(i) => {
@@ -85,7 +93,10 @@ pub fn optimize(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Op
     for instr in &exported.instructions {
         match instr {
             Instruction::Add(o, args, _) => {
-                let terms = args.iter().map(|a| read(a, &out_slots)).collect::<Result<Vec<_>, _>>()?;
+                let terms = args
+                    .iter()
+                    .map(|a| read(a, &out_slots))
+                    .collect::<Result<Vec<_>, _>>()?;
                 ops.additions += terms.len().saturating_sub(1);
                 write(o, quote! { #(#terms)+* }, &mut statements, &mut out_slots);
             }
@@ -105,10 +116,16 @@ pub fn optimize(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Op
                 ops.multiplications += factors.len().saturating_sub(1);
                 let product = match factors.split_first() {
                     None => quote! { 1.0 },
-                    Some((first, rest)) => rest.iter().fold(first.clone(), |acc, f| quote! { #acc * #f }),
+                    Some((first, rest)) => rest
+                        .iter()
+                        .fold(first.clone(), |acc, f| quote! { #acc * #f }),
                 };
                 // (-a) * b and -(a * b) are the same IEEE number.
-                let value = if negate { quote! { -#product } } else { product };
+                let value = if negate {
+                    quote! { -#product }
+                } else {
+                    product
+                };
                 write(o, value, &mut statements, &mut out_slots);
             }
             Instruction::Pow(o, b, e, _) => {
@@ -156,7 +173,11 @@ pub fn optimize(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Op
                     "exp" => "exp",
                     "log" => "ln",
                     "abs" => "abs",
-                    other => return Err(format!("the optimizer emitted an unsupported function `{other}`")),
+                    other => {
+                        return Err(format!(
+                            "the optimizer emitted an unsupported function `{other}`"
+                        ));
+                    }
                 };
                 if args.len() != 1 {
                     return Err(format!("`{name}` with {} arguments", args.len()));
@@ -166,7 +187,11 @@ pub fn optimize(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Op
                 ops.functions += 1;
                 write(o, quote! { #x.#m() }, &mut statements, &mut out_slots);
             }
-            other => return Err(format!("unexpected control flow in optimized code: {other:?}")),
+            other => {
+                return Err(format!(
+                    "unexpected control flow in optimized code: {other:?}"
+                ));
+            }
         }
     }
     let mut result = Vec::with_capacity(exported.output_count);
@@ -218,7 +243,11 @@ impl Collector {
     }
 
     pub fn emit_mat(&mut self, m: &[[Atom; 3]; 3]) -> TokenStream {
-        let [a, b, c] = [self.emit_vec(&m[0]), self.emit_vec(&m[1]), self.emit_vec(&m[2])];
+        let [a, b, c] = [
+            self.emit_vec(&m[0]),
+            self.emit_vec(&m[1]),
+            self.emit_vec(&m[2]),
+        ];
         quote! { [#a, #b, #c] }
     }
 

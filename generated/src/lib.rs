@@ -16,7 +16,8 @@ pub mod boxfish {
     /// This module's Rust source, as generated.
     pub const RUST_SOURCE: &str = include_str!(concat!(env!("OUT_DIR"), "/boxfish.rs"));
     /// Canonical texts of selected derivatives (the snapshot tests read these).
-    pub const DERIVATIVES: &str = include_str!(concat!(env!("OUT_DIR"), "/boxfish.derivatives.txt"));
+    pub const DERIVATIVES: &str =
+        include_str!(concat!(env!("OUT_DIR"), "/boxfish.derivatives.txt"));
 }
 
 /// The cart with a driven arm (`model-spec/specs/cart_arm.toml`), the
@@ -30,7 +31,8 @@ pub mod cart_arm {
     /// This module's Rust source, as generated.
     pub const RUST_SOURCE: &str = include_str!(concat!(env!("OUT_DIR"), "/cart_arm.rs"));
     /// Canonical texts of selected derivatives.
-    pub const DERIVATIVES: &str = include_str!(concat!(env!("OUT_DIR"), "/cart_arm.derivatives.txt"));
+    pub const DERIVATIVES: &str =
+        include_str!(concat!(env!("OUT_DIR"), "/cart_arm.derivatives.txt"));
 }
 
 /// The sections `== title ==` of a derivative text, in order.
@@ -39,7 +41,9 @@ pub fn derivative_sections(text: &str) -> Vec<(&str, &str)> {
     let mut rest = text;
     while let Some(start) = rest.find("== ") {
         let after = &rest[start + 3..];
-        let Some(end) = after.find(" ==\n") else { break };
+        let Some(end) = after.find(" ==\n") else {
+            break;
+        };
         let title = &after[..end];
         let body_start = &after[end + 4..];
         let body_end = body_start.find("\n== ").map_or(body_start.len(), |i| i + 1);

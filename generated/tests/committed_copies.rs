@@ -8,7 +8,9 @@
 use std::path::PathBuf;
 
 fn check(file: &str, generated: &str) -> Option<String> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("equations").join(file);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("equations")
+        .join(file);
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
     if committed == generated {
         return None;

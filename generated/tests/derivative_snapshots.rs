@@ -31,19 +31,28 @@ fn section<'a>(text: &'a str, title: &str) -> &'a str {
 
 #[test]
 fn boxfish_yaw_momentum() {
-    insta::assert_snapshot!(snap("boxfish", "dL/dpsid"), section(boxfish::DERIVATIVES, "dL/dpsid"));
+    insta::assert_snapshot!(
+        snap("boxfish", "dL/dpsid"),
+        section(boxfish::DERIVATIVES, "dL/dpsid")
+    );
 }
 
 #[test]
 fn boxfish_surge_momentum() {
-    insta::assert_snapshot!(snap("boxfish", "dL/dXd"), section(boxfish::DERIVATIVES, "dL/dXd"));
+    insta::assert_snapshot!(
+        snap("boxfish", "dL/dXd"),
+        section(boxfish::DERIVATIVES, "dL/dXd")
+    );
 }
 
 #[test]
 fn boxfish_mass_matrix_entries() {
     for (i, j) in [(0, 0), (0, 5), (3, 3), (4, 4), (5, 5), (3, 5)] {
         let title = format!("M[{i}][{j}]");
-        insta::assert_snapshot!(snap("boxfish", &title), section(boxfish::DERIVATIVES, &title));
+        insta::assert_snapshot!(
+            snap("boxfish", &title),
+            section(boxfish::DERIVATIVES, &title)
+        );
     }
 }
 
@@ -51,7 +60,10 @@ fn boxfish_mass_matrix_entries() {
 fn boxfish_tail_point_jacobian() {
     for q in ["X", "psi", "theta"] {
         let title = format!("d r_T / d {q}");
-        insta::assert_snapshot!(snap("boxfish", &title), section(boxfish::DERIVATIVES, &title));
+        insta::assert_snapshot!(
+            snap("boxfish", &title),
+            section(boxfish::DERIVATIVES, &title)
+        );
     }
 }
 
@@ -59,13 +71,19 @@ fn boxfish_tail_point_jacobian() {
 fn boxfish_tail_angle_of_attack() {
     for law in ["quasi-steady", "paper"] {
         let title = format!("alpha_T ({law}) as a function of the state");
-        insta::assert_snapshot!(snap("boxfish", &title), section(boxfish::DERIVATIVES, &title));
+        insta::assert_snapshot!(
+            snap("boxfish", &title),
+            section(boxfish::DERIVATIVES, &title)
+        );
     }
 }
 
 #[test]
 fn cart_arm_derivatives() {
     for (title, _) in derivative_sections(cart_arm::DERIVATIVES) {
-        insta::assert_snapshot!(snap("cart_arm", title), section(cart_arm::DERIVATIVES, title));
+        insta::assert_snapshot!(
+            snap("cart_arm", title),
+            section(cart_arm::DERIVATIVES, title)
+        );
     }
 }

@@ -144,11 +144,11 @@ impl Diagnostic for Rendered<'_> {
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
-        let span = SourceSpan::from(self.err.span.start..self.err.span.end.max(self.err.span.start));
-        Some(Box::new(std::iter::once(miette::LabeledSpan::new_with_span(
-            Some(self.err.field.clone()),
-            span,
-        ))))
+        let span =
+            SourceSpan::from(self.err.span.start..self.err.span.end.max(self.err.span.start));
+        Some(Box::new(std::iter::once(
+            miette::LabeledSpan::new_with_span(Some(self.err.field.clone()), span),
+        )))
     }
 }
 

@@ -47,7 +47,9 @@ fn lex(text: &str) -> Result<Vec<(Tok, Range<usize>)>, ExprError> {
             i += 1;
             continue;
         }
-        if c.is_ascii_digit() || (c == '.' && i + 1 < b.len() && (b[i + 1] as char).is_ascii_digit()) {
+        if c.is_ascii_digit()
+            || (c == '.' && i + 1 < b.len() && (b[i + 1] as char).is_ascii_digit())
+        {
             while i < b.len() && ((b[i] as char).is_ascii_digit() || b[i] == b'.') {
                 i += 1;
             }
@@ -138,7 +140,10 @@ impl Parser<'_> {
             Tok::Comma => "`,`".to_string(),
             _ => "this".to_string(),
         };
-        self.fail(span, format!("expected a number, a name or `(`, found {found}"))
+        self.fail(
+            span,
+            format!("expected a number, a name or `(`, found {found}"),
+        )
     }
 
     fn expr(&mut self) -> Result<(), ExprError> {
@@ -200,7 +205,10 @@ impl Parser<'_> {
                     }
                     let close = self.next();
                     if close.0 != Tok::Close {
-                        return Err(self.fail(close.1, format!("expected `,` or `)` in the call of `{name}`")));
+                        return Err(self.fail(
+                            close.1,
+                            format!("expected `,` or `)` in the call of `{name}`"),
+                        ));
                     }
                     match self.ctx.functions.iter().find(|(f, _)| *f == name) {
                         None => Err(ExprError {
@@ -260,7 +268,15 @@ mod tests {
 
     #[test]
     fn accepts_the_grammar() {
-        for ok in ["x", "-x", "1/2*x^2", "sin(x)*atan2(-y, x)", "(x + y)^(1/2)", "2.5e-3*v_x", "x^-1"] {
+        for ok in [
+            "x",
+            "-x",
+            "1/2*x^2",
+            "sin(x)*atan2(-y, x)",
+            "(x + y)^(1/2)",
+            "2.5e-3*v_x",
+            "x^-1",
+        ] {
             assert_eq!(ctx_check(ok), Ok(()), "{ok}");
         }
     }
@@ -270,14 +286,32 @@ mod tests {
         let e = ctx_check("x + * y").unwrap_err();
         assert_eq!(e.span, 4..5);
         let e = ctx_check("x + z").unwrap_err();
-        assert_eq!((e.span.clone(), e.unknown_name.as_deref()), (4..5, Some("z")));
+        assert_eq!(
+            (e.span.clone(), e.unknown_name.as_deref()),
+            (4..5, Some("z"))
+        );
         let e = ctx_check("sin(x, y)").unwrap_err();
         assert!(e.message.contains("takes 1"), "{}", e.message);
         let e = ctx_check("cos(x)").unwrap_err();
         assert!(e.message.contains("unknown function `cos`"));
-        assert!(ctx_check("(x + y").unwrap_err().message.contains("never closed"));
+        assert!(
+            ctx_check("(x + y")
+                .unwrap_err()
+                .message
+                .contains("never closed")
+        );
         assert!(ctx_check("x)").unwrap_err().message.contains("unmatched"));
-        assert!(ctx_check("x $ y").unwrap_err().message.contains("unexpected character"));
-        assert!(ctx_check("").unwrap_err().message.contains("end of the expression"));
+        assert!(
+            ctx_check("x $ y")
+                .unwrap_err()
+                .message
+                .contains("unexpected character")
+        );
+        assert!(
+            ctx_check("")
+                .unwrap_err()
+                .message
+                .contains("end of the expression")
+        );
     }
 }

@@ -10,6 +10,10 @@
 //! The crate does not depend on Symbolica, so the runtime can read the same
 //! spec for its independent numeric reference.
 
+// A SpecError carries the spec text so it can render itself; errors are rare
+// and end the run, so their size does not matter.
+#![allow(clippy::result_large_err)]
+
 mod error;
 pub mod expr;
 mod raw;
@@ -311,9 +315,13 @@ impl Loader<'_> {
             Some(p) => {
                 // The potential is a function of the coordinates, inputs and parameters.
                 let start = p.span().start + 1;
-                self.check_expression(p.get_ref(), start, "lagrangian.potential", &|n: &str| {
-                    symbols.dimension(n).is_some()
-                }, &|| symbols.all_names().map(str::to_string).collect())?;
+                self.check_expression(
+                    p.get_ref(),
+                    start,
+                    "lagrangian.potential",
+                    &|n: &str| symbols.dimension(n).is_some(),
+                    &|| symbols.all_names().map(str::to_string).collect(),
+                )?;
                 p.get_ref().clone()
             }
             None => "0".to_string(),
@@ -362,7 +370,11 @@ impl Loader<'_> {
         };
         expr::check(text, &ctx).map_err(|e| {
             let span = offset + e.span.start..offset + e.span.end;
-            let kind = if e.unknown_name.is_some() { "" } else { "malformed expression: " };
+            let kind = if e.unknown_name.is_some() {
+                ""
+            } else {
+                "malformed expression: "
+            };
             let mut err = self.err(span, field, format!("{kind}{}", e.message));
             if let Some(name) = &e.unknown_name {
                 let is_fn = e.message.contains("function");
@@ -421,7 +433,7 @@ impl Loader<'_> {
                         return Err(self.err(
                             u.span(),
                             &format!("{kind}[{i}].unit"),
-                            format!("unknown unit; expected `m` or `rad`"),
+                            "unknown unit; expected `m` or `rad`",
                         ));
                     };
                     if !matches!(dim, Dimension::Length | Dimension::Angle) || factor != 1.0 {
@@ -613,13 +625,19 @@ impl Loader<'_> {
                 break;
             }
             if order.len() == before {
-                let i = (0..raw.frame.len()).find(|i| !placed.contains(i)).unwrap_or(0);
+                let i = (0..raw.frame.len())
+                    .find(|i| !placed.contains(i))
+                    .unwrap_or(0);
                 let f = raw.frame[i].get_ref();
                 let mut cycle = vec![f.name.get_ref().clone()];
                 let mut cur = f.parent.get_ref().clone();
                 while !cycle.contains(&cur) && cur != EARTH {
                     cycle.push(cur.clone());
-                    cur = raw.frame[by_name[cur.as_str()]].get_ref().parent.get_ref().clone();
+                    cur = raw.frame[by_name[cur.as_str()]]
+                        .get_ref()
+                        .parent
+                        .get_ref()
+                        .clone();
                 }
                 cycle.push(cur);
                 return Err(self.err(
@@ -632,12 +650,20 @@ impl Loader<'_> {
                 ));
             }
         }
-        let new_index: HashMap<usize, usize> =
-            order.iter().enumerate().map(|(new, &old)| (old, new)).collect();
+        let new_index: HashMap<usize, usize> = order
+            .iter()
+            .enumerate()
+            .map(|(new, &old)| (old, new))
+            .collect();
         let mut frames = Vec::new();
         for &i in &order {
             let r = raw.frame[i].get_ref();
-            let offset = self.vector(&r.offset, &format!("frame[{i}].offset"), symbols, Dimension::Length)?;
+            let offset = self.vector(
+                &r.offset,
+                &format!("frame[{i}].offset"),
+                symbols,
+                Dimension::Length,
+            )?;
             let mut rotations = Vec::new();
             for (k, rot) in r.rotations.iter().enumerate() {
                 let (axis, angle) = rot.get_ref();
@@ -680,13 +706,22 @@ impl Loader<'_> {
         Ok(frames)
     }
 
-    fn bodies(&self, raw: &RawSpec, frames: &[Frame], symbols: &Symbols) -> Result<Vec<Body>, SpecError> {
+    fn bodies(
+        &self,
+        raw: &RawSpec,
+        frames: &[Frame],
+        symbols: &Symbols,
+    ) -> Result<Vec<Body>, SpecError> {
         let mut out: Vec<Body> = Vec::new();
         for (i, b) in raw.body.iter().enumerate() {
             let r = b.get_ref();
             self.check_identifier(&r.name, &format!("body[{i}].name"))?;
             if out.iter().any(|o| &o.name == r.name.get_ref()) {
-                return Err(self.err(r.name.span(), &format!("body[{i}].name"), "duplicated body name"));
+                return Err(self.err(
+                    r.name.span(),
+                    &format!("body[{i}].name"),
+                    "duplicated body name",
+                ));
             }
             let frame = frames
                 .iter()
@@ -698,7 +733,13 @@ impl Loader<'_> {
                         format!("frame `{}` does not exist", r.frame.get_ref()),
                     )
                 })?;
-            let mass = self.positive_parameter(&r.mass, &format!("body[{i}].mass"), symbols, Dimension::Mass, "mass")?;
+            let mass = self.positive_parameter(
+                &r.mass,
+                &format!("body[{i}].mass"),
+                symbols,
+                Dimension::Mass,
+                "mass",
+            )?;
             let inertia_v = r.inertia.get_ref();
             if inertia_v.len() != 3 {
                 return Err(self.err(
@@ -717,8 +758,12 @@ impl Loader<'_> {
                     "inertia (the tensor must be positive definite)",
                 )?);
             }
-            let center_of_mass =
-                self.vector(&r.center_of_mass, &format!("body[{i}].center_of_mass"), symbols, Dimension::Length)?;
+            let center_of_mass = self.vector(
+                &r.center_of_mass,
+                &format!("body[{i}].center_of_mass"),
+                symbols,
+                Dimension::Length,
+            )?;
             out.push(Body {
                 name: r.name.get_ref().clone(),
                 frame,
@@ -760,7 +805,7 @@ impl Loader<'_> {
                 ),
             ));
         }
-        if !(p.value > 0.0) {
+        if p.value.is_nan() || p.value <= 0.0 {
             return Err(self.err(
                 text.span(),
                 field,
@@ -775,7 +820,11 @@ impl Loader<'_> {
         for (i, l) in raw.force_law.iter().enumerate() {
             let r = l.get_ref();
             if out.iter().any(|o| &o.name == r.name.get_ref()) {
-                return Err(self.err(r.name.span(), &format!("force_law[{i}].name"), "duplicated force law name"));
+                return Err(self.err(
+                    r.name.span(),
+                    &format!("force_law[{i}].name"),
+                    "duplicated force law name",
+                ));
             }
             let mut defined: Vec<String> = Vec::new();
             for (k, a) in r.arguments.iter().enumerate() {
@@ -795,7 +844,8 @@ impl Loader<'_> {
                 let line = d.get_ref();
                 // The span of the string value includes its quotes; point inside them.
                 let span = d.span();
-                let inner = (span.start + 1).min(span.end)..span.end.saturating_sub(1).max(span.start);
+                let inner =
+                    (span.start + 1).min(span.end)..span.end.saturating_sub(1).max(span.start);
                 let Some((name, expression)) = line.split_once('=') else {
                     return Err(self.err(inner, &field, "expected `name = expression`"));
                 };
@@ -806,7 +856,9 @@ impl Loader<'_> {
                     .chars()
                     .next()
                     .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-                    && name_s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+                    && name_s
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '_');
                 if !ok {
                     return Err(self.err(name_span, &field, "expected a name before `=`"));
                 }
@@ -827,16 +879,22 @@ impl Loader<'_> {
                 if expr_trim.is_empty() {
                     return Err(self.err(inner, &field, "the expression after `=` is empty"));
                 }
-                self.check_expression(expr_trim, expr_span.start, &field, &|n: &str| {
-                    defined.iter().any(|d| d == n)
-                        || symbols.parameters.iter().any(|p| p.name == n)
-                        || KINEMATIC_BUILTINS.contains(&n)
-                }, &|| {
-                    let mut names: Vec<String> = defined.clone();
-                    names.extend(symbols.parameters.iter().map(|p| p.name.clone()));
-                    names.extend(KINEMATIC_BUILTINS.iter().map(|s| s.to_string()));
-                    names
-                })?;
+                self.check_expression(
+                    expr_trim,
+                    expr_span.start,
+                    &field,
+                    &|n: &str| {
+                        defined.iter().any(|d| d == n)
+                            || symbols.parameters.iter().any(|p| p.name == n)
+                            || KINEMATIC_BUILTINS.contains(&n)
+                    },
+                    &|| {
+                        let mut names: Vec<String> = defined.clone();
+                        names.extend(symbols.parameters.iter().map(|p| p.name.clone()));
+                        names.extend(KINEMATIC_BUILTINS.iter().map(|s| s.to_string()));
+                        names
+                    },
+                )?;
                 defined.push(name_s.to_string());
                 definitions.push(Definition {
                     name: name_s.to_string(),
@@ -850,7 +908,10 @@ impl Loader<'_> {
                     return Err(self.err(
                         r.definitions.span(),
                         &format!("force_law[{i}].definitions"),
-                        format!("force law `{}` never defines `{out_name}`", r.name.get_ref()),
+                        format!(
+                            "force law `{}` never defines `{out_name}`",
+                            r.name.get_ref()
+                        ),
                     ));
                 }
             }
@@ -880,12 +941,20 @@ impl Loader<'_> {
             let r = s.get_ref();
             let field = format!("selector.{name}.options");
             if r.options.get_ref().is_empty() {
-                return Err(self.err(r.options.span(), &field, "a selector needs at least one option"));
+                return Err(self.err(
+                    r.options.span(),
+                    &field,
+                    "a selector needs at least one option",
+                ));
             }
             let mut first: Option<&ForceLaw> = None;
             for o in r.options.get_ref() {
                 let Some(law) = laws.iter().find(|l| &l.name == o.get_ref()) else {
-                    return Err(self.err(o.span(), &field, format!("force law `{}` does not exist", o.get_ref())));
+                    return Err(self.err(
+                        o.span(),
+                        &field,
+                        format!("force law `{}` does not exist", o.get_ref()),
+                    ));
                 };
                 if let Some(f) = first
                     && (f.arguments != law.arguments || f.observed != law.observed)
@@ -903,7 +972,12 @@ impl Loader<'_> {
             }
             out.push(Selector {
                 name: name.clone(),
-                options: r.options.get_ref().iter().map(|o| o.get_ref().clone()).collect(),
+                options: r
+                    .options
+                    .get_ref()
+                    .iter()
+                    .map(|o| o.get_ref().clone())
+                    .collect(),
                 doc: r.doc.clone(),
             });
         }
@@ -923,7 +997,11 @@ impl Loader<'_> {
             let r = f.get_ref();
             self.check_identifier(&r.name, &format!("force[{i}].name"))?;
             if out.iter().any(|o| &o.name == r.name.get_ref()) {
-                return Err(self.err(r.name.span(), &format!("force[{i}].name"), "duplicated force name"));
+                return Err(self.err(
+                    r.name.span(),
+                    &format!("force[{i}].name"),
+                    "duplicated force name",
+                ));
             }
             let frame = frames
                 .iter()
@@ -935,29 +1013,38 @@ impl Loader<'_> {
                         format!("frame `{}` does not exist", r.frame.get_ref()),
                     )
                 })?;
-            let point = self.vector(&r.point, &format!("force[{i}].point"), symbols, Dimension::Length)?;
+            let point = self.vector(
+                &r.point,
+                &format!("force[{i}].point"),
+                symbols,
+                Dimension::Length,
+            )?;
             let law_name = r.law.get_ref();
-            let (selector, law_ids) = if let Some(s) = selectors.iter().find(|s| &s.name == law_name) {
-                let ids = s
-                    .options
-                    .iter()
-                    .map(|o| laws.iter().position(|l| &l.name == o).expect("validated"))
-                    .collect();
-                (Some(s.name.clone()), ids)
-            } else if let Some(id) = laws.iter().position(|l| &l.name == law_name) {
-                (None, vec![id])
-            } else {
-                let names = laws.iter().map(|l| l.name.as_str()).chain(selectors.iter().map(|s| s.name.as_str()));
-                let mut e = self.err(
-                    r.law.span(),
-                    &format!("force[{i}].law"),
-                    format!("`{law_name}` is neither a force law nor a selector"),
-                );
-                if let Some(n) = nearest(law_name, names) {
-                    e = e.with_help(format!("did you mean `{n}`?"));
-                }
-                return Err(e);
-            };
+            let (selector, law_ids) =
+                if let Some(s) = selectors.iter().find(|s| &s.name == law_name) {
+                    let ids = s
+                        .options
+                        .iter()
+                        .map(|o| laws.iter().position(|l| &l.name == o).expect("validated"))
+                        .collect();
+                    (Some(s.name.clone()), ids)
+                } else if let Some(id) = laws.iter().position(|l| &l.name == law_name) {
+                    (None, vec![id])
+                } else {
+                    let names = laws
+                        .iter()
+                        .map(|l| l.name.as_str())
+                        .chain(selectors.iter().map(|s| s.name.as_str()));
+                    let mut e = self.err(
+                        r.law.span(),
+                        &format!("force[{i}].law"),
+                        format!("`{law_name}` is neither a force law nor a selector"),
+                    );
+                    if let Some(n) = nearest(law_name, names) {
+                        e = e.with_help(format!("did you mean `{n}`?"));
+                    }
+                    return Err(e);
+                };
             let law = &laws[law_ids[0]];
             for a in &law.arguments {
                 if !r.arguments.contains_key(a) {
@@ -979,9 +1066,16 @@ impl Loader<'_> {
                     ));
                 }
                 let text = v.get_ref().trim();
-                if text.parse::<f64>().is_err() && symbols.parameters.iter().all(|p| p.name != text) {
-                    let mut e = self.err(v.span(), &field, format!("unknown symbol `{text}`: an argument is a number or a parameter"));
-                    if let Some(n) = nearest(text, symbols.parameters.iter().map(|p| p.name.as_str())) {
+                if text.parse::<f64>().is_err() && symbols.parameters.iter().all(|p| p.name != text)
+                {
+                    let mut e = self.err(
+                        v.span(),
+                        &field,
+                        format!("unknown symbol `{text}`: an argument is a number or a parameter"),
+                    );
+                    if let Some(n) =
+                        nearest(text, symbols.parameters.iter().map(|p| p.name.as_str()))
+                    {
                         e = e.with_help(format!("did you mean `{n}`?"));
                     }
                     return Err(e);
@@ -1022,7 +1116,12 @@ impl Symbols<'_> {
             .chain(self.inputs.iter())
             .find(|v| v.name == name)
             .map(var_dim)
-            .or_else(|| self.parameters.iter().find(|p| p.name == name).map(|p| p.dimension))
+            .or_else(|| {
+                self.parameters
+                    .iter()
+                    .find(|p| p.name == name)
+                    .map(|p| p.dimension)
+            })
     }
 
     fn all_names(&self) -> impl Iterator<Item = &str> {

@@ -11,6 +11,8 @@ pub enum Dimension {
     Angle,
     Dimensionless,
     Frequency,
+    /// Linear damping, force per velocity.
+    Damping,
 }
 
 impl Dimension {
@@ -25,6 +27,7 @@ impl Dimension {
             Dimension::Angle => "rad",
             Dimension::Dimensionless => "1",
             Dimension::Frequency => "1/s",
+            Dimension::Damping => "kg/s",
         }
     }
 }
@@ -50,6 +53,8 @@ const UNITS: &[(&str, Dimension, f64)] = &[
     ("1", Dimension::Dimensionless, 1.0),
     ("1/s", Dimension::Frequency, 1.0),
     ("Hz", Dimension::Frequency, 1.0),
+    ("N s/m", Dimension::Damping, 1.0),
+    ("kg/s", Dimension::Damping, 1.0),
 ];
 
 /// Dimension and SI factor of a written unit, or `None` if it is unknown.

@@ -8,7 +8,10 @@ const PATH: &str = "model-spec/specs/boxfish.toml";
 
 /// The shipped spec with `from` replaced once by `to`.
 fn edited(from: &str, to: &str) -> String {
-    assert!(BOXFISH_SPEC.contains(from), "the spec no longer contains {from:?}");
+    assert!(
+        BOXFISH_SPEC.contains(from),
+        "the spec no longer contains {from:?}"
+    );
     BOXFISH_SPEC.replacen(from, to, 1)
 }
 
@@ -21,7 +24,10 @@ fn error_of(text: &str) -> SpecError {
 
 /// 1-based line of the first occurrence of `needle` in `text`.
 fn line_of(text: &str, needle: &str) -> usize {
-    text[..text.find(needle).expect("needle present")].matches('\n').count() + 1
+    text[..text.find(needle).expect("needle present")]
+        .matches('\n')
+        .count()
+        + 1
 }
 
 fn assert_mentions(e: &SpecError, parts: &[&str]) {
@@ -29,12 +35,18 @@ fn assert_mentions(e: &SpecError, parts: &[&str]) {
     for p in parts {
         assert!(shown.contains(p), "message lacks {p:?}:\n{shown}");
     }
-    assert!(shown.contains(PATH), "message lacks the file name:\n{shown}");
+    assert!(
+        shown.contains(PATH),
+        "message lacks the file name:\n{shown}"
+    );
 }
 
 #[test]
 fn syntax_error() {
-    let text = edited("name = \"m_b\"\nvalue = 3.093", "name = \"m_b\"\nvalue = 3.093 kg");
+    let text = edited(
+        "name = \"m_b\"\nvalue = 3.093",
+        "name = \"m_b\"\nvalue = 3.093 kg",
+    );
     let e = error_of(&text);
     assert_eq!(e.line, line_of(&text, "3.093 kg"));
     assert_mentions(&e, &["parameter"]);
@@ -46,7 +58,11 @@ fn unknown_symbol_in_an_expression() {
     let e = error_of(&text);
     assert_eq!(e.line, line_of(&text, "-w_q"));
     assert_eq!(e.snippet(), "w_q");
-    assert!(e.field.starts_with("force_law[0].definitions["), "{}", e.field);
+    assert!(
+        e.field.starts_with("force_law[0].definitions["),
+        "{}",
+        e.field
+    );
     assert_mentions(&e, &["unknown symbol `w_q`", "did you mean `w_"]);
 }
 
@@ -59,14 +75,20 @@ fn unknown_function_in_an_expression() {
 
 #[test]
 fn malformed_expression() {
-    let text = edited("\"speed = sqrt(w_x^2 + w_y^2 + w_z^2)\"", "\"speed = sqrt(w_x^2 + * w_z^2)\"");
+    let text = edited(
+        "\"speed = sqrt(w_x^2 + w_y^2 + w_z^2)\"",
+        "\"speed = sqrt(w_x^2 + * w_z^2)\"",
+    );
     let e = error_of(&text);
     assert_eq!(e.snippet(), "*");
     let (line, col) = (e.line, e.column);
     assert_eq!(line, line_of(&text, "+ * w_z"));
     let line_text = text.lines().nth(line - 1).unwrap();
     assert_eq!(line_text.chars().nth(col - 1), Some('*'));
-    assert_mentions(&e, &["malformed expression", "expected a number, a name or `(`"]);
+    assert_mentions(
+        &e,
+        &["malformed expression", "expected a number, a name or `(`"],
+    );
 }
 
 #[test]
@@ -93,7 +115,10 @@ fn duplicated_parameter() {
 #[test]
 fn parameter_with_a_wrong_unit() {
     // A mass written in metres.
-    let text = edited("value = 3.093\nunit = \"kg\"", "value = 3.093\nunit = \"m\"");
+    let text = edited(
+        "value = 3.093\nunit = \"kg\"",
+        "value = 3.093\nunit = \"m\"",
+    );
     let e = error_of(&text);
     assert_eq!(e.field, "body[0].mass");
     assert_mentions(&e, &["`m_b` is in m", "must be in `kg`"]);
@@ -101,7 +126,10 @@ fn parameter_with_a_wrong_unit() {
 
 #[test]
 fn parameter_with_an_unknown_unit() {
-    let text = edited("value = 3.093\nunit = \"kg\"", "value = 3.093\nunit = \"kilo\"");
+    let text = edited(
+        "value = 3.093\nunit = \"kg\"",
+        "value = 3.093\nunit = \"kilo\"",
+    );
     let e = error_of(&text);
     assert_eq!(e.snippet(), "\"kilo\"");
     assert_mentions(&e, &["unknown unit for parameter `m_b`", "`kg`"]);
@@ -117,18 +145,33 @@ fn parameter_with_a_missing_unit() {
 
 #[test]
 fn frame_whose_parent_does_not_exist() {
-    let text = edited("name = \"tail\"\nparent = \"body\"", "name = \"tail\"\nparent = \"bodyy\"");
+    let text = edited(
+        "name = \"tail\"\nparent = \"body\"",
+        "name = \"tail\"\nparent = \"bodyy\"",
+    );
     let e = error_of(&text);
     assert_eq!(e.snippet(), "\"bodyy\"");
     assert_eq!(e.line, line_of(&text, "\"bodyy\""));
-    assert_mentions(&e, &["parent frame `bodyy` does not exist", "did you mean `body`?"]);
+    assert_mentions(
+        &e,
+        &[
+            "parent frame `bodyy` does not exist",
+            "did you mean `body`?",
+        ],
+    );
 }
 
 #[test]
 fn cycle_of_frames() {
-    let text = edited("name = \"body\"\nparent = \"earth\"", "name = \"body\"\nparent = \"tail\"");
+    let text = edited(
+        "name = \"body\"\nparent = \"earth\"",
+        "name = \"body\"\nparent = \"tail\"",
+    );
     let e = error_of(&text);
-    assert_mentions(&e, &["cycle", "body -> tail -> body", "never reach `earth`"]);
+    assert_mentions(
+        &e,
+        &["cycle", "body -> tail -> body", "never reach `earth`"],
+    );
 }
 
 #[test]
@@ -151,6 +194,9 @@ fn body_with_an_inertia_that_is_not_positive_definite() {
 fn rendered_report_shows_the_source_line() {
     let text = edited("\"flow_p = -w_x\"", "\"flow_p = -w_q\"");
     let r = error_of(&text).render();
-    assert!(r.contains("\"flow_p = -w_q\","), "the report does not quote the line:\n{r}");
+    assert!(
+        r.contains("\"flow_p = -w_q\","),
+        "the report does not quote the line:\n{r}"
+    );
     assert!(r.contains("did you mean"), "{r}");
 }

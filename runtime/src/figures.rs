@@ -1,9 +1,1334 @@
-//! The paper's figures (placeholder: being written).
+//! The paper's figures 4-7 regenerated from this model, plus one figure on
+//! where the paper's fin law as printed fails, each as PNG and SVG, with the
+//! numbers behind them in `summary.txt` and `fig6_speed.csv`.
+//!
+//! - `fig4_forward`: forward gait (built-in `forward`, f = 1 Hz, K_T = 20 deg):
+//!   (a) X-Y path, (b) v_x, (c) yaw, (d) F_X, (e) F_Y, (f) tail AoA.
+//! - `fig5_turning`: turning gait (built-in `turning`): (a) path and fitted
+//!   circle, (b) body-frame lateral force F_yb, (c) tail AoA.
+//! - `fig6_speed`: steady mean speed against frequency for K_T = 10, 20,
+//!   30 deg, in m/s and body lengths per second.
+//! - `fig7_yaw_accel`: yaw and body-frame accelerations a_x, a_y at 1 to 3 Hz
+//!   over a few seconds of steady swimming, offset like the paper's Fig. 7.
+//! - `paper_law`: the yaw rate of the `paper` law running away, and starts
+//!   from rest under both laws.
+//!
+//! Both fin laws are drawn where they run. The `paper` law with Table I's
+//! inertia read as 1e-5 kg m^2 (the model's default) diverges within the
+//! first second for the forward gait at K_T >= 20 deg and for the turning
+//! gait; read as 1e-4 kg m^2 for the body (the variant "paper, I_b x10") it
+//! runs, and is drawn beside the default law for comparison.
+//!
+//! All text uses DejaVu Sans embedded in the binary (crate `dejavu`), so the
+//! figures render the same on a machine without fonts.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use rayon::prelude::*;
+
+use crate::analysis;
+use crate::metrics::{self, BODY_LENGTH};
+use crate::scenario::Scenario;
+use crate::simulate::{self, Sample};
+use crate::sweep::SWEEP_DURATION;
+
+/// Frequencies of Fig. 6, Hz.
+pub const FIG6_FREQUENCIES: [f64; 11] =
+    [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0];
+/// Tail amplitudes of Fig. 6, deg.
+pub const FIG6_AMPLITUDES: [f64; 3] = [10.0, 20.0, 30.0];
+/// Frequencies of Fig. 7, Hz, and the yaw offsets the paper's caption gives, deg.
+pub const FIG7_FREQUENCIES: [f64; 5] = [1.0, 1.5, 2.0, 2.5, 3.0];
+pub const FIG7_YAW_OFFSETS: [f64; 5] = [0.0, 40.0, 60.0, 80.0, 100.0];
+/// Length of the turning run of Fig. 5, s: long enough for a full circle.
+pub const FIG5_DURATION: f64 = 260.0;
+/// Length of the runs of Fig. 7, s, and the steady window shown at their end.
+pub const FIG7_DURATION: f64 = 60.0;
+pub const FIG7_WINDOW: f64 = 3.0;
+
+/// The three model variants drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    /// The default fin law (MODEL.md 3a) with the default parameters.
+    QuasiSteady,
+    /// Eqs. 6-10 as printed (MODEL.md 3b), default parameters.
+    Paper,
+    /// Eqs. 6-10 with the body inertia of Table I read as 1e-4 kg m^2
+    /// (`I_bx, I_by, I_bz` times 10).
+    PaperInertia10,
+}
+
+impl Variant {
+    pub const ALL: [Variant; 3] = [
+        Variant::QuasiSteady,
+        Variant::Paper,
+        Variant::PaperInertia10,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Variant::QuasiSteady => "quasi-steady (default)",
+            Variant::Paper => "paper law",
+            Variant::PaperInertia10 => "paper law, I_b x10",
+        }
+    }
+
+    /// Short name for files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::QuasiSteady => "quasi-steady",
+            Variant::Paper => "paper",
+            Variant::PaperInertia10 => "paper-Ib10",
+        }
+    }
+
+    /// Apply the variant to a scenario.
+    pub fn apply(self, sc: &mut Scenario) -> Result<(), String> {
+        let set = |sc: &mut Scenario, k: &str, v: &str| sc.set(k, v).map_err(|e| e.to_string());
+        match self {
+            Variant::QuasiSteady => set(sc, "force_law", "quasi-steady"),
+            Variant::Paper => set(sc, "force_law", "paper"),
+            Variant::PaperInertia10 => {
+                set(sc, "force_law", "paper")?;
+                for n in ["I_bx", "I_by", "I_bz"] {
+                    let v = sc
+                        .model
+                        .params
+                        .get(n)
+                        .ok_or_else(|| format!("no parameter {n}"))?;
+                    set(sc, n, &format!("{:?}", 10.0 * v))?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+// ------------------------------------------------------------------ data
+
+/// A finished or failed run: the samples, and the failure time and message.
+struct RunData {
+    samples: Vec<Sample>,
+    failed: Option<(f64, String)>,
+}
+
+fn simulate_scenario(sc: &Scenario) -> RunData {
+    match simulate::run(&sc.model, &sc.schedule(), &sc.initial, &sc.settings, |_| {}) {
+        Ok(r) => RunData {
+            samples: r.samples,
+            failed: None,
+        },
+        Err(f) => RunData {
+            failed: Some((f.t, f.cause.to_string())),
+            samples: f.partial,
+        },
+    }
+}
+
+fn scenario(base: &str, variant: Variant, sets: &[(&str, String)]) -> Result<Scenario, String> {
+    let mut sc = Scenario::builtin(base).ok_or_else(|| format!("no built-in scenario {base}"))?;
+    variant.apply(&mut sc)?;
+    for (k, v) in sets {
+        sc.set(k, v).map_err(|e| e.to_string())?;
+    }
+    Ok(sc)
+}
+
+/// One point of Fig. 6.
+#[derive(Debug, Clone)]
+pub struct SpeedPoint {
+    pub variant: Variant,
+    pub k_t_deg: f64,
+    pub f_hz: f64,
+    /// `Ok((m/s, BL/s, steady_from))` or the failure message.
+    pub result: Result<(f64, f64, Option<f64>), String>,
+}
+
+fn speed_point(variant: Variant, k: f64, f: f64) -> SpeedPoint {
+    let result = (|| {
+        let sc = scenario(
+            "forward",
+            variant,
+            &[
+                ("f", format!("{f}")),
+                ("K_T", format!("{k}")),
+                ("duration", format!("{SWEEP_DURATION}")),
+            ],
+        )?;
+        let run = simulate_scenario(&sc);
+        if let Some((t, why)) = run.failed {
+            return Err(format!("diverged at t = {t:.3} s ({why})"));
+        }
+        let m = metrics::metrics(&run.samples, f)?;
+        Ok((m.mean_speed, m.mean_speed_bl, m.steady_from))
+    })();
+    SpeedPoint {
+        variant,
+        k_t_deg: k,
+        f_hz: f,
+        result,
+    }
+}
+
+/// Every point of Fig. 6, computed in parallel on rayon's current pool.
+pub fn fig6_points(progress: bool) -> Vec<SpeedPoint> {
+    let jobs: Vec<(Variant, f64, f64)> = Variant::ALL
+        .iter()
+        .flat_map(|&v| {
+            FIG6_AMPLITUDES
+                .iter()
+                .flat_map(move |&k| FIG6_FREQUENCIES.iter().map(move |&f| (v, k, f)))
+        })
+        .collect();
+    let bar = progress_bar(progress, jobs.len() as u64, "fig. 6 runs");
+    let out = jobs
+        .par_iter()
+        .map(|&(v, k, f)| {
+            let p = speed_point(v, k, f);
+            bar.inc(1);
+            p
+        })
+        .collect();
+    bar.finish_and_clear();
+    out
+}
+
+fn progress_bar(progress: bool, len: u64, what: &str) -> indicatif::ProgressBar {
+    if !(progress && std::io::stderr().is_terminal()) {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::with_draw_target(
+        Some(len),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "{what} {{bar:40}} {{pos}}/{{len}}, ETA {{eta}}"
+    )) {
+        b.set_style(style);
+    }
+    b
+}
+
+// ------------------------------------------------------------- drawing
+
+const BLUE_: RGBColor = RGBColor(31, 119, 180);
+const ORANGE_: RGBColor = RGBColor(230, 120, 20);
+const GREEN_: RGBColor = RGBColor(44, 160, 44);
+const RED_: RGBColor = RGBColor(214, 39, 40);
+const PURPLE_: RGBColor = RGBColor(148, 103, 189);
+const GREY_: RGBColor = RGBColor(110, 110, 110);
+const BLACK_: RGBColor = RGBColor(0, 0, 0);
+const PALETTE: [RGBColor; 5] = [BLUE_, ORANGE_, GREEN_, RED_, PURPLE_];
+
+#[derive(Clone, Copy, PartialEq)]
+enum Line {
+    Solid,
+    Dashed,
+    Dotted,
+    /// Markers only.
+    None,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Marker {
+    None,
+    Dot,
+    /// Hollow circle, larger than a dot (visible over a coinciding line).
+    Ring,
+    Cross,
+}
+
+struct Series {
+    label: String,
+    pts: Vec<(f64, f64)>,
+    color: RGBColor,
+    line: Line,
+    marker: Marker,
+}
+
+impl Series {
+    fn line(label: impl Into<String>, pts: Vec<(f64, f64)>, color: RGBColor) -> Self {
+        Series {
+            label: label.into(),
+            pts,
+            color,
+            line: Line::Solid,
+            marker: Marker::None,
+        }
+    }
+    fn with(mut self, line: Line, marker: Marker) -> Self {
+        self.line = line;
+        self.marker = marker;
+        self
+    }
+}
+
+struct Panel {
+    title: String,
+    x_desc: String,
+    y_desc: String,
+    series: Vec<Series>,
+    x_range: Option<(f64, f64)>,
+    y_range: Option<(f64, f64)>,
+    equal_aspect: bool,
+    legend: Option<SeriesLabelPosition>,
+}
+
+impl Panel {
+    fn new(
+        title: impl Into<String>,
+        x_desc: impl Into<String>,
+        y_desc: impl Into<String>,
+        series: Vec<Series>,
+    ) -> Self {
+        Panel {
+            title: title.into(),
+            x_desc: x_desc.into(),
+            y_desc: y_desc.into(),
+            series,
+            x_range: None,
+            y_range: None,
+            equal_aspect: false,
+            legend: None,
+        }
+    }
+    fn legend(mut self, pos: SeriesLabelPosition) -> Self {
+        self.legend = Some(pos);
+        self
+    }
+}
+
+fn pe<E: std::fmt::Display>(e: E) -> String {
+    format!("drawing failed: {e}")
+}
+
+fn data_range(series: &[Series], pick: impl Fn(&(f64, f64)) -> f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in series.iter().flat_map(|s| s.pts.iter()) {
+        let v = pick(p);
+        if v.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-12 * (1.0 + lo.abs()) {
+        let d = 0.5 * (1.0 + lo.abs()) * 1e-3;
+        return (lo - d, hi + d);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+const Y_LABEL_AREA: u32 = 80;
+const X_LABEL_AREA: u32 = 52;
+const CAPTION: u32 = 22;
+const MARGIN: u32 = 12;
+
+/// `segmented`: draw solid lines segment by segment. The bitmap backend
+/// needs it: its joins of lines wider than 1 px shoot out of the chart at
+/// sharp corners (plotters issue #549).
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+    segmented: bool,
+) -> Result<(), String> {
+    let (mut x0, mut x1) = p.x_range.unwrap_or_else(|| data_range(&p.series, |q| q.0));
+    let (mut y0, mut y1) = p.y_range.unwrap_or_else(|| data_range(&p.series, |q| q.1));
+    if p.equal_aspect {
+        let (w, h) = area.dim_in_pixel();
+        let pw = w.saturating_sub(Y_LABEL_AREA + 2 * MARGIN).max(1) as f64;
+        let ph = h.saturating_sub(X_LABEL_AREA + CAPTION + 3 * MARGIN).max(1) as f64;
+        let (sx, sy) = ((x1 - x0) / pw, (y1 - y0) / ph);
+        if sx > sy {
+            let c = 0.5 * (y0 + y1);
+            (y0, y1) = (c - 0.5 * sx * ph, c + 0.5 * sx * ph);
+        } else {
+            let c = 0.5 * (x0 + x1);
+            (x0, x1) = (c - 0.5 * sy * pw, c + 0.5 * sy * pw);
+        }
+    }
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, ("sans-serif", CAPTION))
+        .margin(MARGIN)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(pe)?;
+    chart
+        .configure_mesh()
+        .x_desc(&p.x_desc)
+        .y_desc(&p.y_desc)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_labels(7)
+        .y_labels(7)
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()
+        .map_err(pe)?;
+    let mut any_label = false;
+    for s in &p.series {
+        let style = ShapeStyle {
+            color: s.color.to_rgba(),
+            filled: false,
+            stroke_width: 2,
+        };
+        let (segs, dot, radius) = legend_parts(s.line, s.marker, style);
+        let legend = move |(x, y): (i32, i32)| {
+            let path = |k: usize| PathElement::new(vec![segs[k].0, segs[k].1], segs[k].2);
+            EmptyElement::at((x, y))
+                + path(0)
+                + path(1)
+                + path(2)
+                + path(3)
+                + path(4)
+                + path(5)
+                + Circle::new((LEGEND_W / 2, 0), radius, dot)
+        };
+        let labelled = !s.label.is_empty();
+        any_label |= labelled;
+        if s.marker != Marker::None {
+            let a = match s.marker {
+                Marker::Cross => chart
+                    .draw_series(s.pts.iter().map(|&q| Cross::new(q, 6, style)))
+                    .map_err(pe)?,
+                Marker::Ring => chart
+                    .draw_series(s.pts.iter().map(|&q| Circle::new(q, 6, style)))
+                    .map_err(pe)?,
+                _ => chart
+                    .draw_series(s.pts.iter().map(|&q| Circle::new(q, 4, style.filled())))
+                    .map_err(pe)?,
+            };
+            if labelled && s.line == Line::None {
+                a.label(s.label.clone()).legend(legend);
+            }
+        }
+        if s.line != Line::None {
+            let pts = s.pts.clone();
+            let a = match s.line {
+                Line::Dashed => chart
+                    .draw_series(DashedLineSeries::new(pts, 10, 6, style))
+                    .map_err(pe)?,
+                Line::Dotted => chart
+                    .draw_series(DashedLineSeries::new(pts, 3, 4, style))
+                    .map_err(pe)?,
+                _ if segmented => chart
+                    .draw_series(
+                        pts.windows(2)
+                            .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+                    )
+                    .map_err(pe)?,
+                _ => chart.draw_series(LineSeries::new(pts, style)).map_err(pe)?,
+            };
+            if labelled {
+                a.label(s.label.clone()).legend(legend);
+            }
+        }
+    }
+    if let (Some(pos), true) = (p.legend.clone(), any_label) {
+        chart
+            .configure_series_labels()
+            .position(pos)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font(("sans-serif", 15))
+            .legend_area_size(LEGEND_W + 6)
+            .draw()
+            .map_err(pe)?;
+    }
+    Ok(())
+}
+
+/// The legend's sample of a series, its line style and marker, as a fixed
+/// set of elements relative to the legend anchor (unused ones transparent).
+type Seg = ((i32, i32), (i32, i32), ShapeStyle);
+
+fn legend_parts(line: Line, marker: Marker, style: ShapeStyle) -> ([Seg; 6], ShapeStyle, i32) {
+    let none = ShapeStyle {
+        color: TRANSPARENT,
+        filled: false,
+        stroke_width: 1,
+    };
+    let seg = |a: i32, b: i32| ((a, 0), (b, 0), style);
+    let off: Seg = ((0, 0), (1, 0), none);
+    let mut segs = [off; 6];
+    let lines: Vec<Seg> = match line {
+        Line::Solid => vec![seg(0, LEGEND_W)],
+        Line::Dashed => vec![seg(0, 10), seg(26, LEGEND_W)],
+        Line::Dotted => vec![seg(0, 3), seg(7, 10), seg(26, 29), seg(33, LEGEND_W)],
+        Line::None => vec![],
+    };
+    for (k, l) in lines.into_iter().enumerate() {
+        segs[k] = l;
+    }
+    let mid = LEGEND_W / 2;
+    if marker == Marker::Cross {
+        segs[4] = ((mid - 5, -5), (mid + 5, 5), style);
+        segs[5] = ((mid - 5, 5), (mid + 5, -5), style);
+    }
+    let (dot, r) = match marker {
+        Marker::Dot => (style.filled(), 4),
+        Marker::Ring => (style, 6),
+        _ => (none, 1),
+    };
+    (segs, dot, r)
+}
+
+/// Width of a legend sample, px.
+const LEGEND_W: i32 = 36;
+
+struct Figure {
+    name: &'static str,
+    title: String,
+    notes: Vec<String>,
+    grid: (usize, usize),
+    size: (u32, u32),
+    panels: Vec<Panel>,
+}
+
+fn draw_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+    segmented: bool,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(pe)?;
+    let (w, h) = root.dim_in_pixel();
+    let (top, rest) = root.split_vertically(48);
+    let centre =
+        TextStyle::from(("sans-serif", 25).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
+    top.draw_text(&fig.title, &centre, (w as i32 / 2, 26))
+        .map_err(pe)?;
+    let foot = 24 * fig.notes.len() as u32 + if fig.notes.is_empty() { 0 } else { 12 };
+    let (body, bottom) = rest.split_vertically(h - 48 - foot);
+    let note_style = TextStyle::from(("sans-serif", 17).into_font()).color(&RGBColor(60, 60, 60));
+    for (i, n) in fig.notes.iter().enumerate() {
+        bottom
+            .draw_text(n, &note_style, (24, 4 + 24 * i as i32))
+            .map_err(pe)?;
+    }
+    for (cell, p) in body.split_evenly(fig.grid).iter().zip(&fig.panels) {
+        draw_panel(cell, p, segmented)?;
+    }
+    Ok(())
+}
+
+fn render(out_dir: &Path, fig: &Figure) -> Result<Vec<PathBuf>, String> {
+    let png = out_dir.join(format!("{}.png", fig.name));
+    let svg = out_dir.join(format!("{}.svg", fig.name));
+    {
+        let root = BitMapBackend::new(&png, fig.size).into_drawing_area();
+        draw_figure(&root, fig, true)?;
+        root.present()
+            .map_err(|e| format!("cannot write {}: {e}", png.display()))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, fig.size).into_drawing_area();
+        draw_figure(&root, fig, false)?;
+        root.present()
+            .map_err(|e| format!("cannot write {}: {e}", svg.display()))?;
+    }
+    Ok(vec![png, svg])
+}
+
+static FONT: Once = Once::new();
+
+/// Register the embedded font as plotters' "sans-serif".
+fn register_font() {
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
+    });
+}
+
+// ------------------------------------------------------------ figures
+
+/// Every `step`-th sample's (x, y).
+fn pts(samples: &[Sample], step: usize, f: impl Fn(&Sample) -> (f64, f64)) -> Vec<(f64, f64)> {
+    samples.iter().step_by(step.max(1)).map(f).collect()
+}
+
+fn within(samples: &[Sample], t0: f64, t1: f64) -> &[Sample] {
+    let a = samples.partition_point(|s| s.t < t0 - 1e-9);
+    let b = samples.partition_point(|s| s.t <= t1 + 1e-9);
+    &samples[a..b.max(a)]
+}
+
+fn fig4(summary: &mut String) -> Result<Figure, String> {
+    use std::fmt::Write;
+    let sc = scenario("forward", Variant::QuasiSteady, &[])?;
+    let run = simulate_scenario(&sc);
+    if let Some((t, why)) = run.failed {
+        return Err(format!("the forward run failed at {t} s: {why}"));
+    }
+    let s = &run.samples;
+    let paper = simulate_scenario(&scenario("forward", Variant::Paper, &[])?);
+    let paper_fail = paper.failed.as_ref().map(|(t, _)| *t);
+    let long = simulate_scenario(&scenario(
+        "forward",
+        Variant::QuasiSteady,
+        &[("duration", format!("{SWEEP_DURATION}"))],
+    )?);
+    let m = metrics::metrics(&long.samples, 1.0)?;
+    let last = s.last().ok_or("empty forward run")?;
+    let _ = writeln!(
+        summary,
+        "## Fig. 4: forward gait (f = 1 Hz, K_T = 20 deg, quasi-steady law)"
+    );
+    let _ = writeln!(
+        summary,
+        "after {:.0} s: X = {:.3} m, Y = {:.4} m, path heading atan2(Y, X) = {:.3} deg, yaw psi = {:.2} deg",
+        last.t,
+        last.y[0],
+        last.y[1],
+        last.y[1].atan2(last.y[0]).to_degrees(),
+        last.y[5].to_degrees()
+    );
+    let psi_mean_10_20 = analysis::cycle_mean(
+        &s.iter().map(|x| x.t).collect::<Vec<_>>(),
+        &s.iter().map(|x| x.y[5]).collect::<Vec<_>>(),
+        1.0,
+        10,
+    )
+    .unwrap_or(f64::NAN);
+    let w = within(s, 10.0, 20.0);
+    let rng = |f: &dyn Fn(&Sample) -> f64| {
+        analysis::range(&w.iter().map(f).collect::<Vec<_>>()).unwrap_or((f64::NAN, f64::NAN))
+    };
+    let vx = rng(&|x| x.y[6]);
+    let fx = rng(&|x| metrics::total_force(x)[0]);
+    let fy = rng(&|x| metrics::total_force(x)[1]);
+    let _ = writeln!(
+        summary,
+        "cycle-mean yaw over 10-20 s = {:.2} deg",
+        psi_mean_10_20.to_degrees()
+    );
+    let _ = writeln!(
+        summary,
+        "10-20 s: v_x in [{:.4}, {:.4}] m/s, F_X in [{:.3}, {:.3}] N, F_Y in [{:.3}, {:.3}] N",
+        vx.0, vx.1, fx.0, fx.1, fy.0, fy.1
+    );
+    let _ = writeln!(
+        summary,
+        "steady ({:.0} s run): speed {:.4} m/s ({:.3} BL/s), yaw p2p {:.2} deg, sway {:.2} mm, tail AoA [{:.1}, {:.1}] deg, mean fin thrust {:.4} N, steady from {}",
+        SWEEP_DURATION,
+        m.mean_speed,
+        m.mean_speed_bl,
+        m.yaw_p2p.to_degrees(),
+        1e3 * m.sway,
+        m.aoa_range.0.to_degrees(),
+        m.aoa_range.1.to_degrees(),
+        m.mean_thrust,
+        m.steady_from
+            .map_or("never".into(), |t| format!("{t:.1} s"))
+    );
+    let _ = writeln!(
+        summary,
+        "paper law, same gait: {}\n",
+        paper
+            .failed
+            .as_ref()
+            .map_or("ran".to_string(), |(t, why)| format!(
+                "diverges at t = {t:.3} s ({why})"
+            ))
+    );
+    let ts = within(s, 0.0, 10.0);
+    let traj = Panel::new(
+        "(a) trajectory (0-20 s)",
+        "X (m)",
+        "Y (mm)",
+        vec![Series::line(
+            "path of the C.M.",
+            pts(s, 2, |x| (x.y[0], 1e3 * x.y[1])),
+            BLUE_,
+        )],
+    );
+    let series = |f: fn(&Sample) -> f64| vec![Series::line("", pts(ts, 1, |x| (x.t, f(x))), BLUE_)];
+    let panels = vec![
+        traj,
+        Panel::new(
+            "(b) velocity v_x",
+            "t (s)",
+            "v_x = dX/dt (m/s)",
+            series(|x| x.y[6]),
+        ),
+        Panel::new(
+            "(c) yaw angle",
+            "t (s)",
+            "yaw psi (deg)",
+            series(|x| x.y[5].to_degrees()),
+        ),
+        Panel::new(
+            "(d) force F_X (= Q_X)",
+            "t (s)",
+            "F_X (N)",
+            series(|x| metrics::total_force(x)[0]),
+        ),
+        Panel::new(
+            "(e) force F_Y (= Q_Y)",
+            "t (s)",
+            "F_Y (N)",
+            series(|x| metrics::total_force(x)[1]),
+        ),
+        Panel::new(
+            "(f) tail angle of attack",
+            "t (s)",
+            "alpha_T (deg)",
+            series(|x| x.observed.alpha_T.to_degrees()),
+        ),
+    ];
+    Ok(Figure {
+        name: "fig4_forward",
+        title: "Fig. 4 - forward swimming, f = 1 Hz, K_T = 20 deg, start at 0.1 m/s (quasi-steady fin law)".into(),
+        notes: vec![
+            "F_X, F_Y: all hydrodynamic forces (three fins and body drag) in earth axes. Time series show the first 10 s.".into(),
+            format!(
+                "The paper's fin law as printed diverges on this gait at t = {} s (yaw rate running away): see paper_law.png.",
+                paper_fail.map_or("-".into(), |t| format!("{t:.2}"))
+            ),
+            "Earth Z points down, so this X-Y view (Y up the page) is from below: seen from above, the robot turns to its left (port), as the tail offset asks.".into(),
+        ],
+        grid: (2, 3),
+        size: (1650, 1000),
+        panels,
+    })
+}
+
+fn fig5(summary: &mut String) -> Result<Figure, String> {
+    use std::fmt::Write;
+    let dur = ("duration", format!("{FIG5_DURATION}"));
+    let qs = simulate_scenario(&scenario(
+        "turning",
+        Variant::QuasiSteady,
+        std::slice::from_ref(&dur),
+    )?);
+    let p10 = simulate_scenario(&scenario(
+        "turning",
+        Variant::PaperInertia10,
+        std::slice::from_ref(&dur),
+    )?);
+    let paper = simulate_scenario(&scenario(
+        "turning",
+        Variant::Paper,
+        std::slice::from_ref(&dur),
+    )?);
+    let _ = writeln!(
+        summary,
+        "## Fig. 5: turning gait (f = 1.2 Hz, K_T = 20 deg, X_T = 20 deg), {FIG5_DURATION:.0} s"
+    );
+    let mut panels = Vec::new();
+    for (row, (run, variant, color)) in [
+        (&qs, Variant::QuasiSteady, BLUE_),
+        (&p10, Variant::PaperInertia10, ORANGE_),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if let Some((t, why)) = &run.failed {
+            return Err(format!(
+                "the turning run under the {} failed at {t} s: {why}",
+                variant.label()
+            ));
+        }
+        let m = metrics::metrics(&run.samples, 1.2)?;
+        let _ = writeln!(
+            summary,
+            "{}: turning radius {} (fit rms residual {}), speed {:.4} m/s, mean yaw rate {:.4} rad/s (V/|r| = {:.3} m), yaw p2p (detrended) {:.2} deg, tail AoA [{:.1}, {:.1}] deg, steady from {}",
+            variant.label(),
+            m.turning_radius
+                .map_or("none".into(), |r| format!("{r:.3} m")),
+            m.circle
+                .map_or("-".into(), |c| format!("{:.4} m", c.rms_residual)),
+            m.mean_speed,
+            m.mean_yaw_rate,
+            m.mean_speed / m.mean_yaw_rate.abs(),
+            m.yaw_p2p.to_degrees(),
+            m.aoa_range.0.to_degrees(),
+            m.aoa_range.1.to_degrees(),
+            m.steady_from
+                .map_or("never".into(), |t| format!("{t:.1} s"))
+        );
+        let s = &run.samples;
+        let mut traj = vec![Series::line(
+            "path of the C.M.",
+            pts(s, 10, |x| (x.y[0], x.y[1])),
+            color,
+        )];
+        let title = match m.circle {
+            Some(c) => {
+                let circle: Vec<(f64, f64)> = (0..=180)
+                    .map(|k| {
+                        let a = (2.0 * k as f64).to_radians();
+                        (
+                            c.center.0 + c.radius * a.cos(),
+                            c.center.1 + c.radius * a.sin(),
+                        )
+                    })
+                    .collect();
+                traj.push(
+                    Series::line(
+                        format!("fitted circle, R = {:.2} m", c.radius),
+                        circle,
+                        BLACK_,
+                    )
+                    .with(Line::Dotted, Marker::None),
+                );
+                format!(
+                    "({}) path, {}: R = {:.2} m",
+                    ["a", "d"][row],
+                    variant.label(),
+                    c.radius
+                )
+            }
+            None => format!(
+                "({}) path, {}: not a circle",
+                ["a", "d"][row],
+                variant.label()
+            ),
+        };
+        let mut a =
+            Panel::new(title, "X (m)", "Y (m)", traj).legend(SeriesLabelPosition::MiddleMiddle);
+        a.equal_aspect = true;
+        let w = within(s, 20.0, 30.0);
+        let f_yb: Vec<f64> = w
+            .iter()
+            .map(|x| metrics::to_body(&x.y, metrics::total_force(x))[1])
+            .collect();
+        let f_fin: Vec<f64> = w.iter().map(|x| metrics::fin_force_body(x)[1]).collect();
+        let tw: Vec<f64> = w.iter().map(|x| x.t).collect();
+        let mean = analysis::cycle_mean(&tw, &f_yb, 1.0 / 1.2, 12).unwrap_or(f64::NAN);
+        let mean_fin = analysis::cycle_mean(&tw, &f_fin, 1.0 / 1.2, 12).unwrap_or(f64::NAN);
+        let r = analysis::range(&f_yb).unwrap_or((f64::NAN, f64::NAN));
+        let al = analysis::range(
+            &w.iter()
+                .map(|x| x.observed.alpha_T.to_degrees())
+                .collect::<Vec<_>>(),
+        )
+        .unwrap_or((f64::NAN, f64::NAN));
+        let _ = writeln!(
+            summary,
+            "  20-30 s: F_yb in [{:.3}, {:.3}] N, cycle mean {:.4} N (fins alone {:.4} N); tail AoA in [{:.1}, {:.1}] deg",
+            r.0, r.1, mean, mean_fin, al.0, al.1
+        );
+        let zero = Series::line("", vec![(20.0, 0.0), (30.0, 0.0)], GREY_)
+            .with(Line::Dotted, Marker::None);
+        let fy = Series::line("", tw.iter().copied().zip(f_yb).collect(), color);
+        let al_s = Series::line(
+            "",
+            pts(w, 1, |x| (x.t, x.observed.alpha_T.to_degrees())),
+            color,
+        );
+        panels.push(a);
+        panels.push(Panel::new(
+            format!(
+                "({}) lateral force F_yb, {}",
+                ["b", "e"][row],
+                variant.label()
+            ),
+            "t (s)",
+            "F_yb (N)",
+            vec![zero, fy],
+        ));
+        let zero = Series::line("", vec![(20.0, 0.0), (30.0, 0.0)], GREY_)
+            .with(Line::Dotted, Marker::None);
+        panels.push(Panel::new(
+            format!(
+                "({}) tail angle of attack, {}",
+                ["c", "f"][row],
+                variant.label()
+            ),
+            "t (s)",
+            "alpha_T (deg)",
+            vec![zero, al_s],
+        ));
+    }
+    let paper_fail = paper.failed.as_ref().map(|(t, _)| *t);
+    let _ = writeln!(
+        summary,
+        "paper law with the default (1e-5 kg m^2) inertia: {}\n",
+        paper
+            .failed
+            .as_ref()
+            .map_or("ran".to_string(), |(t, why)| format!(
+                "diverges at t = {t:.3} s ({why})"
+            ))
+    );
+    Ok(Figure {
+        name: "fig5_turning",
+        title: "Fig. 5 - turning, f = 1.2 Hz, K_T = 20 deg, tail offset X_T = 20 deg, start at 0.1 m/s (the paper: radius about 0.6 m)".into(),
+        notes: vec![
+            "Top: default quasi-steady law. Bottom: the paper's law with the body inertia read as 1e-4 kg m^2 (x10); with the default 1e-5 kg m^2 reading".into(),
+            format!(
+                "it diverges at t = {} s. F_yb: y_b (starboard) component of all hydrodynamic forces, R^T F; (b, c, e, f) show 10 s of steady turning.",
+                paper_fail.map_or("-".into(), |t| format!("{t:.2}"))
+            ),
+            "Earth Z points down, so this X-Y view (Y up the page) is from below: seen from above, the robot turns to its left (port), as the tail offset asks.".into(),
+        ],
+        grid: (2, 3),
+        size: (1800, 1180),
+        panels,
+    })
+}
+
+fn fig6(points: &[SpeedPoint], summary: &mut String, csv: &mut String) -> Figure {
+    use std::fmt::Write;
+    let _ = writeln!(
+        csv,
+        "variant,K_T_deg,f_hz,mean_speed_m_s,mean_speed_bl_s,steady_from_s,status,error"
+    );
+    for p in points {
+        match &p.result {
+            Ok((v, bl, st)) => {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},{v:.6},{bl:.5},{},ok,",
+                    p.variant.name(),
+                    p.k_t_deg,
+                    p.f_hz,
+                    st.map_or(String::new(), |t| format!("{t:.2}"))
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    csv,
+                    "{},{},{},,,,failed,\"{}\"",
+                    p.variant.name(),
+                    p.k_t_deg,
+                    p.f_hz,
+                    e.replace('"', "\"\"")
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        summary,
+        "## Fig. 6: steady mean speed, forward gait, {SWEEP_DURATION:.0} s runs"
+    );
+    let mut speed = Vec::new();
+    let mut bls = Vec::new();
+    let mut fails: Vec<(f64, Vec<f64>, RGBColor, f64)> = Vec::new();
+    for (vi, variant) in Variant::ALL.iter().enumerate() {
+        for (ki, &k) in FIG6_AMPLITUDES.iter().enumerate() {
+            let mine: Vec<&SpeedPoint> = points
+                .iter()
+                .filter(|p| p.variant == *variant && p.k_t_deg == k)
+                .collect();
+            let ok: Vec<(f64, f64, f64)> = mine
+                .iter()
+                .filter_map(|p| p.result.as_ref().ok().map(|(v, bl, _)| (p.f_hz, *v, *bl)))
+                .collect();
+            let failed: Vec<f64> = mine
+                .iter()
+                .filter(|p| p.result.is_err())
+                .map(|p| p.f_hz)
+                .collect();
+            let unsettled = mine
+                .iter()
+                .filter(|p| matches!(p.result, Ok((_, _, None))))
+                .count();
+            let fs: Vec<f64> = ok.iter().map(|q| q.0).collect();
+            let vs: Vec<f64> = ok.iter().map(|q| q.1).collect();
+            let fit = analysis::linear_fit(&fs, &vs);
+            let _ = writeln!(
+                summary,
+                "{} K_T = {k} deg: {}{}{}{}",
+                variant.label(),
+                ok.iter()
+                    .map(|q| format!("{:.2} Hz {:.4} m/s", q.0, q.1))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                fit.map_or(String::new(), |(m, b, r2)| {
+                    let b = if b.abs() < 5e-5 { 0.0 } else { b };
+                    let sign = if b < 0.0 { "-" } else { "+" };
+                    format!("; line v = {m:.4} f {sign} {:.4}, r^2 = {r2:.5}", b.abs())
+                }),
+                if failed.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; diverged at {} Hz",
+                        failed
+                            .iter()
+                            .map(|f| format!("{f}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                },
+                if unsettled > 0 {
+                    format!("; {unsettled} not settled")
+                } else {
+                    String::new()
+                }
+            );
+            let color = PALETTE[ki];
+            let (line, marker) = match variant {
+                Variant::QuasiSteady => (Line::Solid, Marker::Dot),
+                Variant::Paper => (Line::Dashed, Marker::Ring),
+                Variant::PaperInertia10 => (Line::Dotted, Marker::Dot),
+            };
+            let label = if vi == 0 {
+                format!("K_T = {k} deg, {}", variant.label())
+            } else {
+                format!("{k} deg, {}", variant.label())
+            };
+            let label = if ok.is_empty() { String::new() } else { label };
+            speed.push(
+                Series::line(
+                    label.clone(),
+                    ok.iter().map(|q| (q.0, q.1)).collect(),
+                    color,
+                )
+                .with(line, marker),
+            );
+            bls.push(
+                Series::line(label, ok.iter().map(|q| (q.0, q.2)).collect(), color)
+                    .with(line, marker),
+            );
+            if *variant == Variant::Paper && !failed.is_empty() {
+                // One row of crosses per amplitude, below zero.
+                let at = -(ki as f64 + 1.0);
+                fails.push((at, failed, color, k));
+            }
+        }
+    }
+    let _ = writeln!(summary);
+    let mut a = Panel::new(
+        "(a) mean forward speed",
+        "tail-beat frequency f (Hz)",
+        "speed (m/s)",
+        speed,
+    )
+    .legend(SeriesLabelPosition::UpperLeft);
+    let mut b = Panel::new(
+        format!("(b) the same in body lengths per second (BL = {BODY_LENGTH} m)"),
+        "tail-beat frequency f (Hz)",
+        "speed (BL/s)",
+        bls,
+    );
+    a.x_range = Some((0.4, 3.1));
+    b.x_range = Some((0.4, 3.1));
+    let ymax_a = data_range(&a.series, |q| q.1).1;
+    let ymax_b = data_range(&b.series, |q| q.1).1;
+    let rows = fails.len() as f64;
+    for (p, ymax) in [(&mut a, ymax_a), (&mut b, ymax_b)] {
+        let dy = 0.025 * ymax;
+        for (i, (at, fs, color, k)) in fails.iter().enumerate() {
+            let label = if i == 0 {
+                format!("paper law diverged, K_T = {k} deg")
+            } else {
+                format!("{k} deg")
+            };
+            p.series.push(
+                Series::line(label, fs.iter().map(|&f| (f, at * dy)).collect(), *color)
+                    .with(Line::None, Marker::Cross),
+            );
+        }
+        p.y_range = Some((-(rows + 1.0) * dy, ymax));
+    }
+    Figure {
+        name: "fig6_speed",
+        title: "Fig. 6 - steady mean speed against tail-beat frequency, forward gait".into(),
+        notes: vec![
+            format!("Cycle-averaged horizontal speed of the C.M. once settled, {SWEEP_DURATION:.0} s runs from 0.1 m/s. Solid: default quasi-steady law."),
+            "Dashed with rings: the paper's law as printed (crosses below zero: it diverged). Dotted: the paper's law with the body inertia read as 1e-4 kg m^2 (x10).".into(),
+        ],
+        grid: (1, 2),
+        size: (1700, 780),
+        panels: vec![a, b],
+    }
+}
+
+fn fig7(summary: &mut String) -> Result<Figure, String> {
+    use std::fmt::Write;
+    let runs: Vec<Result<(f64, Vec<Sample>), String>> = FIG7_FREQUENCIES
+        .par_iter()
+        .map(|&f| {
+            let sc = scenario(
+                "forward",
+                Variant::QuasiSteady,
+                &[
+                    ("f", format!("{f}")),
+                    ("duration", format!("{FIG7_DURATION}")),
+                ],
+            )?;
+            let run = simulate_scenario(&sc);
+            match run.failed {
+                Some((t, why)) => Err(format!("the {f} Hz run failed at {t} s: {why}")),
+                None => Ok((
+                    f,
+                    within(&run.samples, FIG7_DURATION - FIG7_WINDOW, FIG7_DURATION).to_vec(),
+                )),
+            }
+        })
+        .collect();
+    let runs: Vec<(f64, Vec<Sample>)> = runs.into_iter().collect::<Result<_, _>>()?;
+    let _ = writeln!(
+        summary,
+        "## Fig. 7: yaw and body-frame accelerations, forward gait K_T = 20 deg, {FIG7_WINDOW} s at the end of {FIG7_DURATION} s runs"
+    );
+    let p2p = |v: &[f64]| analysis::range(v).map_or(f64::NAN, |(a, b)| b - a);
+    let mut max_ax: f64 = 0.0;
+    let mut max_ay: f64 = 0.0;
+    let mut stats = Vec::new();
+    for (f, w) in &runs {
+        let acc: Vec<[f64; 3]> = w.iter().map(metrics::body_acceleration).collect();
+        let ax: Vec<f64> = acc.iter().map(|a| a[0]).collect();
+        let ay: Vec<f64> = acc.iter().map(|a| a[1]).collect();
+        let psi: Vec<f64> = w.iter().map(|s| s.y[5].to_degrees()).collect();
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+        let _ = writeln!(
+            summary,
+            "{f} Hz: yaw p2p {:.2} deg; a_x p2p {:.4} m/s^2 (rms {:.4}); a_y p2p {:.4} m/s^2 (rms {:.4}); |a_y|/|a_x| (p2p) = {:.2}",
+            p2p(&psi),
+            p2p(&ax),
+            rms(&ax),
+            p2p(&ay),
+            rms(&ay),
+            p2p(&ay) / p2p(&ax)
+        );
+        max_ax = max_ax.max(p2p(&ax));
+        max_ay = max_ay.max(p2p(&ay));
+        stats.push((*f, psi, ax, ay, w.first().map_or(0.0, |s| s.t)));
+    }
+    let _ = writeln!(summary);
+    let nice = |x: f64| {
+        let e = 10f64.powf(x.log10().floor());
+        [1.0, 2.0, 2.5, 5.0, 10.0]
+            .iter()
+            .map(|m| m * e)
+            .find(|v| *v >= x)
+            .unwrap_or(10.0 * e)
+    };
+    // Offsets in the pattern of the paper's yaw offsets (0, 2, 3, 4, 5 steps).
+    // One step for both accelerations, so that (b) and (c) share a scale.
+    let step_a = nice(0.55 * max_ax.max(max_ay));
+    let pattern = [0.0, 2.0, 3.0, 4.0, 5.0];
+    let mut yaw = Vec::new();
+    let mut axs = Vec::new();
+    let mut ays = Vec::new();
+    for (i, (f, psi, ax, ay, t0)) in stats.iter().enumerate() {
+        let w = &runs[i].1;
+        let t: Vec<f64> = w.iter().map(|s| s.t - t0).collect();
+        let c = PALETTE[i];
+        let off = |v: &[f64], o: f64| {
+            t.iter()
+                .copied()
+                .zip(v.iter().map(|x| x + o))
+                .collect::<Vec<_>>()
+        };
+        let lab = |o: f64, unit: &str| {
+            // Offsets are multiples of a round step: print them short.
+            let o = (o * 1e6).round() / 1e6;
+            if o == 0.0 {
+                format!("{f} Hz")
+            } else {
+                format!("{f} Hz (+{o} {unit})")
+            }
+        };
+        yaw.push(Series::line(
+            lab(FIG7_YAW_OFFSETS[i], "deg"),
+            off(psi, FIG7_YAW_OFFSETS[i]),
+            c,
+        ));
+        let oax = pattern[i] * step_a;
+        let oay = pattern[i] * step_a;
+        axs.push(Series::line(lab(oax, "m/s^2"), off(ax, oax), c));
+        ays.push(Series::line(lab(oay, "m/s^2"), off(ay, oay), c));
+    }
+    let mut panels = vec![
+        Panel::new("(a) yaw angle", "t (s)", "yaw psi + offset (deg)", yaw)
+            .legend(SeriesLabelPosition::UpperRight),
+        Panel::new(
+            "(b) acceleration along x_b",
+            "t (s)",
+            "a_x + offset (m/s^2)",
+            axs,
+        )
+        .legend(SeriesLabelPosition::UpperRight),
+        Panel::new(
+            "(c) acceleration along y_b",
+            "t (s)",
+            "a_y + offset (m/s^2)",
+            ays,
+        )
+        .legend(SeriesLabelPosition::UpperRight),
+    ];
+    let acc_range = {
+        let (a0, a1) = data_range(&panels[1].series, |q| q.1);
+        let (b0, b1) = data_range(&panels[2].series, |q| q.1);
+        (a0.min(b0), a1.max(b1))
+    };
+    for (i, p) in panels.iter_mut().enumerate() {
+        let (lo, hi) = if i == 0 {
+            data_range(&p.series, |q| q.1)
+        } else {
+            acc_range
+        };
+        // Room above for the legend.
+        p.y_range = Some((lo, hi + 0.45 * (hi - lo)));
+        p.x_range = Some((0.0, FIG7_WINDOW));
+    }
+    Ok(Figure {
+        name: "fig7_yaw_accel",
+        title: "Fig. 7 - yaw and body-frame accelerations in steady forward swimming, K_T = 20 deg (quasi-steady law)".into(),
+        notes: vec![format!(
+            "The last {FIG7_WINDOW} s of {FIG7_DURATION} s runs; t counts from the window start. a = R^T [Xdd, Ydd, Zdd] (the C.M.'s acceleration in body axes); (b) and (c) share one scale. Offsets as in the legends."
+        )],
+        grid: (1, 3),
+        size: (1800, 720),
+        panels,
+    })
+}
+
+fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
+    use std::fmt::Write;
+    let _ = writeln!(summary, "## The paper's fin law as printed");
+    let mut rate = Vec::new();
+    for (base, variant, color, line) in [
+        ("forward", Variant::Paper, RED_, Line::Solid),
+        ("turning", Variant::Paper, PURPLE_, Line::Solid),
+        ("forward", Variant::QuasiSteady, BLUE_, Line::Dashed),
+        ("turning", Variant::QuasiSteady, GREEN_, Line::Dashed),
+    ] {
+        let run = simulate_scenario(&scenario(base, variant, &[("duration", "1.0".into())])?);
+        let end = match &run.failed {
+            Some((t, why)) => {
+                let last = run.samples.last().map_or(f64::NAN, |s| s.y[11]);
+                let _ = writeln!(
+                    summary,
+                    "{base}, {}: fails at t = {t:.3} s ({why}); last yaw rate sampled {last:.2} rad/s",
+                    variant.label()
+                );
+                format!(", fails at {t:.2} s")
+            }
+            None => {
+                let m = run
+                    .samples
+                    .iter()
+                    .map(|s| s.y[11].abs())
+                    .fold(0.0, f64::max);
+                let _ = writeln!(
+                    summary,
+                    "{base}, {}: runs; |yaw rate| <= {m:.3} rad/s over the first second",
+                    variant.label()
+                );
+                String::new()
+            }
+        };
+        rate.push(
+            Series::line(
+                format!("{base}, {}{end}", variant.label()),
+                pts(&run.samples, 1, |s| (s.t, s.y[11])),
+                color,
+            )
+            .with(line, Marker::None),
+        );
+    }
+    let mut rest = Vec::new();
+    for (variant, color, line) in [
+        (Variant::QuasiSteady, BLUE_, Line::Solid),
+        (Variant::Paper, RED_, Line::Dashed),
+    ] {
+        let run = simulate_scenario(&scenario(
+            "forward",
+            variant,
+            &[("Xd0", "0".into()), ("duration", "120".into())],
+        )?);
+        let last = run.samples.last().ok_or("empty run")?;
+        let _ = writeln!(
+            summary,
+            "forward from rest (Xd0 = 0), {}: {}X = {:.4} m, Xd = {:.4} m/s at t = {:.0} s",
+            variant.label(),
+            run.failed
+                .as_ref()
+                .map_or(String::new(), |(t, w)| format!("fails at {t:.3} s ({w}); ")),
+            last.y[0],
+            last.y[6],
+            last.t
+        );
+        rest.push(
+            Series::line(
+                variant.label(),
+                pts(&run.samples, 5, |s| (s.t, 1e3 * s.y[6])),
+                color,
+            )
+            .with(line, Marker::None),
+        );
+    }
+    let _ = writeln!(summary);
+    let a = Panel::new(
+        "(a) yaw rate in the first second, start at 0.1 m/s",
+        "t (s)",
+        "yaw rate dpsi/dt (rad/s)",
+        rate,
+    )
+    .legend(SeriesLabelPosition::UpperLeft);
+    let b = Panel::new(
+        "(b) forward gait started from rest (Xd0 = 0)",
+        "t (s)",
+        "v_x = dX/dt (mm/s)",
+        rest,
+    )
+    .legend(SeriesLabelPosition::UpperLeft);
+    Ok(Figure {
+        name: "paper_law",
+        title: "Where the paper's fin law (eqs. 6-10 as printed) fails, beside the default quasi-steady law".into(),
+        notes: vec![
+            "(a) Forward: f = 1 Hz, K_T = 20 deg; turning: f = 1.2 Hz, X_T = 20 deg. Under the paper's law nothing damps the yaw and the solver's step collapses.".into(),
+            "(b) From rest the paper's law gives no net thrust (AoA 90 deg at zero speed): the robot creeps backwards. The default law starts slowly.".into(),
+        ],
+        grid: (1, 2),
+        size: (1700, 720),
+        panels: vec![a, b],
+    })
+}
 
 /// Write every figure (PNG and SVG) into `out_dir`; returns the files written.
+///
+/// Also writes `summary.txt` (the numbers quoted in
+/// `docs/paper-comparison.md`) and `fig6_speed.csv` (the data of Fig. 6).
+/// The runs are spread over rayon's current thread pool.
 pub fn write_figures(out_dir: &Path, progress: bool) -> Result<Vec<PathBuf>, String> {
-    let _ = progress;
-    Err(format!("figures are not implemented yet ({})", out_dir.display()))
+    register_font();
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    let mut summary = String::from(
+        "# Numbers behind the figures (written by `boxfish figures`; see docs/paper-comparison.md)\n\n",
+    );
+    let mut files = Vec::new();
+    let points = fig6_points(progress);
+    let step = progress_bar(progress, 5, "figures");
+    let mut csv = String::new();
+    let mut figs = Vec::new();
+    figs.push(fig4(&mut summary)?);
+    step.inc(1);
+    figs.push(fig5(&mut summary)?);
+    step.inc(1);
+    figs.push(fig6(&points, &mut summary, &mut csv));
+    step.inc(1);
+    figs.push(fig7(&mut summary)?);
+    step.inc(1);
+    figs.push(paper_law_figure(&mut summary)?);
+    step.inc(1);
+    for fig in &figs {
+        files.extend(render(out_dir, fig)?);
+    }
+    step.finish_and_clear();
+    for (name, text) in [("summary.txt", &summary), ("fig6_speed.csv", &csv)] {
+        let p = out_dir.join(name);
+        std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+        files.push(p);
+    }
+    Ok(files)
 }

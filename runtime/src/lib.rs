@@ -9,8 +9,11 @@
 pub mod analysis;
 pub mod cpg;
 pub mod figures;
+pub mod metrics;
 pub mod model;
+pub mod output;
 pub mod reference;
 pub mod scenario;
 pub mod simulate;
 pub mod sweep;
+pub mod verify;

@@ -1,3 +1,7 @@
-fn main() {
-    println!("boxfish");
+//! The `boxfish` command line; see `boxfish --help` and [`cli`].
+
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::main()
 }

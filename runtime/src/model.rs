@@ -38,7 +38,9 @@ impl std::fmt::Display for DynamicsError {
                 "the pitch reached {:.4} deg, where the Euler angles are singular (M is not invertible at +-90 deg)",
                 theta.to_degrees()
             ),
-            DynamicsError::SingularMass => write!(f, "the mass matrix is singular (not positive definite)"),
+            DynamicsError::SingularMass => {
+                write!(f, "the mass matrix is singular (not positive definite)")
+            }
             DynamicsError::NonFinite { what } => write!(f, "{what} became NaN or infinite"),
         }
     }
@@ -65,7 +67,12 @@ pub fn split(y: &[f64; STATES]) -> ([f64; N], [f64; N], [f64; CPG_STATES]) {
 
 impl Model {
     /// Accelerations qdd from `M qdd = forcing + Q` at one state.
-    pub fn accelerations(&self, q: &[f64; N], qd: &[f64; N], s: &FinSignals) -> Result<[f64; N], DynamicsError> {
+    pub fn accelerations(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        s: &FinSignals,
+    ) -> Result<[f64; N], DynamicsError> {
         if q[4].cos().abs() < PITCH_SINGULARITY {
             return Err(DynamicsError::PitchSingular { theta: q[4] });
         }
@@ -76,22 +83,32 @@ impl Model {
         let mm = SMatrix::<f64, N, N>::from_fn(|i, j| m[i][j]);
         let rhs = SVector::<f64, N>::from_fn(|i, _| f[i] + g[i]);
         if !rhs.iter().all(|x| x.is_finite()) {
-            return Err(DynamicsError::NonFinite { what: "the generalized forces" });
+            return Err(DynamicsError::NonFinite {
+                what: "the generalized forces",
+            });
         }
         if !mm.iter().all(|x| x.is_finite()) {
-            return Err(DynamicsError::NonFinite { what: "the mass matrix" });
+            return Err(DynamicsError::NonFinite {
+                what: "the mass matrix",
+            });
         }
         let chol = mm.cholesky().ok_or(DynamicsError::SingularMass)?;
         let qdd = chol.solve(&rhs);
         let out: [f64; N] = std::array::from_fn(|i| qdd[i]);
         if !out.iter().all(|x| x.is_finite()) {
-            return Err(DynamicsError::NonFinite { what: "the accelerations" });
+            return Err(DynamicsError::NonFinite {
+                what: "the accelerations",
+            });
         }
         Ok(out)
     }
 
     /// The time derivative of the whole state under one gait.
-    pub fn derivative(&self, y: &[f64; STATES], gait: &Gait) -> Result<[f64; STATES], DynamicsError> {
+    pub fn derivative(
+        &self,
+        y: &[f64; STATES],
+        gait: &Gait,
+    ) -> Result<[f64; STATES], DynamicsError> {
         if !y.iter().all(|x| x.is_finite()) {
             return Err(DynamicsError::NonFinite { what: "the state" });
         }

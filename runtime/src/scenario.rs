@@ -12,7 +12,7 @@
 
 use std::fmt;
 
-use crate::cpg::{Gait, Gains, LEFT, RIGHT, Schedule, TAIL};
+use crate::cpg::{Gains, Gait, LEFT, RIGHT, Schedule, TAIL};
 use crate::model::{FinLaw, Model, Parameters};
 use crate::simulate::{Initial, Settings};
 use boxfish_generated::boxfish as generated;
@@ -46,7 +46,9 @@ impl fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
-const GAIT_NAMES: &[&str] = &["f", "f_L", "f_R", "f_T", "K_L", "K_R", "K_T", "X_L", "X_R", "X_T"];
+const GAIT_NAMES: &[&str] = &[
+    "f", "f_L", "f_R", "f_T", "K_L", "K_R", "K_T", "X_L", "X_R", "X_T",
+];
 const INITIAL_NAMES: &[&str] = &[
     "X0", "Y0", "Z0", "phi0", "theta0", "psi0", "Xd0", "Yd0", "Zd0", "phid0", "thetad0", "psid0",
 ];
@@ -77,7 +79,8 @@ impl Scenario {
         match name {
             "forward" => Some(Scenario {
                 name: "forward".into(),
-                description: "Forward gait of Fig. 4: f = 1 Hz, K_T = 20 deg, pectoral fins still".into(),
+                description: "Forward gait of Fig. 4: f = 1 Hz, K_T = 20 deg, pectoral fins still"
+                    .into(),
                 settings: Settings::default(),
                 gait: Gait::forward(1.0, 20f64.to_radians()),
                 changes: Vec::new(),
@@ -86,7 +89,8 @@ impl Scenario {
             }),
             "turning" => Some(Scenario {
                 name: "turning".into(),
-                description: "Turning gait of Fig. 5: f = 1.2 Hz, K_T = 20 deg, X_T = 20 deg".into(),
+                description: "Turning gait of Fig. 5: f = 1.2 Hz, K_T = 20 deg, X_T = 20 deg"
+                    .into(),
                 settings: Settings {
                     duration: 40.0,
                     ..Settings::default()
@@ -106,7 +110,9 @@ impl Scenario {
     /// entries with their time `t`.
     pub fn from_toml(path: &str, text: &str) -> Result<Scenario, ScenarioError> {
         let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            let line = e.span().map(|s| boxfish_model_spec::line_column(text, s.start).0);
+            let line = e
+                .span()
+                .map(|s| boxfish_model_spec::line_column(text, s.start).0);
             ScenarioError {
                 location: match line {
                     Some(l) => format!("{path}:{l}"),
@@ -124,21 +130,26 @@ impl Scenario {
             Some(_) => {
                 return Err(ScenarioError {
                     location: at("base"),
-                    message: "`base` must be the name of a built-in scenario, e.g. \"forward\"".into(),
+                    message: "`base` must be the name of a built-in scenario, e.g. \"forward\""
+                        .into(),
                 });
             }
             None => "forward".to_string(),
         };
         let mut sc = Scenario::builtin(&base).ok_or_else(|| ScenarioError {
             location: at("base"),
-            message: format!("unknown base scenario `{base}`; built-ins are {}", BUILTINS.join(", ")),
+            message: format!(
+                "unknown base scenario `{base}`; built-ins are {}",
+                BUILTINS.join(", ")
+            ),
         })?;
         sc.name = std::path::Path::new(path)
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("scenario")
             .to_string();
-        let mut changes: Vec<(f64, Vec<(String, f64, String)>)> = Vec::new();
+        type Change = (f64, Vec<(String, f64, String)>);
+        let mut changes: Vec<Change> = Vec::new();
         for (key, value) in &table {
             let loc = at(key);
             match (key.as_str(), value) {
@@ -172,7 +183,12 @@ impl Scenario {
                             } else if GAIT_NAMES.contains(&k.as_str()) {
                                 sets.push((k.clone(), x, kl));
                             } else {
-                                return Err(unknown(&kl, k, GAIT_NAMES, "a gait change sets only gait names; "));
+                                return Err(unknown(
+                                    &kl,
+                                    k,
+                                    GAIT_NAMES,
+                                    "a gait change sets only gait names; ",
+                                ));
                             }
                         }
                         let t = time.ok_or_else(|| ScenarioError {
@@ -185,7 +201,8 @@ impl Scenario {
                 ("gait_change", _) => {
                     return Err(ScenarioError {
                         location: loc,
-                        message: "`gait_change` must be an array of tables ([[gait_change]])".into(),
+                        message: "`gait_change` must be an array of tables ([[gait_change]])"
+                            .into(),
                     });
                 }
                 (_, toml::Value::Table(t)) => {
@@ -200,7 +217,10 @@ impl Scenario {
         let mut g = sc.gait;
         for (t, sets) in changes {
             for (k, x, loc) in sets {
-                apply_gait(&mut g, &k, x).map_err(|m| ScenarioError { location: loc, message: m })?;
+                apply_gait(&mut g, &k, x).map_err(|m| ScenarioError {
+                    location: loc,
+                    message: m,
+                })?;
             }
             sc.changes.push((t, g));
         }
@@ -208,7 +228,12 @@ impl Scenario {
         Ok(sc)
     }
 
-    fn set_value(&mut self, location: &str, key: &str, value: &toml::Value) -> Result<(), ScenarioError> {
+    fn set_value(
+        &mut self,
+        location: &str,
+        key: &str,
+        value: &toml::Value,
+    ) -> Result<(), ScenarioError> {
         let text = match value {
             toml::Value::String(s) => s.clone(),
             toml::Value::Integer(i) => i.to_string(),
@@ -246,11 +271,21 @@ impl Scenario {
         }
         let known = settable_names();
         if !known.contains(&name) {
-            return Err(unknown(location, name, &known, "valid names are the CPG parameters, initial state, solver settings, `force_law` and the model parameters; "));
+            return Err(unknown(
+                location,
+                name,
+                &known,
+                "valid names are the CPG parameters, initial state, solver settings, `force_law` and the model parameters; ",
+            ));
         }
-        let x: f64 = value.trim().parse().map_err(|_| err(format!("`{name}` needs a number, found `{value}`")))?;
+        let x: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| err(format!("`{name}` needs a number, found `{value}`")))?;
         if !x.is_finite() {
-            return Err(err(format!("`{name}` must be a finite number, found `{value}`")));
+            return Err(err(format!(
+                "`{name}` must be a finite number, found `{value}`"
+            )));
         }
         if GAIT_NAMES.contains(&name) {
             apply_gait(&mut self.gait, name, x).map_err(err)?;
@@ -294,33 +329,45 @@ impl Scenario {
             })
         };
         let s = &self.settings;
-        for (name, v) in [("duration", s.duration), ("rtol", s.rtol), ("atol", s.atol), ("output_interval", s.output_interval)] {
-            if !(v > 0.0) || !v.is_finite() {
+        for (name, v) in [
+            ("duration", s.duration),
+            ("rtol", s.rtol),
+            ("atol", s.atol),
+            ("output_interval", s.output_interval),
+        ] {
+            if v.is_nan() || v <= 0.0 || !v.is_finite() {
                 return err(format!("`{name}` must be positive, found {v}"));
             }
         }
         if s.rtol >= 1.0 {
             return err(format!("`rtol` must be below 1, found {}", s.rtol));
         }
-        for (t, g) in std::iter::once((0.0, &self.gait)).chain(self.changes.iter().map(|(t, g)| (*t, g))) {
+        for (t, g) in
+            std::iter::once((0.0, &self.gait)).chain(self.changes.iter().map(|(t, g)| (*t, g)))
+        {
             if !t.is_finite() || t < 0.0 {
                 return err(format!("a gait change time must be >= 0, found {t}"));
             }
             for (k, f) in ["f_L", "f_R", "f_T"].iter().zip(g.f) {
-                if !(f > 0.0) {
+                if f.is_nan() || f <= 0.0 {
                     return err(format!("frequency `{k}` must be positive, found {f} Hz"));
                 }
             }
         }
         let gains: &Gains = &self.model.gains;
-        if !(gains.gamma > 0.0) || !(gains.eta > 0.0) {
+        if gains.gamma.is_nan() || gains.gamma <= 0.0 || gains.eta.is_nan() || gains.eta <= 0.0 {
             return err("the CPG gains `gamma` and `eta` must be positive".into());
+        }
+        if let Err(e) = Schedule::new(self.gait, self.changes.clone()) {
+            return err(format!("invalid gait changes: {e}"));
         }
         let p: &Parameters = &self.model.params;
         for (name, v) in generated::PARAMETER_NAMES.iter().zip(p.values()) {
             let positive = name.starts_with("m_") || name.starts_with("I_");
-            if positive && !(v > 0.0) {
-                return err(format!("model parameter `{name}` (a mass or inertia) must be positive, found {v}"));
+            if positive && (v.is_nan() || v <= 0.0) {
+                return err(format!(
+                    "model parameter `{name}` (a mass or inertia) must be positive, found {v}"
+                ));
             }
         }
         Ok(())
@@ -336,8 +383,15 @@ impl Scenario {
         use std::fmt::Write;
         let mut s = String::new();
         let g = &self.gait;
-        let _ = writeln!(s, "# boxfish scenario, written by `boxfish`; rerun with `boxfish simulate THIS_FILE`.");
-        let _ = writeln!(s, "name = {:?}\ndescription = {:?}", self.name, self.description);
+        let _ = writeln!(
+            s,
+            "# boxfish scenario, written by `boxfish`; rerun with `boxfish simulate THIS_FILE`."
+        );
+        let _ = writeln!(
+            s,
+            "name = {:?}\ndescription = {:?}",
+            self.name, self.description
+        );
         let _ = writeln!(s, "force_law = {:?}\n", self.model.laws.fin_law.name());
         let st = &self.settings;
         let _ = writeln!(
@@ -353,14 +407,25 @@ impl Scenario {
         }
         let _ = writeln!(s, "\n[initial] # m, m/s, degrees, deg/s");
         for (i, n) in INITIAL_NAMES.iter().enumerate() {
-            let v = if i < 6 { self.initial.q[i] } else { self.initial.qd[i - 6] };
+            let v = if i < 6 {
+                self.initial.q[i]
+            } else {
+                self.initial.qd[i - 6]
+            };
             let v = if i % 6 >= 3 { v.to_degrees() } else { v };
             let _ = writeln!(s, "{n} = {v:?}");
         }
         let gn = &self.model.gains;
-        let _ = writeln!(s, "\n[cpg_gains]\ngamma = {:?}\neta = {:?}\nmu = {:?}", gn.gamma, gn.eta, gn.mu[0][1]);
+        let _ = writeln!(
+            s,
+            "\n[cpg_gains]\ngamma = {:?}\neta = {:?}\nmu = {:?}",
+            gn.gamma, gn.eta, gn.mu[0][1]
+        );
         let _ = writeln!(s, "\n[parameters] # SI, by spec name");
-        for (n, v) in generated::PARAMETER_NAMES.iter().zip(self.model.params.values()) {
+        for (n, v) in generated::PARAMETER_NAMES
+            .iter()
+            .zip(self.model.params.values())
+        {
             let _ = writeln!(s, "{n} = {v:?}");
         }
         s
@@ -390,13 +455,15 @@ fn number(v: &toml::Value) -> Option<f64> {
 
 /// The 1-based line where `key = ...` first appears, for messages.
 fn key_line(text: &str, key: &str) -> Option<usize> {
-    text.lines().position(|l| {
-        let l = l.trim_start();
-        l.strip_prefix(key).is_some_and(|rest| rest.trim_start().starts_with('='))
-            || l.trim() == format!("[{key}]")
-            || l.trim() == format!("[[{key}]]")
-    })
-    .map(|i| i + 1)
+    text.lines()
+        .position(|l| {
+            let l = l.trim_start();
+            l.strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+                || l.trim() == format!("[{key}]")
+                || l.trim() == format!("[[{key}]]")
+        })
+        .map(|i| i + 1)
 }
 
 fn unknown(location: &str, name: &str, known: &[&str], context: &str) -> ScenarioError {
@@ -419,7 +486,9 @@ fn apply_gait(g: &mut Gait, name: &str, x: f64) -> Result<(), String> {
     match name {
         "f" => g.f = [x; 3],
         _ => {
-            let (kind, which) = name.split_once('_').ok_or_else(|| format!("unknown gait name `{name}`"))?;
+            let (kind, which) = name
+                .split_once('_')
+                .ok_or_else(|| format!("unknown gait name `{name}`"))?;
             let i = fin(which);
             match kind {
                 "f" => g.f[i] = x,

@@ -7,6 +7,7 @@
 
 use std::cell::RefCell;
 
+use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::dop_shared::IntegrationError;
 use ode_solvers::{Dopri5, SVector, System};
 
@@ -87,7 +88,10 @@ impl std::fmt::Display for Cause {
                 "the step size collapsed (the solution is blowing up or the tolerances are too tight)"
             ),
             Cause::MaxStepsReached => write!(f, "the solver reached its step limit"),
-            Cause::Stiff => write!(f, "the problem became stiff (the explicit solver's stiffness test fired)"),
+            Cause::Stiff => write!(
+                f,
+                "the problem became stiff (the explicit solver's stiffness test fired)"
+            ),
         }
     }
 }
@@ -109,7 +113,9 @@ impl Failure {
             Cause::Dynamics(DynamicsError::PitchSingular { .. }) => {
                 "the robot pitched to the vertical; the Euler-angle model cannot pass +-90 deg"
             }
-            Cause::Dynamics(DynamicsError::SingularMass) => "a mass or inertia parameter is zero or negative",
+            Cause::Dynamics(DynamicsError::SingularMass) => {
+                "a mass or inertia parameter is zero or negative"
+            }
             _ => {
                 "the motion diverged; under the `paper` fin law this is a known defect of eqs. 6-10 (MODEL.md 9), \
                  otherwise check the parameters and the initial state"
@@ -214,20 +220,25 @@ pub fn run(
     let end = settings.duration;
     let dt = settings.output_interval;
     // Segment boundaries: gait switches inside (0, end), then end.
-    let mut bounds: Vec<f64> = schedule.switch_times().into_iter().filter(|&s| s > 0.0 && s < end).collect();
+    let mut bounds: Vec<f64> = schedule
+        .switch_times()
+        .into_iter()
+        .filter(|&s| s > 0.0 && s < end)
+        .collect();
     bounds.push(end);
     let mut t0 = 0.0;
     for t1 in bounds {
         let gait = *schedule.gait_at(t0);
-        let fail = |t: f64, state: [f64; STATES], cause: Cause, samples: Vec<Sample>, counts: Counts| {
-            Box::new(Failure {
-                t,
-                state,
-                cause,
-                partial: samples,
-                counts,
-            })
-        };
+        let fail =
+            |t: f64, state: [f64; STATES], cause: Cause, samples: Vec<Sample>, counts: Counts| {
+                Box::new(Failure {
+                    t,
+                    state,
+                    cause,
+                    partial: samples,
+                    counts,
+                })
+            };
         if samples.is_empty() {
             match sample(model, &gait, t0, y) {
                 Ok(s) => samples.push(s),
@@ -241,23 +252,35 @@ pub fn run(
             error: &error,
         };
         let y0 = State::from_fn(|i, _| y[i]);
-        // Output on the global grid k*dt: the solver's dense output starts at t0.
+        // Continuous output: samples on the global grid k*dt come from the
+        // solver's dense output, and the segment's last state is the exact
+        // end of its last step (plain output would extrapolate it).
         let mut stepper = Dopri5::new(segment, t0, t1, dt, y0, settings.rtol, settings.atol);
-        let result = stepper.integrate();
-        let xs = stepper.x_out().clone();
-        let ys = stepper.y_out().clone();
+        let mut dense = ContinuousOutputModel::default();
+        let result = stepper.integrate_with_continuous_output_model(&mut dense);
+        let end_state = stepper.y_out().last().cloned();
+        let reached = stepper.x_out().last().copied().unwrap_or(t0);
         drop(stepper);
         if let Ok(stats) = &result {
             counts.evaluations += u64::from(stats.num_eval);
             counts.accepted_steps += u64::from(stats.accepted_steps);
             counts.rejected_steps += u64::from(stats.rejected_steps);
         }
-        for (t, yv) in xs.iter().zip(ys.iter()).skip(1) {
+        let mut k = (t0 / dt + 1e-9).floor() as u64 + 1;
+        loop {
+            let t = k as f64 * dt;
+            if t > t1 + 1e-9 * dt || t > reached + 1e-12 {
+                break;
+            }
+            k += 1;
+            let Some(yv) = dense.evaluate(t.min(t1)) else {
+                break;
+            };
             let ya: [f64; STATES] = std::array::from_fn(|i| yv[i]);
             if !ya.iter().all(|v| v.is_finite()) {
                 break;
             }
-            match sample(model, &gait, *t, ya) {
+            match sample(model, &gait, t.min(t1), ya) {
                 Ok(s) => samples.push(s),
                 Err(_) => break,
             }
@@ -280,13 +303,31 @@ pub fn run(
             }
             Ok(_) => {}
         }
-        let Some(last) = ys.last() else {
+        let Some(last) = end_state else {
             return Err(fail(t0, y, Cause::StepSizeTooSmall, samples, counts));
         };
         y = std::array::from_fn(|i| last[i]);
+        // The exact end state replaces an interpolated sample at t1, and is
+        // appended when t1 is not on the output grid.
+        let at_end = samples
+            .last()
+            .is_some_and(|s| (s.t - t1).abs() <= 1e-9 * dt);
+        if at_end {
+            samples.pop();
+        }
+        match sample(model, &gait, t1, y) {
+            Ok(s) => samples.push(s),
+            Err(e) => return Err(fail(t1, y, Cause::Dynamics(e), samples, counts)),
+        }
         if !y.iter().all(|v| v.is_finite()) {
             let t = samples.last().map_or(t0, |s| s.t);
-            return Err(fail(t, y, Cause::Dynamics(DynamicsError::NonFinite { what: "the state" }), samples, counts));
+            return Err(fail(
+                t,
+                y,
+                Cause::Dynamics(DynamicsError::NonFinite { what: "the state" }),
+                samples,
+                counts,
+            ));
         }
         t0 = t1;
         progress(t1);

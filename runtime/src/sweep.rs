@@ -1,8 +1,58 @@
-//! Parameter sweeps (placeholder: being written).
+//! Parameter sweeps: one scenario run for every point of a grid, measured
+//! with [`crate::metrics`], one CSV row per run.
+//!
+//! - **Grid.** Each `--grid NAME=VALUES` is an axis, VALUES being
+//!   `start:stop:step` (inclusive stop, step > 0) or a list `a,b,c`. NAME is
+//!   any name [`Scenario::set`] accepts. The runs are the cartesian product of
+//!   the axes, the first axis varying slowest.
+//! - **Parallel.** `jobs` runs at a time on a local rayon pool (0: one per
+//!   core). Rows are written as runs finish, so their order is not the
+//!   grid's.
+//! - **Resumable.** Every row is written whole with one `write` call under a
+//!   lock, and flushed. Rerunning the same command skips the grid points
+//!   already in the file (matched on the grid values' text, failed rows
+//!   included: delete a row to rerun it); a partial last line, as a killed
+//!   process may leave, is dropped first. The file's header must be the one
+//!   this command writes, else the sweep refuses to touch it.
+//! - **Shards.** `shard = (i, n)` runs only the grid points whose index `k`
+//!   (0-based, in grid order) has `k % n == i - 1`, so `n` machines can share
+//!   a sweep. The shard files concatenate into the full table once their
+//!   repeated headers are dropped:
+//!   `cp shard1.csv all.csv; for f in shard2.csv shard3.csv; do tail -n +2 "$f" >> all.csv; done`.
+//! - **Failures.** A run that fails (an invalid value, a diverging
+//!   simulation, a run too short to measure) gets a `failed` row with its
+//!   one-line message and the sweep goes on.
+//!
+//! Duration: each run lasts the base scenario's `duration`. Steady speeds
+//! need long runs at low frequency (the quadratic drag makes the approach to
+//! the final speed slow): [`SWEEP_DURATION`] is what the speed sweeps of
+//! `docs/paper-comparison.md` use. Rows whose speed had not settled have an
+//! empty `steady_from_s`.
 
-use std::path::PathBuf;
+use std::collections::HashSet;
+use std::fs::{File, OpenOptions};
+use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
 
-use crate::scenario::Scenario;
+use rayon::prelude::*;
+
+use crate::cpg::TAIL;
+use crate::metrics::{self, Metrics};
+use crate::scenario::{Scenario, settable_names};
+use crate::simulate;
+
+/// Run length for speed sweeps, s **[choice]**: from the built-in 0.1 m/s
+/// start the speed approaches its final value slowly when that value is
+/// low (quadratic drag): at 0.5 Hz and K_T = 20 deg it is within 1 % after
+/// about 120 s, at K_T = 10 deg only after about 250 s (at 1 Hz after about
+/// 40 s). A 300 s run costs 0.1 to 0.5 s of CPU under the default law.
+pub const SWEEP_DURATION: f64 = 300.0;
+
+/// Most values one axis may have, and most runs one sweep may have.
+const MAX_AXIS_VALUES: usize = 100_000;
+const MAX_RUNS: usize = 10_000_000;
 
 /// What `boxfish sweep` asks for.
 #[derive(Debug, Clone)]
@@ -12,6 +62,7 @@ pub struct SweepArgs {
     /// `(NAME, values as text)` per `--grid NAME=VALUES`, in command-line order.
     pub grid: Vec<(String, Vec<String>)>,
     pub out: PathBuf,
+    /// Runs at a time; 0 means one per available core.
     pub jobs: usize,
     /// `Some((i, n))`: run only the i-th (1-based) of n disjoint parts.
     pub shard: Option<(usize, usize)>,
@@ -22,18 +73,531 @@ pub struct SweepArgs {
 /// Counts of a finished sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SweepReport {
+    /// Grid points in this shard (the whole grid without a shard).
     pub total: usize,
+    /// Points already in the output file, not run again.
     pub skipped: usize,
+    /// Points run now (ok or failed).
     pub ran: usize,
+    /// Of those, the runs that failed.
     pub failed: usize,
+    /// Of those, the runs that succeeded but whose speed had not settled
+    /// (empty `steady_from_s`: a longer `duration` is needed).
+    pub unsettled: usize,
 }
 
+/// The metric columns after the grid's, in order.
+pub const METRIC_COLUMNS: [&str; 12] = [
+    "mean_speed_m_s",
+    "mean_speed_bl_s",
+    "yaw_p2p_deg",
+    "sway_m",
+    "turning_radius_m",
+    "aoa_min_deg",
+    "aoa_max_deg",
+    "mean_thrust_n",
+    "steady_from_s",
+    "status",
+    "error",
+    "wall_s",
+];
+
 /// Parse `NAME=VALUES`, VALUES being `start:stop:step` or `a,b,c`.
+///
+/// A range's values are `start + k*step` up to `stop` inclusive (with a
+/// tolerance of 1e-6 steps for float rounding), printed with as many
+/// decimals as the most precise of the three numbers, so that the same
+/// command always writes the same text. A list's items are kept as text
+/// (e.g. `force_law=paper,quasi-steady`). The name and the values are
+/// checked against the scenario only when the sweep runs.
 pub fn parse_grid(spec: &str) -> Result<(String, Vec<String>), String> {
-    Err(format!("sweeps are not implemented yet (`{spec}`)"))
+    let (name, values) = spec
+        .split_once('=')
+        .ok_or_else(|| format!("`{spec}`: a grid is NAME=start:stop:step or NAME=a,b,c"))?;
+    let name = name.trim();
+    if name.is_empty() || name.contains(|c: char| c.is_whitespace() || c == ',' || c == '"') {
+        return Err(format!(
+            "`{spec}`: the grid needs a parameter name before `=`"
+        ));
+    }
+    let values = values.trim();
+    if values.is_empty() {
+        return Err(format!("`{spec}`: no values after `{name}=`"));
+    }
+    let out = if values.contains(':') {
+        parse_range(values).map_err(|e| format!("`{spec}`: {e}"))?
+    } else {
+        let items: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
+        if let Some(i) = items.iter().position(|v| v.is_empty()) {
+            return Err(format!("`{spec}`: value {} of the list is empty", i + 1));
+        }
+        if let Some(v) = items
+            .iter()
+            .find(|v| v.contains(|c: char| c == '"' || c.is_whitespace()))
+        {
+            return Err(format!("`{spec}`: the value `{v}` has a quote or a space"));
+        }
+        let mut seen = HashSet::new();
+        if let Some(v) = items.iter().find(|v| !seen.insert(v.as_str())) {
+            return Err(format!("`{spec}`: the value `{v}` is listed twice"));
+        }
+        if items.len() > MAX_AXIS_VALUES {
+            return Err(format!("`{spec}`: more than {MAX_AXIS_VALUES} values"));
+        }
+        items
+    };
+    Ok((name.to_string(), out))
+}
+
+fn parse_range(text: &str) -> Result<Vec<String>, String> {
+    let parts: Vec<&str> = text.split(':').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err("a range is start:stop:step (three numbers)".into());
+    }
+    let num = |what: &str, s: &str| -> Result<f64, String> {
+        let x: f64 = s
+            .parse()
+            .map_err(|_| format!("the range's {what} `{s}` is not a number"))?;
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(format!("the range's {what} `{s}` is not finite"))
+        }
+    };
+    let (start, stop, step) = (
+        num("start", parts[0])?,
+        num("stop", parts[1])?,
+        num("step", parts[2])?,
+    );
+    if step <= 0.0 {
+        return Err(format!("the step must be positive, found {}", parts[2]));
+    }
+    if stop < start {
+        return Err(format!(
+            "the stop {} is below the start {}",
+            parts[1], parts[0]
+        ));
+    }
+    let steps = ((stop - start) / step + 1e-6).floor();
+    if !(steps.is_finite() && steps < MAX_AXIS_VALUES as f64) {
+        return Err(format!("the range has more than {MAX_AXIS_VALUES} values"));
+    }
+    let decimals = parts.iter().map(|p| decimals(p)).max().unwrap_or(0);
+    let values = (0..=steps as usize)
+        .map(|k| {
+            let v = start + k as f64 * step;
+            let s = format!("{v:.decimals$}");
+            // No "-0.0" from rounding.
+            if s.parse::<f64>() == Ok(0.0) {
+                s.trim_start_matches('-').to_string()
+            } else {
+                s
+            }
+        })
+        .collect::<Vec<_>>();
+    let mut seen = HashSet::new();
+    if values.iter().any(|v| !seen.insert(v.clone())) {
+        return Err("the step is too small for the values to differ as printed".into());
+    }
+    Ok(values)
+}
+
+/// Decimals needed to print the number `s` as written (`0.25` -> 2,
+/// `1e-3` -> 3, `2.5e1` -> 0), at most 12.
+fn decimals(s: &str) -> usize {
+    let lower = s.to_ascii_lowercase();
+    let (mantissa, exp) = match lower.split_once('e') {
+        Some((m, e)) => (m.to_string(), e.parse::<i64>().unwrap_or(0)),
+        None => (lower.clone(), 0),
+    };
+    let frac = mantissa.split_once('.').map_or(0, |(_, f)| f.len()) as i64;
+    (frac - exp).clamp(0, 12) as usize
+}
+
+/// One grid point: the value text of every axis.
+type Point = Vec<String>;
+
+/// The grid's points in order (first axis slowest).
+fn points(grid: &[(String, Vec<String>)]) -> Vec<Point> {
+    let mut out: Vec<Point> = vec![Vec::new()];
+    for (_, values) in grid {
+        out = out
+            .into_iter()
+            .flat_map(|p| {
+                values.iter().map(move |v| {
+                    let mut q = p.clone();
+                    q.push(v.clone());
+                    q
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// The header line (with its newline) of a sweep over these axes.
+pub fn header(names: &[&str]) -> String {
+    let mut cols: Vec<String> = names.iter().map(|n| csv_field(n)).collect();
+    cols.extend(METRIC_COLUMNS.iter().map(|c| c.to_string()));
+    cols.join(",") + "\n"
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn quoted(s: &str) -> String {
+    format!("\"{}\"", s.replace('"', "\"\""))
+}
+
+/// Split one CSV line (no newline) into its fields, honouring quotes.
+pub fn split_csv_line(line: &str) -> Vec<String> {
+    let mut fields = Vec::new();
+    let mut cur = String::new();
+    let mut in_quotes = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, in_quotes) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => in_quotes = !in_quotes,
+            (',', false) => fields.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    fields.push(cur);
+    fields
+}
+
+/// What one run produced.
+enum Outcome {
+    Ok(Metrics),
+    Failed(String),
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Run one grid point from the base scenario.
+fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
+    let mut sc = base.clone();
+    for (n, v) in names.iter().zip(point) {
+        if let Err(e) = sc.set(n, v) {
+            return Outcome::Failed(one_line(&format!("{n}={v}: {}", e.message)));
+        }
+    }
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let schedule = sc.schedule();
+        let f = schedule.gait_at(sc.settings.duration).f[TAIL];
+        match simulate::run(&sc.model, &schedule, &sc.initial, &sc.settings, |_| {}) {
+            Ok(run) => match metrics::metrics(&run.samples, f) {
+                Ok(m) => Outcome::Ok(m),
+                Err(e) => Outcome::Failed(one_line(&e)),
+            },
+            Err(failure) => Outcome::Failed(one_line(&failure.to_string())),
+        }
+    }));
+    caught.unwrap_or_else(|p| {
+        let msg = p
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "unknown panic".into());
+        Outcome::Failed(one_line(&format!("the run panicked: {msg}")))
+    })
+}
+
+/// The CSV row (with its newline) of one finished run.
+fn row(point: &Point, outcome: &Outcome, wall_s: f64) -> String {
+    let mut cols: Vec<String> = point.iter().map(|v| csv_field(v)).collect();
+    match outcome {
+        Outcome::Ok(m) => {
+            cols.push(format!("{:.6}", m.mean_speed));
+            cols.push(format!("{:.6}", m.mean_speed_bl));
+            cols.push(format!("{:.4}", m.yaw_p2p.to_degrees()));
+            cols.push(format!("{:.6}", m.sway));
+            cols.push(
+                m.turning_radius
+                    .map_or(String::new(), |r| format!("{r:.5}")),
+            );
+            cols.push(format!("{:.3}", m.aoa_range.0.to_degrees()));
+            cols.push(format!("{:.3}", m.aoa_range.1.to_degrees()));
+            cols.push(format!("{:.6}", m.mean_thrust));
+            cols.push(m.steady_from.map_or(String::new(), |t| format!("{t:.2}")));
+            cols.push("ok".into());
+            cols.push(String::new());
+        }
+        Outcome::Failed(msg) => {
+            cols.extend(std::iter::repeat_n(String::new(), 9));
+            cols.push("failed".into());
+            cols.push(quoted(msg));
+        }
+    }
+    cols.push(format!("{wall_s:.3}"));
+    cols.join(",") + "\n"
+}
+
+/// Open the output for appending: create it with its header, or check the
+/// header of an existing file, drop a partial last line, and return the
+/// grid points it already holds.
+fn prepare_output(
+    path: &Path,
+    header: &str,
+    n_axes: usize,
+) -> Result<(File, HashSet<Point>), String> {
+    let shown = path.display();
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create the folder {}: {e}", dir.display()))?;
+    }
+    let mut file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map_err(|e| format!("cannot open {shown}: {e}"))?;
+    let mut bytes = Vec::new();
+    file.read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {shown}: {e}"))?;
+    let mut done = HashSet::new();
+    // Everything up to the last newline is whole; what follows is a torn row.
+    let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if whole == 0 {
+        // Empty, or only a torn header: start afresh if it is ours.
+        if !header.as_bytes().starts_with(&bytes) {
+            return Err(format!(
+                "{shown} exists and is not a sweep file of this grid (it starts `{}`); choose another output or remove it",
+                one_line(&String::from_utf8_lossy(&bytes))
+                    .chars()
+                    .take(120)
+                    .collect::<String>()
+            ));
+        }
+        file.set_len(0)
+            .map_err(|e| format!("cannot truncate {shown}: {e}"))?;
+        file.seek(SeekFrom::Start(0))
+            .map_err(|e| format!("cannot write {shown}: {e}"))?;
+        file.write_all(header.as_bytes())
+            .map_err(|e| format!("cannot write {shown}: {e}"))?;
+        return Ok((file, done));
+    }
+    let text = std::str::from_utf8(&bytes[..whole])
+        .map_err(|_| format!("{shown} is not a text file; choose another output or remove it"))?;
+    let mut lines = text.split_inclusive('\n');
+    let first = lines.next().unwrap_or_default();
+    if first != header {
+        return Err(format!(
+            "{shown} has another header than this sweep:\n  file:  {}\n  sweep: {}\nthe grid names must be the same, in the same order; choose another output or remove it",
+            first.trim_end(),
+            header.trim_end()
+        ));
+    }
+    let n_cols = n_axes + METRIC_COLUMNS.len();
+    for (i, line) in lines.enumerate() {
+        let body = line.trim_end_matches(['\n', '\r']);
+        if body.is_empty() {
+            continue;
+        }
+        let fields = split_csv_line(body);
+        if fields.len() != n_cols {
+            return Err(format!(
+                "{shown}:{}: a row with {} columns instead of {n_cols}; the file was edited or is not from this sweep",
+                i + 2,
+                fields.len()
+            ));
+        }
+        done.insert(fields[..n_axes].to_vec());
+    }
+    if whole < bytes.len() {
+        file.set_len(whole as u64)
+            .map_err(|e| format!("cannot drop the partial last line of {shown}: {e}"))?;
+    }
+    file.seek(SeekFrom::End(0))
+        .map_err(|e| format!("cannot write {shown}: {e}"))?;
+    Ok((file, done))
 }
 
 /// Run a sweep.
 pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
-    Err(format!("sweeps are not implemented yet ({} grid axes)", args.grid.len()))
+    if args.grid.is_empty() {
+        return Err("a sweep needs at least one grid axis (--grid NAME=VALUES)".into());
+    }
+    let names: Vec<&str> = args.grid.iter().map(|(n, _)| n.as_str()).collect();
+    let known = settable_names();
+    for (i, (name, values)) in args.grid.iter().enumerate() {
+        if names[..i].contains(&name.as_str()) {
+            return Err(format!("the grid names `{name}` twice"));
+        }
+        if name != "force_law" && !known.contains(&name.as_str()) {
+            let hint = boxfish_model_spec::nearest(name, known.iter().copied())
+                .map_or(String::new(), |n| format!("; did you mean `{n}`?"));
+            return Err(format!("the grid sweeps an unknown name `{name}`{hint}"));
+        }
+        if values.is_empty() {
+            return Err(format!("the grid axis `{name}` has no values"));
+        }
+    }
+    let n_runs = args
+        .grid
+        .iter()
+        .try_fold(1usize, |acc, (_, v)| acc.checked_mul(v.len()));
+    match n_runs {
+        Some(n) if n <= MAX_RUNS => {}
+        _ => return Err(format!("the grid has more than {MAX_RUNS} points")),
+    }
+    let (shard_i, shard_n) = args.shard.unwrap_or((1, 1));
+    if shard_n == 0 || shard_i == 0 || shard_i > shard_n {
+        return Err(format!("--shard {shard_i}/{shard_n}: needs 1 <= I <= N"));
+    }
+    let mine: Vec<Point> = points(&args.grid)
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| k % shard_n == shard_i - 1)
+        .map(|(_, p)| p)
+        .collect();
+    let head = header(&names);
+    let (file, done) = prepare_output(&args.out, &head, names.len())?;
+    let pending: Vec<&Point> = mine.iter().filter(|p| !done.contains(*p)).collect();
+    let report = SweepReport {
+        total: mine.len(),
+        skipped: mine.len() - pending.len(),
+        ..SweepReport::default()
+    };
+    if pending.is_empty() {
+        return Ok(report);
+    }
+
+    let bar = if args.progress && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::with_draw_target(
+            Some(pending.len() as u64),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "sweep {bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta} {msg}",
+        ) {
+            b.set_style(style);
+        }
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+
+    let jobs = if args.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        args.jobs
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
+
+    struct Sink {
+        file: File,
+        report: SweepReport,
+        error: Option<String>,
+    }
+    let sink = Mutex::new(Sink {
+        file,
+        report,
+        error: None,
+    });
+    let out = args.out.display().to_string();
+    pool.install(|| {
+        pending.par_iter().for_each(|point| {
+            if sink.lock().map(|s| s.error.is_some()).unwrap_or(true) {
+                return;
+            }
+            let start = Instant::now();
+            let outcome = run_point(&args.base, &names, point);
+            let line = row(point, &outcome, start.elapsed().as_secs_f64());
+            let Ok(mut s) = sink.lock() else { return };
+            if s.error.is_some() {
+                return;
+            }
+            // One write of the whole row, then flush: a killed sweep leaves
+            // at most one partial line, which the next run drops.
+            if let Err(e) = s
+                .file
+                .write_all(line.as_bytes())
+                .and_then(|_| s.file.flush())
+            {
+                s.error = Some(format!("cannot write a row to {out}: {e}"));
+                return;
+            }
+            s.report.ran += 1;
+            match &outcome {
+                Outcome::Failed(_) => s.report.failed += 1,
+                Outcome::Ok(m) if m.steady_from.is_none() => s.report.unsettled += 1,
+                Outcome::Ok(_) => {}
+            }
+            if s.report.failed > 0 {
+                bar.set_message(format!("({} failed)", s.report.failed));
+            }
+            bar.inc(1);
+        });
+    });
+    bar.finish_and_clear();
+    let sink = sink
+        .into_inner()
+        .map_err(|_| "a sweep worker panicked while writing".to_string())?;
+    match sink.error {
+        Some(e) => Err(e),
+        None => Ok(sink.report),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimals_follow_the_written_number() {
+        assert_eq!(decimals("0.25"), 2);
+        assert_eq!(decimals("3"), 0);
+        assert_eq!(decimals("1e-3"), 3);
+        assert_eq!(decimals("2.5e1"), 0);
+        assert_eq!(decimals("1.25E-1"), 3);
+    }
+
+    #[test]
+    fn points_are_the_product_first_axis_slowest() {
+        let g = vec![
+            ("a".to_string(), vec!["1".to_string(), "2".to_string()]),
+            (
+                "b".to_string(),
+                vec!["x".to_string(), "y".to_string(), "z".to_string()],
+            ),
+        ];
+        let p = points(&g);
+        assert_eq!(p.len(), 6);
+        assert_eq!(p[0], ["1", "x"]);
+        assert_eq!(p[1], ["1", "y"]);
+        assert_eq!(p[5], ["2", "z"]);
+    }
+
+    #[test]
+    fn csv_lines_round_trip_quotes_and_commas() {
+        let point = vec!["0.5".to_string(), "paper".to_string()];
+        let line = row(
+            &point,
+            &Outcome::Failed("it \"blew\" up, at t = 1 s".into()),
+            0.25,
+        );
+        let fields = split_csv_line(line.trim_end());
+        assert_eq!(fields.len(), 2 + METRIC_COLUMNS.len());
+        assert_eq!(fields[0], "0.5");
+        assert_eq!(fields[2 + 9], "failed");
+        assert_eq!(fields[2 + 10], "it \"blew\" up, at t = 1 s");
+        assert_eq!(fields[2 + 11], "0.250");
+        assert_eq!(split_csv_line("a,\"b,c\",,d"), ["a", "b,c", "", "d"]);
+    }
 }

@@ -1,0 +1,814 @@
+//! The `boxfish` command line: argument parsing (clap) and the subcommands.
+//!
+//! Exit status: 0 on success, 2 for an input error (a bad flag, name, value,
+//! scenario file or output path, found before anything runs), 1 when a run
+//! fails (numerically, or a file cannot be written) or `verify` finds a
+//! mismatch.
+
+use std::ffi::OsString;
+use std::fmt;
+use std::io::{self, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use boxfish::cpg::Schedule;
+use boxfish::model::FinLaw;
+use boxfish::output::{self, Summary};
+use boxfish::scenario::{self, Scenario, ScenarioError};
+use boxfish::simulate;
+use boxfish::sweep::{self, SweepArgs};
+use boxfish::verify;
+use boxfish_generated::boxfish as generated;
+
+/// Why a command did not succeed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CliError {
+    /// Bad input, found before anything ran: exit status 2.
+    Input(String),
+    /// A run failed or its results could not be written: exit status 1.
+    Failed(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Failed(_) => 1,
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Input(m) | CliError::Failed(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl From<ScenarioError> for CliError {
+    fn from(e: ScenarioError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+const ABOUT: &str = "Simulate the CPG-driven boxfish robot with equations of motion generated from its spec, and check them.";
+
+const LONG_ABOUT: &str = "\
+Simulate the CPG-driven ostraciiform robot fish of \"Dynamic Modeling of an Ostraciiform Robotic Fish \
+Based on Angle of Attack Theory\": a rigid body with two pectoral fins and a tail, whose joint angles \
+follow a central pattern generator (eq. 1). The equations of motion M(q, u) qdd = f + Q are derived \
+symbolically at build time from model-spec/specs/boxfish.toml; `boxfish verify` checks them against an \
+independent numeric Euler-Lagrange reference.
+
+Without a subcommand, `boxfish` runs `boxfish simulate forward` and prints a summary.
+
+Frames and units: earth frame X forward (at the start), Y to starboard, Z down; body frame x_b forward, \
+y_b starboard, z_b down; orientation R = Rz(psi) Ry(theta) Rx(phi) (yaw, pitch, roll). At the interface \
+(flags, scenario files) angles are in degrees and initial angular rates in deg/s, frequencies in Hz, \
+everything else SI. Output files are SI with angles in radians.
+
+Fin force laws (`--set force_law=...`, MODEL.md 3):
+  quasi-steady  (default) flat plate in the flow each fin actually sees, four-quadrant angle of attack;
+                agrees with the paper's eqs. 6-9 where the paper's assumptions hold, well-posed everywhere.
+  paper         eqs. 6-10 as printed. The robot cannot start from rest under it, and the turning gait
+                diverges within about a second (MODEL.md 9): the run then fails cleanly with status 1.
+
+Exit status: 0 success; 1 a run failed (numerically or writing a file) or verify found a mismatch; \
+2 bad input (flag, name, value, scenario file, output folder).";
+
+#[derive(Parser, Debug)]
+#[command(name = "boxfish", version, about = ABOUT, long_about = LONG_ABOUT)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate a gait: a built-in scenario or a scenario file, with overrides.
+    Simulate(SimulateArgs),
+    /// Check the generated equations against the numeric reference at random states.
+    Verify(VerifyArgs),
+    /// Print the generated equations (Markdown with LaTeX math) or their Rust source.
+    Equations(EquationsArgs),
+    /// Run a scenario over a grid of parameter values, one CSV row per run.
+    Sweep(SweepCliArgs),
+    /// Write the paper's figures (PNG and SVG).
+    Figures(FiguresArgs),
+}
+
+#[derive(Args, Debug, Default, Clone)]
+pub struct SimulateArgs {
+    /// Built-in scenario (`forward`: Fig. 4, `turning`: Fig. 5) or the path of a scenario file (TOML).
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: Option<String>,
+    /// Simulated time, s (shorthand for `--set duration=S`).
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
+    pub duration: Option<String>,
+    /// Relative tolerance of the solver (shorthand for `--set rtol=X`).
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
+    pub rtol: Option<String>,
+    /// Absolute tolerance of the solver (shorthand for `--set atol=X`).
+    #[arg(long, value_name = "X", allow_negative_numbers = true)]
+    pub atol: Option<String>,
+    /// Override one setting, gait or model parameter; repeatable, applied in order (`--help` lists the names).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Write every output sample to this CSV file (and the scenario to STEM.scenario.toml beside it).
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    /// Write the run's summary as JSON to this file, or to standard output with `-`.
+    #[arg(long, value_name = "FILE.json|-")]
+    pub summary: Option<String>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct VerifyArgs {
+    /// Number of random states.
+    #[arg(long, default_value_t = 100, value_name = "N")]
+    pub samples: usize,
+    /// Seed of the random states (the same seed gives the same states).
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub seed: u64,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// The generated Rust module.
+    Rust,
+    /// Markdown with LaTeX math.
+    #[value(alias = "markdown", alias = "md")]
+    Latex,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelName {
+    /// The boxfish robot.
+    Boxfish,
+    /// The cart with a driven arm (the generator's closed-form test case).
+    #[value(name = "cart_arm", alias = "cart-arm")]
+    CartArm,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct EquationsArgs {
+    #[arg(long, value_enum, default_value_t = Format::Latex)]
+    pub format: Format,
+    #[arg(long, value_enum, default_value_t = ModelName::Boxfish)]
+    pub model: ModelName,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct SweepCliArgs {
+    /// Built-in scenario or scenario file every run starts from.
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: Option<String>,
+    /// Override the base scenario before the sweep (as for `simulate`); repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// One axis of the grid: `NAME=start:stop:step` or `NAME=a,b,c`; repeatable (the grid is their product).
+    #[arg(long, value_name = "NAME=VALUES", required = true)]
+    pub grid: Vec<String>,
+    /// The CSV file of results, one row per run.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: PathBuf,
+    /// Runs at a time (default and 0: one per CPU core).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Run only part I of N disjoint parts of the grid (1-based), e.g. `--shard 2/4`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct FiguresArgs {
+    /// Folder to write the figures into (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "figures")]
+    pub out: PathBuf,
+}
+
+/// The clap command with the help that depends on the model (settable names).
+pub fn command() -> clap::Command {
+    Cli::command().mut_subcommand("simulate", |c| c.after_long_help(simulate_help()))
+}
+
+/// Parse arguments (clap's own errors exit with status 2, `--help` with 0).
+pub fn parse_from<I, T>(args: I) -> Result<Cli, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let matches = command().try_get_matches_from(args)?;
+    Cli::from_arg_matches(&matches)
+}
+
+/// Entry point of the binary.
+pub fn main() -> ExitCode {
+    let cli = match parse_from(std::env::args_os()) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            say(&format!("error: {e}"));
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+/// Run a parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        None => {
+            simulate_command(&SimulateArgs::default())?;
+            say("(`boxfish --help` lists the commands; `boxfish simulate --help` the settings.)");
+            Ok(())
+        }
+        Some(Command::Simulate(a)) => simulate_command(&a),
+        Some(Command::Verify(a)) => verify_command(&a),
+        Some(Command::Equations(a)) => equations_command(&a),
+        Some(Command::Sweep(a)) => sweep_command(&a),
+        Some(Command::Figures(a)) => figures_command(&a),
+    }
+}
+
+// ------------------------------------------------------------------ helpers
+
+/// A line on standard error; a closed stderr is not worth a panic.
+fn say(text: &str) {
+    let _ = writeln!(io::stderr().lock(), "{text}");
+}
+
+/// Text on standard output; a closed pipe (`| head`) ends quietly.
+fn print_out(text: &str) -> Result<(), CliError> {
+    let mut out = io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::Failed(format!(
+            "cannot write to standard output: {e}"
+        ))),
+    }
+}
+
+/// Apply `--set NAME=VALUE` items in order.
+fn apply_sets(sc: &mut Scenario, sets: &[String]) -> Result<(), CliError> {
+    for item in sets {
+        let Some((name, value)) = item.split_once('=') else {
+            return Err(CliError::Input(format!(
+                "--set `{item}`: expected NAME=VALUE, e.g. `--set K_T=30` (tail amplitude 30 deg); \
+                 `boxfish simulate --help` lists the names"
+            )));
+        };
+        sc.set(name.trim(), value.trim()).map_err(|mut e| {
+            e.location = format!("--set {item}");
+            CliError::from(e)
+        })?;
+    }
+    Ok(())
+}
+
+/// An output file's folder must exist before a run starts.
+fn check_output_path(path: &Path, flag: &str) -> Result<(), CliError> {
+    let shown = path.display();
+    if path.file_name().is_none() || path.is_dir() {
+        return Err(CliError::Input(format!(
+            "{flag} {shown}: expected a file path, not a folder"
+        )));
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(CliError::Input(format!(
+            "{flag} {shown}: the folder `{}` does not exist (boxfish does not create folders for output files; create it first)",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+fn write_file(
+    path: &Path,
+    what: &str,
+    f: impl FnOnce(&mut io::BufWriter<std::fs::File>) -> io::Result<()>,
+) -> Result<(), CliError> {
+    output::write_atomically(path, f)
+        .map_err(|e| CliError::Failed(format!("cannot write the {what} {}: {e}", path.display())))
+}
+
+fn progress_bar(enabled: bool, duration: f64, what: &str) -> ProgressBar {
+    if !enabled {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new((duration * 1000.0).round().max(1.0) as u64);
+    let style = ProgressStyle::with_template(
+        "{spinner} {msg} [{elapsed_precise}] {wide_bar} {pos}/{len} ms simulated",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar());
+    pb.set_style(style);
+    pb.set_message(what.to_string());
+    pb.enable_steady_tick(Duration::from_millis(120));
+    pb
+}
+
+// ----------------------------------------------------------------- simulate
+
+/// The human summary of a run.
+pub fn human_summary(s: &Summary) -> String {
+    let mut out = String::new();
+    let state = |name: &str| {
+        s.final_state
+            .0
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(f64::NAN, |(_, v)| *v)
+    };
+    out.push_str(&format!(
+        "boxfish simulate {} ({} fin law): {}\n",
+        s.scenario, s.force_law, s.description
+    ));
+    out.push_str(&format!(
+        "  final time           {:.3} s ({} samples)\n",
+        s.t_final, s.samples
+    ));
+    out.push_str(&format!(
+        "  final position       X = {:.4} m, Y = {:.4} m, Z = {:.4} m, yaw {:.2} deg\n",
+        state("X"),
+        state("Y"),
+        state("Z"),
+        state("psi").to_degrees()
+    ));
+    if let Some(m) = &s.metrics {
+        out.push_str(&format!(
+            "  distance             {:.4} m from the start, path {:.4} m\n",
+            m.displacement, m.path_length
+        ));
+        out.push_str(&format!(
+            "  forward speed        {:.4} m/s (mean body-frame v_x over the last {:.3} s)\n",
+            m.mean_forward_speed, m.window_s
+        ));
+        out.push_str(&format!(
+            "  yaw                  {:.3} deg peak-to-peak, mean rate {:.3} deg/s (last {:.3} s)\n",
+            m.yaw_peak_to_peak.to_degrees(),
+            m.mean_yaw_rate.to_degrees(),
+            m.window_s
+        ));
+        out.push_str(&format!(
+            "  tail angle of attack {:.2} .. {:.2} deg (last {:.3} s)\n",
+            m.tail_aoa_min.to_degrees(),
+            m.tail_aoa_max.to_degrees(),
+            m.window_s
+        ));
+    }
+    out.push_str(&format!(
+        "  solver               {} steps ({} rejected), {} evaluations, rtol {:e}, atol {:e}\n",
+        s.steps, s.rejected_steps, s.evaluations, s.rtol, s.atol
+    ));
+    out.push_str(&format!("  wall time            {:.3} s\n", s.wall_time_s));
+    out
+}
+
+/// Where the summary goes.
+enum SummaryTarget {
+    Stdout,
+    File(PathBuf),
+}
+
+/// The largest number of output samples a run may keep in memory.
+const MAX_SAMPLES: f64 = 2e7;
+
+fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
+    // 1. The scenario, every override, and every output path: input errors
+    //    are all found before the run starts.
+    let mut sc = scenario::load(a.scenario.as_deref())?;
+    apply_sets(&mut sc, &a.set)?;
+    for (flag, name, value) in [
+        ("--duration", "duration", &a.duration),
+        ("--rtol", "rtol", &a.rtol),
+        ("--atol", "atol", &a.atol),
+    ] {
+        if let Some(v) = value {
+            sc.set(name, v).map_err(|mut e| {
+                e.location = format!("{flag} {v}");
+                CliError::from(e)
+            })?;
+        }
+    }
+    let schedule = Schedule::new(sc.gait, sc.changes.clone()).map_err(|e| {
+        CliError::Input(format!(
+            "scenario `{}`: the gait changes are not usable: {e}",
+            sc.name
+        ))
+    })?;
+    let st = sc.settings;
+    if st.duration / st.output_interval > MAX_SAMPLES {
+        return Err(CliError::Input(format!(
+            "a duration of {:?} s with output_interval = {:?} s would keep {:.1e} samples (at most {MAX_SAMPLES:.0e}); \
+             raise `output_interval` or shorten the run",
+            st.duration,
+            st.output_interval,
+            st.duration / st.output_interval
+        )));
+    }
+    if let Some(p) = &a.out {
+        check_output_path(p, "--out")?;
+    }
+    let summary_target = match a.summary.as_deref() {
+        None => None,
+        Some("-") => Some(SummaryTarget::Stdout),
+        Some(p) => {
+            let p = PathBuf::from(p);
+            check_output_path(&p, "--summary")?;
+            if a.out.as_deref() == Some(p.as_path()) {
+                return Err(CliError::Input(format!(
+                    "--out and --summary both name {}",
+                    p.display()
+                )));
+            }
+            Some(SummaryTarget::File(p))
+        }
+    };
+
+    // 2. The run. The progress bar (a terminal only) advances per gait segment.
+    let pb = progress_bar(
+        io::stderr().is_terminal(),
+        st.duration,
+        &format!("simulating {}", sc.name),
+    );
+    let start = Instant::now();
+    let result = simulate::run(&sc.model, &schedule, &sc.initial, &st, |t| {
+        pb.set_position((t * 1000.0).round() as u64);
+    });
+    let wall = start.elapsed().as_secs_f64();
+    pb.finish_and_clear();
+    let scenario_path = a.out.as_deref().map(|p| output::beside(p, "scenario.toml"));
+
+    // 3. Failure: the samples so far go to STEM.partial.csv, no summary.
+    let run = match result {
+        Ok(run) => run,
+        Err(failure) => {
+            let mut msg = failure.to_string();
+            if let Some(out) = &a.out {
+                let (rows, _) = output::rows(&failure.partial, &sc.model, st.output_interval);
+                let partial = output::beside(out, "partial.csv");
+                write_file(&partial, "partial CSV", |w| output::write_csv(w, &rows))?;
+                msg.push_str(&format!(
+                    "\n  the {} samples up to t = {:.3} s were written to {} (not to {}); no summary was written.",
+                    rows.len(),
+                    rows.last().map_or(0.0, |r| r[0]),
+                    partial.display(),
+                    out.display()
+                ));
+                if let Some(sp) = &scenario_path {
+                    write_file(sp, "scenario file", |w| {
+                        w.write_all(sc.to_toml().as_bytes())
+                    })?;
+                    msg.push_str(&format!(
+                        "\n  rerun it with `boxfish simulate {}`.",
+                        sp.display()
+                    ));
+                }
+            } else {
+                msg.push_str("\n  (with --out FILE.csv the samples up to the failure are kept in FILE.partial.csv)");
+            }
+            return Err(CliError::Failed(msg));
+        }
+    };
+
+    // 4. Success: nothing non-finite may reach a file.
+    let (rows, bad) = output::rows(&run.samples, &sc.model, st.output_interval);
+    let summary = Summary::new(&sc, &run.samples, &run.counts, wall).ok_or_else(|| {
+        CliError::Failed("the run produced no samples (a bug; please report it)".into())
+    })?;
+    let bad = bad.map(|b| b.to_string()).or_else(|| summary.non_finite());
+    if let Some(bad) = bad {
+        let mut msg = format!(
+            "internal error: a value to be written is not finite ({bad}); this is a bug, please report it"
+        );
+        if let Some(out) = &a.out {
+            let partial = output::beside(out, "partial.csv");
+            write_file(&partial, "partial CSV", |w| output::write_csv(w, &rows))?;
+            msg.push_str(&format!(
+                "; the {} finite rows before it are in {}",
+                rows.len(),
+                partial.display()
+            ));
+        }
+        return Err(CliError::Failed(msg));
+    }
+    let mut wrote = Vec::new();
+    if let Some(out) = &a.out {
+        write_file(out, "CSV file", |w| output::write_csv(w, &rows))?;
+        wrote.push(format!("{} ({} rows)", out.display(), rows.len()));
+    }
+    if let Some(sp) = &scenario_path {
+        write_file(sp, "scenario file", |w| {
+            w.write_all(sc.to_toml().as_bytes())
+        })?;
+        wrote.push(sp.display().to_string());
+    }
+    let human = human_summary(&summary);
+    match &summary_target {
+        Some(SummaryTarget::Stdout) => {
+            print_out(&(summary.to_json() + "\n"))?;
+            say(&human);
+        }
+        Some(SummaryTarget::File(p)) => {
+            write_file(p, "summary", |w| writeln!(w, "{}", summary.to_json()))?;
+            wrote.push(p.display().to_string());
+            print_out(&human)?;
+        }
+        None => print_out(&human)?,
+    }
+    if !wrote.is_empty() {
+        say(&format!("wrote {}", wrote.join(", ")));
+    }
+    Ok(())
+}
+
+/// A number with at most 6 significant digits, for help texts.
+fn short(x: f64) -> String {
+    let trim = |m: &str| -> String {
+        if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            m.to_string()
+        }
+    };
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    if (1e-3..1e6).contains(&x.abs()) {
+        let digits = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+        trim(&format!("{x:.digits$}"))
+    } else {
+        let s = format!("{x:.5e}");
+        match s.split_once('e') {
+            Some((m, e)) => format!("{}e{e}", trim(m)),
+            None => s,
+        }
+    }
+}
+
+/// What a settable name means, with its unit at the interface.
+fn describe(name: &str) -> String {
+    let fin = |s: &str| match s {
+        "L" => "left pectoral fin",
+        "R" => "right pectoral fin",
+        _ => "tail",
+    };
+    if let Some(i) = generated::PARAMETER_NAMES.iter().position(|n| *n == name) {
+        let default = generated::Parameters::default().values()[i];
+        return format!(
+            "{} [{}], default {}",
+            generated::PARAMETER_DOCS[i],
+            generated::PARAMETER_UNITS[i],
+            short(default)
+        );
+    }
+    match name {
+        "f" => "frequency of all three oscillators, Hz".into(),
+        "duration" => "simulated time, s".into(),
+        "rtol" => "relative tolerance of the solver (Dormand-Prince 5(4))".into(),
+        "atol" => "absolute tolerance of the solver".into(),
+        "output_interval" => "spacing of the output samples, s".into(),
+        "gamma" => "CPG amplitude filter gain, 1/s".into(),
+        "eta" => "CPG offset filter gain, 1/s".into(),
+        "mu" => "CPG phase coupling between every pair of oscillators, 1/s".into(),
+        "force_law" => format!("fin force law: {}", FinLaw::NAMES.join(" | ")),
+        _ => {
+            if let Some((kind, which)) = name.split_once('_') {
+                match kind {
+                    "f" => return format!("frequency of the {}, Hz", fin(which)),
+                    "K" => return format!("amplitude of the {}, deg", fin(which)),
+                    "X" => return format!("offset of the {}, deg", fin(which)),
+                    _ => {}
+                }
+            }
+            let initial = [
+                ("X0", "initial X, m"),
+                ("Y0", "initial Y, m"),
+                ("Z0", "initial Z (down), m"),
+                ("phi0", "initial roll, deg"),
+                ("theta0", "initial pitch, deg"),
+                ("psi0", "initial yaw, deg"),
+                ("Xd0", "initial rate of X, m/s"),
+                ("Yd0", "initial rate of Y, m/s"),
+                ("Zd0", "initial rate of Z, m/s"),
+                ("phid0", "initial roll rate, deg/s"),
+                ("thetad0", "initial pitch rate, deg/s"),
+                ("psid0", "initial yaw rate, deg/s"),
+            ];
+            initial
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map_or(String::new(), |(_, d)| d.to_string())
+        }
+    }
+}
+
+fn simulate_help() -> String {
+    let mut s = String::new();
+    s.push_str(
+        "Examples:\n  boxfish simulate                                  # forward gait, 20 s, summary on screen\n  \
+         boxfish simulate turning --duration 10 --out turn.csv --summary turn.json\n  \
+         boxfish simulate forward --set f=2 --set K_T=30 --set force_law=paper --out fast.csv\n  \
+         boxfish simulate my_gait.toml --summary -          # JSON summary on standard output\n\n",
+    );
+    s.push_str(
+        "Scenario files: TOML, every key one of the names below (at the top level or in any table such as \
+         [gait], [initial], [parameters]), `base = \"forward\"` to start from a built-in, and [[gait_change]] \
+         tables with their time `t` (s) and gait names. `--out run.csv` also writes run.scenario.toml beside it: \
+         `boxfish simulate run.scenario.toml` reproduces the run exactly.\n\n",
+    );
+    s.push_str(
+        "Units at the interface: angles in degrees, initial angular rates in deg/s, frequencies in Hz, \
+         everything else SI. Names (for --set and scenario files):\n",
+    );
+    let names = scenario::settable_names();
+    let w = names.iter().map(|n| n.len()).max().unwrap_or(8);
+    for n in names {
+        s.push_str(&format!("  {n:<w$}  {}\n", describe(n)));
+    }
+    s.push_str(
+        "\nOutputs: one CSV row per output sample (every `output_interval` s, from t = 0), SI units and radians. \
+         Upper-case X, Y, Z are earth axes, lower-case x, y, z body axes. Columns:\n",
+    );
+    for (name, unit, doc) in output::columns() {
+        s.push_str(&format!("  {name:<12} [{unit}] {doc}\n"));
+    }
+    s.push_str(
+        "\nThe summary (--summary) holds t_final, final_state (q, qd and the CPG states), final_qdd, the solver's \
+         steps, rejected_steps and evaluations, wall_time_s, metrics over the last 5 s (mean forward speed, yaw \
+         peak-to-peak, tail angle of attack range) and the scenario file text.\n\n\
+         Files are written to a temporary file and renamed into place when complete. A run that fails \
+         numerically writes the samples up to the failure to STEM.partial.csv, no summary, and exits with status 1.\n",
+    );
+    s
+}
+
+// ------------------------------------------------------------------- verify
+
+fn verify_command(a: &VerifyArgs) -> Result<(), CliError> {
+    if a.samples == 0 {
+        return Err(CliError::Input("--samples must be at least 1".into()));
+    }
+    let report = verify::verify(a.samples, a.seed)
+        .map_err(|e| CliError::Failed(format!("verify could not run: {e}")))?;
+    print_out(&report.table())?;
+    if report.passed() {
+        Ok(())
+    } else {
+        let worst: Vec<String> = report
+            .terms
+            .iter()
+            .filter(|t| !t.passed())
+            .map(|t| format!("{} {} ({:.2e})", t.model, t.term, t.max_relative_error))
+            .collect();
+        Err(CliError::Failed(format!(
+            "the generated equations differ from the reference by more than {:e} in: {}",
+            verify::TOLERANCE,
+            worst.join(", ")
+        )))
+    }
+}
+
+// ---------------------------------------------------------------- equations
+
+fn equations_command(a: &EquationsArgs) -> Result<(), CliError> {
+    let text = match (a.model, a.format) {
+        (ModelName::Boxfish, Format::Rust) => generated::RUST_SOURCE,
+        (ModelName::Boxfish, Format::Latex) => generated::EQUATIONS_MARKDOWN,
+        (ModelName::CartArm, Format::Rust) => boxfish_generated::cart_arm::RUST_SOURCE,
+        (ModelName::CartArm, Format::Latex) => boxfish_generated::cart_arm::EQUATIONS_MARKDOWN,
+    };
+    print_out(text)
+}
+
+// -------------------------------------------------------- sweep and figures
+
+/// `I/N` with 1 <= I <= N.
+fn parse_shard(text: &str) -> Result<(usize, usize), CliError> {
+    let bad = || {
+        CliError::Input(format!(
+            "--shard `{text}`: expected I/N with 1 <= I <= N, e.g. `--shard 2/4`"
+        ))
+    };
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let i: usize = i.trim().parse().map_err(|_| bad())?;
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if i == 0 || n == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
+    let mut base = scenario::load(a.scenario.as_deref())?;
+    apply_sets(&mut base, &a.set)?;
+    let grid = a
+        .grid
+        .iter()
+        .map(|g| sweep::parse_grid(g).map_err(|e| CliError::Input(format!("--grid {g}: {e}"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Unknown names are input errors here; a bad value becomes a failed row
+    // of the sweep, which goes on.
+    let known = scenario::settable_names();
+    for (g, (name, _)) in a.grid.iter().zip(&grid) {
+        if !known.contains(&name.as_str()) {
+            let hint = boxfish_model_spec::nearest(name, known.iter().copied()).map_or_else(
+                || "; `boxfish simulate --help` lists the names".to_string(),
+                |n| format!("; did you mean `{n}`?"),
+            );
+            return Err(CliError::Input(format!(
+                "--grid {g}: unknown name `{name}`{hint}"
+            )));
+        }
+    }
+    check_output_path(&a.out, "--out")?;
+    let jobs = a.jobs.unwrap_or(0);
+    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    let args = SweepArgs {
+        base,
+        grid,
+        out: a.out.clone(),
+        jobs,
+        shard,
+        progress: io::stderr().is_terminal(),
+    };
+    let report = sweep::run_sweep(&args).map_err(CliError::Failed)?;
+    print_out(&format!(
+        "sweep: {} grid points, {} ran, {} skipped (already in {}), {} failed, {} not settled\n",
+        report.total,
+        report.ran,
+        report.skipped,
+        a.out.display(),
+        report.failed,
+        report.unsettled
+    ))
+}
+
+fn figures_command(a: &FiguresArgs) -> Result<(), CliError> {
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(CliError::Input(format!(
+            "--out {}: exists and is not a folder",
+            a.out.display()
+        )));
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| {
+        CliError::Failed(format!("cannot create the folder {}: {e}", a.out.display()))
+    })?;
+    let files = boxfish::figures::write_figures(&a.out, io::stderr().is_terminal())
+        .map_err(CliError::Failed)?;
+    let mut text = String::new();
+    for f in files {
+        text.push_str(&format!("{}\n", f.display()));
+    }
+    print_out(&text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clap_definition_is_consistent() {
+        command().debug_assert();
+    }
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(0.010450000000000001), "0.01045");
+        assert_eq!(short(3.093), "3.093");
+        assert_eq!(short(8.33e-5), "8.33e-5");
+        assert_eq!(short(1000.0), "1000");
+        assert_eq!(short(-0.13), "-0.13");
+        assert_eq!(short(0.0), "0");
+    }
+
+    #[test]
+    fn shard_parsing() {
+        assert_eq!(parse_shard("2/4"), Ok((2, 4)));
+        for bad in ["0/4", "5/4", "2", "a/b", "1/0", ""] {
+            assert!(matches!(parse_shard(bad), Err(CliError::Input(_))), "{bad}");
+        }
+    }
+
+    #[test]
+    fn every_settable_name_is_described() {
+        for n in scenario::settable_names() {
+            assert!(
+                !describe(n).is_empty(),
+                "`{n}` has no description in --help"
+            );
+        }
+    }
+}

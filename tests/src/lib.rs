@@ -1,0 +1,352 @@
+//! Shared helpers of the derivation and physics tests (`tests/tests/*.rs`).
+//!
+//! Nothing here calls the code under test to produce an expected value:
+//! the kinematics below are written by hand from MODEL.md sections 1-2, so
+//! that a test can hold the generated functions against them.
+
+use boxfish_generated::boxfish::{Observed, Parameters};
+use nalgebra::{Matrix3, Vector3};
+
+/// A deterministic xorshift64* generator: the tests draw the same states on
+/// every run and every machine.
+#[derive(Debug, Clone)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator from a seed (any value; 0 is replaced by a fixed odd constant).
+    pub fn new(seed: u64) -> Self {
+        Rng(if seed == 0 {
+            0x9E37_79B9_7F4A_7C15
+        } else {
+            seed
+        })
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        let mut x = self.0;
+        x ^= x >> 12;
+        x ^= x << 25;
+        x ^= x >> 27;
+        self.0 = x;
+        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// Uniform in [-a, a).
+    pub fn sym(&mut self, a: f64) -> f64 {
+        self.uniform(-a, a)
+    }
+
+    /// An array of values uniform in [-a, a).
+    pub fn sym_array<const K: usize>(&mut self, a: f64) -> [f64; K] {
+        std::array::from_fn(|_| self.sym(a))
+    }
+}
+
+/// Elementary rotation about x (right-hand rule), mapping rotated to fixed coordinates.
+pub fn rot_x(a: f64) -> Matrix3<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
+/// Elementary rotation about y.
+pub fn rot_y(a: f64) -> Matrix3<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+}
+
+/// Elementary rotation about z.
+pub fn rot_z(a: f64) -> Matrix3<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// `R = Rz(psi) Ry(theta) Rx(phi)`, body to earth (MODEL.md 1, eq. 2).
+pub fn body_rotation(q: &[f64; 6]) -> Matrix3<f64> {
+    rot_z(q[5]) * rot_y(q[4]) * rot_x(q[3])
+}
+
+/// Body angular velocity in body coordinates from the Euler rates (MODEL.md 1, eq. 3).
+pub fn body_omega(q: &[f64; 6], qd: &[f64; 6]) -> Vector3<f64> {
+    let (phi, theta) = (q[3], q[4]);
+    let (phid, thetad, psid) = (qd[3], qd[4], qd[5]);
+    Vector3::new(
+        phid - psid * theta.sin(),
+        thetad * phi.cos() + psid * phi.sin() * theta.cos(),
+        -thetad * phi.sin() + psid * phi.cos() * theta.cos(),
+    )
+}
+
+/// Index of each rigid body in [`Bodies`].
+pub const BODY: usize = 0;
+pub const FIN_L: usize = 1;
+pub const FIN_R: usize = 2;
+pub const TAIL: usize = 3;
+
+/// One rigid body's mass properties and motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyState {
+    pub mass: f64,
+    /// Diagonal inertia in the body's own frame axes.
+    pub inertia: Vector3<f64>,
+    /// Own frame to earth.
+    pub rotation: Matrix3<f64>,
+    /// Centre of mass, earth coordinates.
+    pub cm: Vector3<f64>,
+    /// Velocity of the centre of mass, earth coordinates.
+    pub v: Vector3<f64>,
+    /// Angular velocity in the body's own coordinates.
+    pub omega: Vector3<f64>,
+}
+
+/// Body, left fin, right fin, tail (indices [`BODY`], [`FIN_L`], [`FIN_R`], [`TAIL`]).
+pub type Bodies = [BodyState; 4];
+
+/// Mass and diagonal inertia of each body, from the parameters.
+pub fn mass_properties(p: &Parameters) -> [(f64, Vector3<f64>); 4] {
+    [
+        (p.m_b, Vector3::new(p.I_bx, p.I_by, p.I_bz)),
+        (p.m_L, Vector3::new(p.I_Lx, p.I_Ly, p.I_Lz)),
+        (p.m_R, Vector3::new(p.I_Rx, p.I_Ry, p.I_Rz)),
+        (p.m_T, Vector3::new(p.I_Tx, p.I_Ty, p.I_Tz)),
+    ]
+}
+
+/// Fin joint rotations H_L = Ry, H_R = Ry, H_T = Rz (MODEL.md 2).
+pub fn fin_rotations(u: &[f64; 3]) -> [Matrix3<f64>; 3] {
+    [rot_y(u[0]), rot_y(u[1]), rot_z(u[2])]
+}
+
+/// The four bodies' motion, written by hand from MODEL.md 2:
+/// `r_i = R (H_i r_i^i + b_i) + r_b`,
+/// `v_i = v_b + R (omega_b x rho_i + w_i x H_i r_i^i)`,
+/// `omega_i^i = H_i^T (omega_b + w_i)`.
+pub fn hand_kinematics(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    u: &[f64; 3],
+    ud: &[f64; 3],
+    p: &Parameters,
+) -> Bodies {
+    let r = body_rotation(q);
+    let rb = Vector3::new(q[0], q[1], q[2]);
+    let vb = Vector3::new(qd[0], qd[1], qd[2]);
+    let wb = body_omega(q, qd);
+    let props = mass_properties(p);
+    let h = fin_rotations(u);
+    let joints = [
+        Vector3::new(p.a, -p.b, 0.0),
+        Vector3::new(p.a, p.b, 0.0),
+        Vector3::new(p.c, -p.d, 0.0),
+    ];
+    let cps = [
+        Vector3::new(-p.l_L, 0.0, 0.0),
+        Vector3::new(-p.l_R, 0.0, 0.0),
+        Vector3::new(-p.l_T, 0.0, 0.0),
+    ];
+    let rates = [
+        Vector3::new(0.0, ud[0], 0.0),
+        Vector3::new(0.0, ud[1], 0.0),
+        Vector3::new(0.0, 0.0, ud[2]),
+    ];
+    let body = BodyState {
+        mass: props[0].0,
+        inertia: props[0].1,
+        rotation: r,
+        cm: rb,
+        v: vb,
+        omega: wb,
+    };
+    let fin = |i: usize| {
+        let arm = h[i] * cps[i];
+        let rho = arm + joints[i];
+        BodyState {
+            mass: props[i + 1].0,
+            inertia: props[i + 1].1,
+            rotation: r * h[i],
+            cm: r * rho + rb,
+            v: vb + r * (wb.cross(&rho) + rates[i].cross(&arm)),
+            omega: h[i].transpose() * (wb + rates[i]),
+        }
+    };
+    [body, fin(0), fin(1), fin(2)]
+}
+
+/// The four bodies' motion as the generated `observe` reports it (centres of
+/// mass, their velocities, the frames' angular velocities), with the frame
+/// rotations written by hand. The fins' C.M. is their force point (MODEL.md 2),
+/// so `v_L`, `v_R`, `v_T` are the C.M. velocities; the body's is `v_body`.
+pub fn observed_bodies(q: &[f64; 6], u: &[f64; 3], o: &Observed, p: &Parameters) -> Bodies {
+    let r = body_rotation(q);
+    let h = fin_rotations(u);
+    let props = mass_properties(p);
+    let v3 = |a: [f64; 3]| Vector3::new(a[0], a[1], a[2]);
+    let make =
+        |i: usize, rotation: Matrix3<f64>, cm: [f64; 3], v: [f64; 3], omega: [f64; 3]| BodyState {
+            mass: props[i].0,
+            inertia: props[i].1,
+            rotation,
+            cm: v3(cm),
+            v: v3(v),
+            omega: v3(omega),
+        };
+    [
+        make(BODY, r, o.cm_body, o.v_body, o.omega_body),
+        make(FIN_L, r * h[0], o.cm_fin_L, o.v_L, o.omega_fin_L),
+        make(FIN_R, r * h[1], o.cm_fin_R, o.v_R, o.omega_fin_R),
+        make(TAIL, r * h[2], o.cm_tail, o.v_T, o.omega_tail),
+    ]
+}
+
+/// Total kinetic energy `sum 1/2 m v.v + 1/2 omega.(I omega)` (MODEL.md 4).
+pub fn kinetic_energy(bodies: &Bodies) -> f64 {
+    bodies
+        .iter()
+        .map(|b| {
+            0.5 * b.mass * b.v.norm_squared()
+                + 0.5 * b.omega.dot(&b.inertia.component_mul(&b.omega))
+        })
+        .sum()
+}
+
+/// Total mass.
+pub fn total_mass(bodies: &Bodies) -> f64 {
+    bodies.iter().map(|b| b.mass).sum()
+}
+
+/// Centre of mass of the whole system, earth coordinates.
+pub fn system_cm(bodies: &Bodies) -> Vector3<f64> {
+    bodies.iter().map(|b| b.mass * b.cm).sum::<Vector3<f64>>() / total_mass(bodies)
+}
+
+/// Total linear momentum `sum m v`, earth coordinates.
+pub fn linear_momentum(bodies: &Bodies) -> Vector3<f64> {
+    bodies.iter().map(|b| b.mass * b.v).sum()
+}
+
+/// Total angular momentum about the earth-fixed point `about`, earth
+/// coordinates: `sum (r_i - about) x m_i v_i + R_i I_i omega_i^i`.
+pub fn angular_momentum(bodies: &Bodies, about: &Vector3<f64>) -> Vector3<f64> {
+    bodies
+        .iter()
+        .map(|b| {
+            (b.cm - about).cross(&(b.mass * b.v)) + b.rotation * b.inertia.component_mul(&b.omega)
+        })
+        .sum()
+}
+
+/// Every number of an [`Observed`], for finiteness checks.
+pub fn observed_numbers(o: &Observed) -> Vec<f64> {
+    let mut v: Vec<f64> = Vec::new();
+    for a in [
+        &o.F_L,
+        &o.r_L,
+        &o.v_L,
+        &o.F_R,
+        &o.r_R,
+        &o.v_R,
+        &o.F_T,
+        &o.r_T,
+        &o.v_T,
+        &o.F_body,
+        &o.r_body,
+        &o.v_body,
+        &o.velocity_body,
+        &o.omega_body,
+        &o.velocity_fin_L,
+        &o.omega_fin_L,
+        &o.velocity_fin_R,
+        &o.omega_fin_R,
+        &o.velocity_tail,
+        &o.omega_tail,
+        &o.cm_body,
+        &o.cm_fin_L,
+        &o.cm_fin_R,
+        &o.cm_tail,
+    ] {
+        v.extend_from_slice(a);
+    }
+    v.extend_from_slice(&o.Q);
+    v.extend_from_slice(&[
+        o.alpha_L, o.speed_L, o.alpha_R, o.speed_R, o.alpha_T, o.speed_T,
+    ]);
+    v
+}
+
+/// `|a - b| <= tol * scale`, with a message naming `what`.
+#[track_caller]
+pub fn assert_close(a: f64, b: f64, tol: f64, scale: f64, what: &str) {
+    assert!(
+        (a - b).abs() <= tol * scale,
+        "{what}: {a:e} vs {b:e} (difference {:e}, allowed {:e})",
+        (a - b).abs(),
+        tol * scale
+    );
+}
+
+/// Largest absolute value of a slice (at least `floor`).
+pub fn max_abs(values: &[f64], floor: f64) -> f64 {
+    values.iter().fold(floor, |m, v| m.max(v.abs()))
+}
+
+/// Component-wise `a ~ b` to `rel` relative to the largest magnitude of `b`
+/// (so that a component that should be 0 is held to the vector's scale).
+#[track_caller]
+pub fn assert_slice_close(a: &[f64], b: &[f64], rel: f64, what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: lengths differ");
+    let scale = max_abs(b, f64::MIN_POSITIVE);
+    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+        assert_close(*x, *y, rel, scale, &format!("{what}[{k}]"));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotations_follow_the_right_hand_rule() {
+        let q = std::f64::consts::FRAC_PI_2;
+        let close = |a: Vector3<f64>, b: Vector3<f64>| (a - b).norm() < 1e-15;
+        assert!(close(rot_z(q) * Vector3::x(), Vector3::y()));
+        assert!(close(rot_y(q) * Vector3::z(), Vector3::x()));
+        assert!(close(rot_x(q) * Vector3::y(), Vector3::z()));
+        let r = body_rotation(&[0.0, 0.0, 0.0, 0.3, -0.4, 1.1]);
+        assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-15);
+        assert!((r - rot_z(1.1) * rot_y(-0.4) * rot_x(0.3)).norm() == 0.0);
+    }
+
+    #[test]
+    fn euler_rates_map_to_body_rates() {
+        // Level body: the rates are the body rates; pitched by 90 deg, yaw
+        // rate appears as (minus) roll rate.
+        let w = body_omega(&[0.0; 6], &[0.0, 0.0, 0.0, 0.1, 0.2, 0.3]);
+        assert!((w - Vector3::new(0.1, 0.2, 0.3)).norm() < 1e-15);
+        let w = body_omega(
+            &[0.0, 0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0],
+            &[0.0, 0.0, 0.0, 0.0, 0.0, 0.3],
+        );
+        assert!((w - Vector3::new(-0.3, 0.0, 0.0)).norm() < 1e-15);
+    }
+
+    #[test]
+    fn rng_is_deterministic_and_in_range() {
+        let mut a = Rng::new(7);
+        let mut b = Rng::new(7);
+        for _ in 0..1000 {
+            let x = a.uniform(-2.0, 3.0);
+            assert_eq!(x, b.uniform(-2.0, 3.0));
+            assert!((-2.0..3.0).contains(&x));
+        }
+        assert_ne!(Rng::new(1).next_u64(), Rng::new(2).next_u64());
+    }
+}

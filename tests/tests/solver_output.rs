@@ -1,0 +1,149 @@
+//! The simulator's output and gait segments (`boxfish::simulate::run`):
+//! where a run ends or a gait segment hands over must not change the
+//! trajectory. Two runs of the same ODE that differ only in their length or
+//! in a gait "switch" to the identical gait must agree to the solver's
+//! tolerance, and agree with a fixed-step RK4 integration of the same
+//! vector field (`Model::derivative`).
+
+use boxfish::cpg::{Gait, LEFT, RIGHT, Schedule};
+use boxfish::model::Model;
+use boxfish::model::STATES;
+use boxfish::simulate::{Initial, Run, Settings, initial_state, run};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+fn gait() -> Gait {
+    Gait::forward(1.0, 20.0 * DEG)
+        .with_amplitude(LEFT, 15.0 * DEG)
+        .with_amplitude(RIGHT, 10.0 * DEG)
+}
+
+fn settings(duration: f64) -> Settings {
+    Settings {
+        duration,
+        rtol: 1e-10,
+        atol: 1e-12,
+        output_interval: 0.25,
+    }
+}
+
+fn init() -> Initial {
+    let mut i = Initial::default();
+    i.qd[0] = 0.1;
+    i
+}
+
+fn go(schedule: &Schedule, duration: f64) -> Run {
+    run(
+        &Model::default(),
+        schedule,
+        &init(),
+        &settings(duration),
+        |_| {},
+    )
+    .unwrap_or_else(|f| panic!("the run failed: {f}"))
+}
+
+/// Largest difference between the states of two runs at the times both
+/// have: (difference, time, state index).
+fn max_state_difference(a: &Run, b: &Run, until: f64) -> (f64, f64, usize) {
+    let mut worst = (0.0f64, 0.0f64, 0usize);
+    for sa in a.samples.iter().filter(|s| s.t <= until + 1e-9) {
+        let sb = b
+            .samples
+            .iter()
+            .find(|s| (s.t - sa.t).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no sample at t = {} in the other run", sa.t));
+        for (k, (x, y)) in sa.y.iter().zip(&sb.y).enumerate() {
+            if (x - y).abs() > worst.0 {
+                worst = ((x - y).abs(), sa.t, k);
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn last_sample_equals_the_same_time_in_a_longer_run() {
+    // The sample at t = duration is the run's end state; it must be the
+    // solution there, as the same instant of a longer run is.
+    let schedule = Schedule::constant(gait());
+    let short = go(&schedule, 2.0);
+    let long = go(&schedule, 2.5);
+    assert!(
+        (short.samples.last().expect("samples").t - 2.0).abs() < 1e-9,
+        "the run does not end with a sample at t = 2"
+    );
+    let (d, t, k) = max_state_difference(&short, &long, 2.0);
+    assert!(
+        d < 1e-7,
+        "the 2 s run and the 2.5 s run differ by {d:e} in state {k} at t = {t} s (the end of the shorter run)"
+    );
+}
+
+#[test]
+fn a_switch_to_the_same_gait_does_not_change_the_trajectory() {
+    // A gait segment boundary must hand the exact state to the next segment.
+    let plain = Schedule::constant(gait());
+    let split = Schedule::new(gait(), vec![(1.0, gait())]).expect("valid schedule");
+    let a = go(&plain, 2.0);
+    let b = go(&split, 2.0);
+    let (d, t, k) = max_state_difference(&a, &b, 2.0);
+    assert!(
+        d < 1e-7,
+        "a no-op gait switch at t = 1 s changed state {k} by {d:e} (at t = {t} s)"
+    );
+}
+
+/// Classic RK4 of `Model::derivative` under one gait, from `y0` for `steps` steps of `h`.
+fn rk4(model: &Model, g: &Gait, y0: [f64; STATES], h: f64, steps: usize) -> Vec<[f64; STATES]> {
+    let f = |y: &[f64; STATES]| model.derivative(y, g).expect("finite dynamics");
+    let add = |a: &[f64; STATES], b: &[f64; STATES], c: f64| -> [f64; STATES] {
+        std::array::from_fn(|i| a[i] + c * b[i])
+    };
+    let mut out = vec![y0];
+    let mut y = y0;
+    for _ in 0..steps {
+        let k1 = f(&y);
+        let k2 = f(&add(&y, &k1, 0.5 * h));
+        let k3 = f(&add(&y, &k2, 0.5 * h));
+        let k4 = f(&add(&y, &k3, h));
+        y = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        out.push(y);
+    }
+    out
+}
+
+#[test]
+fn samples_before_the_end_match_a_fixed_step_rk4_reference() {
+    // The adaptive solver's dense output inside a run is the solution: it
+    // matches RK4 with h = 1 ms (global error ~1e-10 here) at every output
+    // time before the end of the run (the end is the test above).
+    let model = Model::default();
+    let h = 1e-3;
+    let reference = rk4(&model, &gait(), initial_state(&init()), h, 2000);
+    let r = go(&Schedule::constant(gait()), 2.0);
+    let mut compared = 0;
+    let mut worst = 0.0f64;
+    for s in r.samples.iter().filter(|s| s.t < 2.0 - 1e-9) {
+        let k = (s.t / h).round() as usize;
+        assert!(
+            (k as f64 * h - s.t).abs() < 1e-9,
+            "sample time {} off the RK4 grid",
+            s.t
+        );
+        for (i, (a, b)) in s.y.iter().zip(&reference[k]).enumerate() {
+            assert!(
+                (a - b).abs() < 1e-7,
+                "t = {}: state {i} is {a:e}, RK4 gives {b:e}",
+                s.t
+            );
+            worst = worst.max((a - b).abs());
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 8, "samples at 0, 0.25, ..., 1.75 s");
+    eprintln!(
+        "adaptive run vs RK4 (h = 1 ms), samples before the end: max state difference {worst:.1e}"
+    );
+}
