@@ -1576,36 +1576,4 @@ mod tests {
         }
         assert!(f.q_forces.iter().all(|x| x.is_finite()));
     }
-
-    /// A rough timing for the report; run with `--ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn timing() {
-        let r = boxfish();
-        let mut rng = Rng(12);
-        let (q, qd, u, ud) = boxfish_state(&mut rng);
-        let udd = [1.0, -2.0, 3.0];
-        let reps = 2000;
-        let t = std::time::Instant::now();
-        let mut s = 0.0;
-        for _ in 0..reps {
-            s += r.forcing(&q, &qd, &u, &ud, &udd)[0] + r.mass_matrix(&q, &u)[(0, 0)];
-        }
-        let both = t.elapsed() / reps;
-        let t = std::time::Instant::now();
-        for _ in 0..reps {
-            s += r.dynamics(&q, &qd, &u, &ud, &udd).1[0];
-        }
-        let dynamics = t.elapsed() / reps;
-        let t = std::time::Instant::now();
-        for _ in 0..reps {
-            s += r
-                .boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady)
-                .q_forces[0];
-        }
-        let forces = t.elapsed() / reps;
-        println!(
-            "forcing + mass_matrix {both:?}, dynamics {dynamics:?}, boxfish_forces {forces:?} ({s})"
-        );
-    }
 }

@@ -1,0 +1,52 @@
+//! One evaluation of the equations of motion — mass matrix, forcing,
+//! generalized forces and the 6x6 Cholesky solve — with the generated code
+//! and with the numeric automatic-differentiation reference, at the same state.
+
+use boxfish::cpg::FinSignals;
+use boxfish::model::{FinLaw, Model};
+use boxfish::reference::{FinLaw as ReferenceLaw, Reference};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{DMatrix, DVector};
+use std::hint::black_box;
+
+/// A representative swimming state (forward speed, some yaw, fins mid-stroke).
+fn state() -> ([f64; 6], [f64; 6], FinSignals) {
+    let q = [0.3, -0.02, 0.0, 0.01, -0.02, 0.15];
+    let qd = [0.09, 0.01, 0.0, 0.02, -0.01, 0.3];
+    let s = FinSignals {
+        theta: [0.05, -0.05, 0.3],
+        thetad: [0.4, -0.4, 1.2],
+        thetadd: [-2.0, 2.0, -8.0],
+    };
+    (q, qd, s)
+}
+
+fn equations(c: &mut Criterion) {
+    let (q, qd, s) = state();
+    let model = Model::default();
+    let reference = Reference::new(&boxfish_model_spec::Spec::boxfish()).expect("the boxfish spec");
+    let mut group = c.benchmark_group("equations of motion, one evaluation");
+    group.bench_function("generated", |b| {
+        b.iter(|| {
+            model
+                .accelerations(black_box(&q), black_box(&qd), black_box(&s))
+                .unwrap()
+        })
+    });
+    group.bench_function("AD reference", |b| {
+        b.iter(|| {
+            let (q, qd) = (black_box(&q), black_box(&qd));
+            let (m, f) = reference.dynamics(q, qd, &s.theta, &s.thetad, &s.thetadd);
+            let forces =
+                reference.boxfish_forces(q, qd, &s.theta, &s.thetad, ReferenceLaw::QuasiSteady);
+            let rhs: DVector<f64> = f + forces.q_forces;
+            let m: DMatrix<f64> = m;
+            m.cholesky().unwrap().solve(&rhs)
+        })
+    });
+    group.finish();
+    let _ = FinLaw::QuasiSteady;
+}
+
+criterion_group!(benches, equations);
+criterion_main!(benches);

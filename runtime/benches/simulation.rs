@@ -1,0 +1,71 @@
+//! Whole runs: the 20 s forward gait (Fig. 4) at two tolerances, and a sweep
+//! of 32 gaits of 20 s with one and with two threads.
+
+use boxfish::scenario::Scenario;
+use boxfish::simulate::{Settings, run};
+use criterion::{Criterion, criterion_group, criterion_main};
+use rayon::prelude::*;
+use std::hint::black_box;
+
+fn forward(rtol: f64) -> Scenario {
+    let mut s = Scenario::builtin("forward").expect("built-in");
+    s.settings = Settings {
+        duration: 20.0,
+        rtol,
+        atol: rtol * 1e-3,
+        output_interval: 0.01,
+    };
+    s
+}
+
+fn one_run(s: &Scenario) -> usize {
+    run(&s.model, &s.schedule(), &s.initial, &s.settings, |_| {})
+        .expect("the forward gait runs")
+        .samples
+        .len()
+}
+
+fn forward_gait(c: &mut Criterion) {
+    let mut group = c.benchmark_group("forward gait, 20 s");
+    group.sample_size(20);
+    for rtol in [1e-6, 1e-9] {
+        let s = forward(rtol);
+        group.bench_function(format!("rtol {rtol:e}"), |b| {
+            b.iter(|| one_run(black_box(&s)))
+        });
+    }
+    group.finish();
+}
+
+/// 32 gaits: 8 frequencies x 4 tail amplitudes.
+fn gaits() -> Vec<Scenario> {
+    let mut out = Vec::new();
+    for i in 0..8 {
+        for k in [10.0, 15.0, 20.0, 25.0] {
+            let mut s = forward(1e-6);
+            s.set("f", &format!("{}", 0.75 + 0.25 * i as f64)).unwrap();
+            s.set("K_T", &format!("{k}")).unwrap();
+            out.push(s);
+        }
+    }
+    out
+}
+
+fn sweep(c: &mut Criterion) {
+    let scenarios = gaits();
+    let mut group = c.benchmark_group("sweep of 32 gaits, 20 s each");
+    group.sample_size(10);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        group.bench_function(format!("{threads} thread(s)"), |b| {
+            b.iter(|| pool.install(|| scenarios.par_iter().map(one_run).sum::<usize>()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, forward_gait, sweep);
+criterion_main!(benches);
