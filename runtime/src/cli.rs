@@ -171,6 +171,11 @@ pub struct SweepCliArgs {
     /// Override the base scenario before the sweep (as for `simulate`); repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+    /// Simulated time of each run, s. Default: a scenario file's own duration,
+    /// or 300 s for a built-in scenario (long enough for the speed to settle
+    /// at 0.5 Hz; rows that never settle say so).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
     /// One axis of the grid: `NAME=start:stop:step` or `NAME=a,b,c`; repeatable (the grid is their product).
     #[arg(long, value_name = "NAME=VALUES", required = true)]
     pub grid: Vec<String>,
@@ -713,6 +718,17 @@ fn parse_shard(text: &str) -> Result<(usize, usize), CliError> {
 
 fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
     let mut base = scenario::load(a.scenario.as_deref())?;
+    let builtin = a
+        .scenario
+        .as_deref()
+        .is_none_or(|s| scenario::BUILTINS.contains(&s));
+    match a.duration {
+        Some(d) => base
+            .set("duration", &d.to_string())
+            .map_err(|e| CliError::Input(format!("--duration: {}", e.message)))?,
+        None if builtin => base.settings.duration = sweep::SWEEP_DURATION,
+        None => {}
+    }
     apply_sets(&mut base, &a.set)?;
     let grid = a
         .grid

@@ -581,6 +581,16 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
         &[("duration", format!("{SWEEP_DURATION}"))],
     )?);
     let m = metrics::metrics(&long.samples, 1.0)?;
+    let steady_p2p = |f: &dyn Fn(&Sample) -> f64| {
+        let t: Vec<f64> = long.samples.iter().map(|x| x.t).collect();
+        let y: Vec<f64> = long.samples.iter().map(f).collect();
+        analysis::peak_to_peak(&t, &y, 1.0, 10).unwrap_or(f64::NAN)
+    };
+    let ripple = (
+        steady_p2p(&|x| x.y[6]),
+        steady_p2p(&|x| metrics::total_force(x)[0]),
+        steady_p2p(&|x| metrics::total_force(x)[1]),
+    );
     let last = s.last().ok_or("empty forward run")?;
     let _ = writeln!(
         summary,
@@ -635,7 +645,12 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
     );
     let _ = writeln!(
         summary,
-        "paper law, same gait: {}\n",
+        "steady ripple over the last 10 cycles: v_x p2p {:.4} m/s, F_X p2p {:.4} N, F_Y p2p {:.4} N",
+        ripple.0, ripple.1, ripple.2
+    );
+    let _ = writeln!(
+        summary,
+        "paper law, same gait: {}",
         paper
             .failed
             .as_ref()
@@ -643,6 +658,24 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
                 "diverges at t = {t:.3} s ({why})"
             ))
     );
+    // The same gait under the paper's law with the body inertia x10, where
+    // that law runs: its heading after the start.
+    let p10 = simulate_scenario(&scenario("forward", Variant::PaperInertia10, &[])?);
+    if let (None, Some(l)) = (&p10.failed, p10.samples.last()) {
+        let t: Vec<f64> = p10.samples.iter().map(|x| x.t).collect();
+        let psi: Vec<f64> = p10.samples.iter().map(|x| x.y[5]).collect();
+        let mean = analysis::cycle_mean(&t, &psi, 1.0, 10).unwrap_or(f64::NAN);
+        let _ = writeln!(
+            summary,
+            "{}, same gait, after {:.0} s: X = {:.3} m, Y = {:.4} m, path heading {:.3} deg, cycle-mean yaw over 10-20 s {:.2} deg\n",
+            Variant::PaperInertia10.label(),
+            l.t,
+            l.y[0],
+            l.y[1],
+            l.y[1].atan2(l.y[0]).to_degrees(),
+            mean.to_degrees()
+        );
+    }
     let ts = within(s, 0.0, 10.0);
     let traj = Panel::new(
         "(a) trajectory (0-20 s)",
@@ -697,7 +730,6 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
                 "The paper's fin law as printed diverges on this gait at t = {} s (yaw rate running away): see paper_law.png.",
                 paper_fail.map_or("-".into(), |t| format!("{t:.2}"))
             ),
-            "Earth Z points down, so this X-Y view (Y up the page) is from below: seen from above, the robot turns to its left (port), as the tail offset asks.".into(),
         ],
         grid: (2, 3),
         size: (1650, 1000),
@@ -1294,10 +1326,221 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
     })
 }
 
+/// Length of the turning runs of the sensitivity table, s.
+pub const SENSITIVITY_DURATION: f64 = 200.0;
+
+type Sets = Vec<(&'static str, String)>;
+
+/// `names` of the default parameters times `factor`, as `--set` pairs.
+fn scaled(names: &[&'static str], factor: f64) -> Sets {
+    let p = Scenario::builtin("turning")
+        .map(|s| s.model.params)
+        .unwrap_or_default();
+    names
+        .iter()
+        .map(|n| (*n, format!("{:?}", factor * p.get(n).unwrap_or(f64::NAN))))
+        .collect()
+}
+
+const BODY_INERTIA: [&str; 3] = ["I_bx", "I_by", "I_bz"];
+const ALL_INERTIA: [&str; 12] = [
+    "I_bx", "I_by", "I_bz", "I_Lx", "I_Ly", "I_Lz", "I_Rx", "I_Ry", "I_Rz", "I_Tx", "I_Ty", "I_Tz",
+];
+
+/// One row of the turning-radius sensitivity table: what it changes for the
+/// default law and for the paper's law.
+struct SensRow {
+    group: &'static str,
+    label: String,
+    quasi_steady: Sets,
+    paper: Sets,
+}
+
+fn sensitivity_rows() -> Vec<SensRow> {
+    let paper = || -> Sets { vec![("force_law", "paper".to_string())] };
+    // The paper's law runs only with the body inertia read as 1e-4 kg m^2:
+    // its one-at-a-time rows start from there.
+    let p10 = || -> Sets {
+        let mut s = paper();
+        s.extend(scaled(&BODY_INERTIA, 10.0));
+        s
+    };
+    let one = |group, name: &'static str, v: &str, note: &str| {
+        let mut p = p10();
+        p.push((name, v.to_string()));
+        SensRow {
+            group,
+            label: format!("{name} = {v}{note}"),
+            quasi_steady: vec![(name, v.to_string())],
+            paper: p,
+        }
+    };
+    let mut rows = vec![SensRow {
+        group: "baseline",
+        label: "MODEL.md defaults (paper's law: body inertia x10)".into(),
+        quasi_steady: vec![],
+        paper: p10(),
+    }];
+    for (name, vals, note) in [
+        ("a", &["0", "0.06"][..], " m (default 0.03)"),
+        ("b", &["0.06", "0.11"][..], " m (default 0.085)"),
+        ("c", &["-0.10", "-0.16"][..], " m (default -0.13)"),
+        ("l_T", &["0.05", "0.07", "0.10"][..], " m (default 0.084)"),
+        ("beta_T", &["0.3", "0.9"][..], " (default 0.6)"),
+        ("rho", &["997", "1025"][..], " kg/m^3 (default 1000)"),
+    ] {
+        for v in vals {
+            rows.push(one("[choice]", name, v, note));
+        }
+    }
+    let mut pect = vec![("beta_L", "0.3".to_string()), ("beta_R", "0.3".to_string())];
+    rows.push(SensRow {
+        group: "[choice]",
+        label: "beta_L = beta_R = 0.3 (pectoral fins still)".into(),
+        quasi_steady: pect.clone(),
+        paper: {
+            let mut p = p10();
+            p.append(&mut pect);
+            p
+        },
+    });
+    let with = |base: Sets, extra: Sets| base.into_iter().chain(extra).collect::<Sets>();
+    rows.push(SensRow {
+        group: "inertia reading",
+        label: "body inertia as MODEL.md reads it (1e-5 kg m^2)".into(),
+        quasi_steady: vec![],
+        paper: paper(),
+    });
+    rows.push(SensRow {
+        group: "inertia reading",
+        label: "body inertia x10 (1e-4 kg m^2)".into(),
+        quasi_steady: scaled(&BODY_INERTIA, 10.0),
+        paper: p10(),
+    });
+    rows.push(SensRow {
+        group: "inertia reading",
+        label: "all inertias x10 (body and fins)".into(),
+        quasi_steady: scaled(&ALL_INERTIA, 10.0),
+        paper: with(paper(), scaled(&ALL_INERTIA, 10.0)),
+    });
+    let box_yaw = vec![("I_bz", "0.0223".to_string())];
+    rows.push(SensRow {
+        group: "inertia reading",
+        label:
+            "I_bz = 0.0223 kg m^2 (uniform box of Table I's mass and areas), I_bx, I_by as MODEL.md"
+                .into(),
+        quasi_steady: box_yaw.clone(),
+        paper: with(paper(), box_yaw),
+    });
+    for (name, vals, note) in [
+        ("C_Dxz", &["0.285", "1.14"][..], " (Table I: 0.57)"),
+        ("X_T", &["30", "40", "50"][..], " deg (the gait: 20)"),
+    ] {
+        for v in vals {
+            rows.push(one("not [choice]", name, v, note));
+        }
+    }
+    rows
+}
+
+/// The turning radius, or why there is none.
+/// A table cell's text, and `(radius, speed)` when there is a circle.
+type Cell = (String, Option<(f64, f64)>);
+
+fn radius_cell(sets: &Sets) -> Cell {
+    let mut sets = sets.clone();
+    sets.push(("duration", format!("{SENSITIVITY_DURATION}")));
+    let sc = match scenario("turning", Variant::QuasiSteady, &sets) {
+        Ok(s) => s,
+        Err(e) => return (format!("invalid: {e}"), None),
+    };
+    let run = simulate_scenario(&sc);
+    if let Some((t, _)) = run.failed {
+        return (format!("diverges at {t:.2} s"), None);
+    }
+    match metrics::metrics(&run.samples, sc.gait.f[crate::cpg::TAIL]) {
+        Ok(m) => match m.turning_radius {
+            Some(r) => (format!("{r:.2}"), Some((r, m.mean_speed))),
+            None => (
+                format!(
+                    "no circle (speed {:.3} m/s{})",
+                    m.mean_speed,
+                    if m.steady_from.is_none() {
+                        ", not settled"
+                    } else {
+                        ""
+                    }
+                ),
+                None,
+            ),
+        },
+        Err(e) => (format!("cannot measure: {e}"), None),
+    }
+}
+
+/// The turning-radius sensitivity table (Markdown) and its CSV.
+fn sensitivity(progress: bool, summary: &mut String, csv: &mut String) {
+    use std::fmt::Write;
+    let rows = sensitivity_rows();
+    let bar = progress_bar(progress, 2 * rows.len() as u64, "sensitivity runs");
+    let cells: Vec<(Cell, Cell)> = rows
+        .par_iter()
+        .map(|r| {
+            let a = radius_cell(&r.quasi_steady);
+            bar.inc(1);
+            let b = radius_cell(&r.paper);
+            bar.inc(1);
+            (a, b)
+        })
+        .collect();
+    bar.finish_and_clear();
+    let base = cells.first().map(|c| ((c.0).1, (c.1).1));
+    let rel = |v: Option<(f64, f64)>, b: Option<Option<(f64, f64)>>| match (v, b.flatten()) {
+        (Some((r, _)), Some((r0, _))) if (r / r0 - 1.0).abs() >= 0.005 => {
+            format!(" ({:+.0} %)", 100.0 * (r / r0 - 1.0))
+        }
+        _ => String::new(),
+    };
+    let _ = writeln!(
+        summary,
+        "## Turning radius sensitivity (turning gait, {SENSITIVITY_DURATION:.0} s runs; the paper: about 0.6 m)\n"
+    );
+    let _ = writeln!(
+        summary,
+        "| group | change | R, quasi-steady law (m) | R, paper's law (m) |\n|---|---|---|---|"
+    );
+    let _ = writeln!(csv, "group,change,law,radius_m,speed_m_s,result");
+    for (r, (a, b)) in rows.iter().zip(&cells) {
+        let _ = writeln!(
+            summary,
+            "| {} | {} | {}{} | {}{} |",
+            r.group,
+            r.label,
+            a.0,
+            rel(a.1, base.map(|x| x.0)),
+            b.0,
+            rel(b.1, base.map(|x| x.1))
+        );
+        for (law, c) in [("quasi-steady", a), ("paper", b)] {
+            let _ = writeln!(
+                csv,
+                "{},\"{}\",{law},{},{},\"{}\"",
+                r.group,
+                r.label.replace('"', "'"),
+                c.1.map_or(String::new(), |x| format!("{:.4}", x.0)),
+                c.1.map_or(String::new(), |x| format!("{:.5}", x.1)),
+                c.0
+            );
+        }
+    }
+    let _ = writeln!(summary);
+}
+
 /// Write every figure (PNG and SVG) into `out_dir`; returns the files written.
 ///
 /// Also writes `summary.txt` (the numbers quoted in
-/// `docs/paper-comparison.md`) and `fig6_speed.csv` (the data of Fig. 6).
+/// `docs/paper-comparison.md`, with the turning-radius sensitivity table),
+/// `fig6_speed.csv` (the data of Fig. 6) and `sensitivity.csv`.
 /// The runs are spread over rayon's current thread pool.
 pub fn write_figures(out_dir: &Path, progress: bool) -> Result<Vec<PathBuf>, String> {
     register_font();
@@ -1325,10 +1568,97 @@ pub fn write_figures(out_dir: &Path, progress: bool) -> Result<Vec<PathBuf>, Str
         files.extend(render(out_dir, fig)?);
     }
     step.finish_and_clear();
-    for (name, text) in [("summary.txt", &summary), ("fig6_speed.csv", &csv)] {
+    let mut sens = String::new();
+    sensitivity(progress, &mut summary, &mut sens);
+    for (name, text) in [
+        ("summary.txt", &summary),
+        ("fig6_speed.csv", &csv),
+        ("sensitivity.csv", &sens),
+    ] {
         let p = out_dir.join(name);
         std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
         files.push(p);
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small_figure() -> Figure {
+        let series = vec![Series::line(
+            "a line",
+            vec![(0.0, 0.0), (1.0, 2.0), (2.0, 1.0)],
+            BLUE_,
+        )];
+        Figure {
+            name: "test",
+            title: "Title text".into(),
+            notes: vec!["a note".into()],
+            grid: (1, 1),
+            size: (480, 360),
+            panels: vec![
+                Panel::new("(a) panel", "t (s)", "y (m)", series)
+                    .legend(SeriesLabelPosition::UpperLeft),
+            ],
+        }
+    }
+
+    #[test]
+    fn text_renders_with_the_embedded_font() {
+        register_font();
+        let fig = small_figure();
+        let (w, h) = fig.size;
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            draw_figure(&root, &fig, true).unwrap();
+            root.present().unwrap();
+        }
+        // The title strip holds nothing but the title's glyphs.
+        let dark = (12..40)
+            .flat_map(|y| (0..w).map(move |x| ((y * w + x) * 3) as usize))
+            .filter(|&i| buf[i] < 128)
+            .count();
+        assert!(
+            dark > 100,
+            "only {dark} dark pixels where the title should be"
+        );
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+            draw_figure(&root, &fig, false).unwrap();
+            root.present().unwrap();
+        }
+        for text in [
+            "Title text",
+            "a note",
+            "(a) panel",
+            "t (s)",
+            "y (m)",
+            "a line",
+        ] {
+            assert!(svg.contains(text), "the SVG lacks `{text}`");
+        }
+    }
+
+    #[test]
+    fn paper_variant_with_inertia_x10_scales_the_body_only() {
+        let mut sc = Scenario::builtin("turning").unwrap();
+        let before = sc.model.params;
+        Variant::PaperInertia10.apply(&mut sc).unwrap();
+        assert_eq!(sc.model.laws.fin_law.name(), "paper");
+        for n in BODY_INERTIA {
+            let r = sc.model.params.get(n).unwrap() / before.get(n).unwrap();
+            assert!((r - 10.0).abs() < 1e-12, "{n}: x{r}");
+        }
+        assert_eq!(sc.model.params.get("I_Ty"), before.get("I_Ty"));
+        let all = scaled(&ALL_INERTIA, 10.0);
+        assert_eq!(all.len(), 12);
+        let (name, v) = &all[10];
+        assert_eq!(*name, "I_Ty");
+        let v: f64 = v.parse().unwrap();
+        assert!((v / before.get("I_Ty").unwrap() - 10.0).abs() < 1e-12);
+    }
 }

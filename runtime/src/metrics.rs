@@ -20,7 +20,7 @@
 //!   settled, the last `min(whole cycles, UNSETTLED_CYCLES)` cycles, and
 //!   [`Metrics::steady_from`] is `None`.
 //! - **Speed** is the norm of the horizontal velocity of the body's C.M.,
-//!   `sqrt(Xd^2 + Yd^2)`, cycle-averaged **[choice]**: it is the speed
+//!   `sqrt(Xd^2 + Yd^2)`, cycle-averaged **\[choice\]**: it is the speed
 //!   along the path that an overhead camera tracks, valid for turning too.
 //!   (The body-x velocity is smaller when the body swims with a drift
 //!   angle, as in a turn.)
@@ -32,10 +32,14 @@
 use crate::analysis::{self, Circle};
 use crate::simulate::Sample;
 
-/// Body length used for speeds in body lengths per second, m **[choice]**:
-/// not in the paper. 0.20 m of body from the nose (0.07 m ahead of the C.M.)
-/// to the tail joint (`c` = -0.13 m), plus the 0.14 m tail chord.
-pub const BODY_LENGTH: f64 = 0.34;
+/// Body length used for speeds in body lengths per second, m **\[choice\]**:
+/// not in the paper. A box with Table I's frontal and side areas (S_xy,
+/// S_xz) that holds the robot's displaced volume (m_b / rho, neutral
+/// buoyancy) is 0.276 m long, 0.101 m wide and 0.110 m tall; with the C.M.
+/// at its centre the nose is 0.138 m ahead of it, the tail joint
+/// (c = -0.13 m) sits at its rear, and the 0.14 m tail chord ends 0.27 m
+/// behind the C.M.: 0.41 m from nose to tail tip.
+pub const BODY_LENGTH: f64 = 0.41;
 
 /// Relative tolerance on cycle-mean speeds for the steady state.
 pub const SETTLE_REL_TOL: f64 = 0.01;

@@ -43,7 +43,7 @@ use crate::metrics::{self, Metrics};
 use crate::scenario::{Scenario, settable_names};
 use crate::simulate;
 
-/// Run length for speed sweeps, s **[choice]**: from the built-in 0.1 m/s
+/// Run length for speed sweeps, s **\[choice\]**: from the built-in 0.1 m/s
 /// start the speed approaches its final value slowly when that value is
 /// low (quadratic drag): at 0.5 Hz and K_T = 20 deg it is within 1 % after
 /// about 120 s, at K_T = 10 deg only after about 250 s (at 1 Hz after about
