@@ -50,6 +50,21 @@ impl Symbols {
         }
     }
 
+    /// The rate symbol of a rotation angle (a coordinate or an input).
+    pub fn rate_of(&self, spec: &Spec, angle: &str) -> Symbol {
+        match spec.coordinates.iter().position(|c| c.name == angle) {
+            Some(i) => self.qd[i],
+            None => {
+                let j = spec
+                    .inputs
+                    .iter()
+                    .position(|c| c.name == angle)
+                    .expect("validated angle");
+                self.ud[j]
+            }
+        }
+    }
+
     /// The total time derivative of an expression of (q, u), through the
     /// chain rule with the rates qd and ud.
     pub fn time_derivative(&self, expr: &Atom) -> Atom {
@@ -188,20 +203,7 @@ pub struct Kinematics {
 
 impl Kinematics {
     pub fn new(spec: &Spec, sym: &Symbols) -> Kinematics {
-        let rate_of = |angle: &str| -> Atom {
-            let i = spec.coordinates.iter().position(|c| c.name == angle);
-            match i {
-                Some(i) => Atom::var(sym.qd[i]),
-                None => {
-                    let j = spec
-                        .inputs
-                        .iter()
-                        .position(|c| c.name == angle)
-                        .expect("validated angle");
-                    Atom::var(sym.ud[j])
-                }
-            }
-        };
+        let rate_of = |angle: &str| Atom::var(sym.rate_of(spec, angle));
         let mut frames: Vec<FrameKinematics> = Vec::new();
         for f in &spec.frames {
             // R = R_1 R_2 ... R_k, and the joint part of omega in own coordinates:

@@ -9,7 +9,7 @@ use symbolica::symbol;
 
 use crate::derive::{Vec3, rate_name, trig_reduce, vector};
 use crate::emit_rust::Model;
-use crate::laws::{bind_arguments, inline_definitions};
+use crate::laws::{argument_bindings, bind_arguments, inline_definitions};
 
 const GREEK: &[&str] = &[
     "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
@@ -279,7 +279,7 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         let mut vj: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
         for r in &frame.rotations {
             let angle = symbol!(r.angle.as_str());
-            let rate = rate_of(model, &r.angle);
+            let rate = model.sym.rate_of(spec, &r.angle);
             for (i, x) in vj.iter_mut().enumerate() {
                 *x = &*x + pk.position[i].derivative(angle) * Atom::var(rate);
             }
@@ -310,23 +310,11 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         if frame.rotations.len() == 1 {
             let a = &frame.rotations[0].angle;
             builtins.push((symbol!("joint_angle"), Atom::var(symbol!(a.as_str()))));
-            builtins.push((symbol!("joint_rate"), Atom::var(rate_of(model, a))));
+            builtins.push((symbol!("joint_rate"), Atom::var(model.sym.rate_of(spec, a))));
         }
         for &li in &f.laws {
             let law = &model.laws[li];
-            let bindings: Vec<(Symbol, Atom)> = law
-                .arguments
-                .iter()
-                .map(|a| {
-                    let text = &f.arguments[a];
-                    let value = match text.parse::<f64>() {
-                        Ok(x) if x.fract() == 0.0 => Atom::num(x as i64),
-                        Ok(x) => Atom::num(x),
-                        Err(_) => Atom::var(symbol!(text.as_str())),
-                    };
-                    (symbol!(a.as_str()), value)
-                })
-                .collect();
+            let bindings = argument_bindings(law, f);
             for o in &law.observed {
                 if let Some(e) = inline_definitions(law, o, &bindings) {
                     let e = bind_arguments(&e, &builtins);
@@ -339,18 +327,4 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         }
     }
     s
-}
-
-fn rate_of(model: &Model<'_>, angle: &str) -> Symbol {
-    let spec = model.spec;
-    if let Some(i) = spec.coordinates.iter().position(|c| c.name == angle) {
-        model.sym.qd[i]
-    } else {
-        let j = spec
-            .inputs
-            .iter()
-            .position(|c| c.name == angle)
-            .expect("validated angle");
-        model.sym.ud[j]
-    }
 }

@@ -15,7 +15,7 @@ use symbolica::symbol;
 
 use crate::cse::{Block, OpCount};
 use crate::derive::{Equations, Kinematics, Symbols, Vec3, rate_name, vector};
-use crate::laws::{ParsedLaw, bind_arguments};
+use crate::laws::{ParsedLaw, argument_bindings, bind_arguments};
 use crate::optimize::{Collector, optimize};
 
 /// Everything emission needs about one model.
@@ -644,7 +644,7 @@ impl Model<'_> {
             let mut joint_velocity: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
             for r in &frame.rotations {
                 let angle = symbol!(r.angle.as_str());
-                let rate = rate_symbol(spec, sym, &r.angle);
+                let rate = sym.rate_of(spec, &r.angle);
                 for (i, jv) in joint_velocity.iter_mut().enumerate() {
                     *jv = &*jv + pk.position[i].derivative(angle) * Atom::var(rate);
                 }
@@ -742,7 +742,7 @@ impl Model<'_> {
             if frame.rotations.len() == 1 {
                 let a = &frame.rotations[0].angle;
                 let aid = format_ident!("{a}");
-                let rid = format_ident!("{}", rate_symbol(spec, sym, a).get_stripped_name());
+                let rid = format_ident!("{}", sym.rate_of(spec, a).get_stripped_name());
                 builtin_leaves.insert(symbol!("joint_angle"), quote! { #aid });
                 builtin_leaves.insert(symbol!("joint_rate"), quote! { #rid });
             }
@@ -759,19 +759,7 @@ impl Model<'_> {
                         frame.rotations.len()
                     ));
                 }
-                let bindings: Vec<(Symbol, Atom)> = law
-                    .arguments
-                    .iter()
-                    .map(|a| {
-                        let text = &f.arguments[a];
-                        let value = match text.parse::<f64>() {
-                            Ok(x) if x.fract() == 0.0 => Atom::num(x as i64),
-                            Ok(x) => Atom::num(x),
-                            Err(_) => Atom::var(symbol!(text.as_str())),
-                        };
-                        (symbol!(a.as_str()), value)
-                    })
-                    .collect();
+                let bindings = argument_bindings(law, f);
                 let mut arm_leaves = builtin_leaves.clone();
                 for d in &law.definitions {
                     let id = format_ident!("{}", d.name);
@@ -929,18 +917,5 @@ impl Model<'_> {
             },
             ops,
         ))
-    }
-}
-
-fn rate_symbol(spec: &Spec, sym: &Symbols, angle: &str) -> Symbol {
-    if let Some(i) = spec.coordinates.iter().position(|c| c.name == angle) {
-        sym.qd[i]
-    } else {
-        let j = spec
-            .inputs
-            .iter()
-            .position(|c| c.name == angle)
-            .expect("validated angle");
-        sym.ud[j]
     }
 }

@@ -133,6 +133,26 @@ fn collect_names(view: AtomView<'_>, vars: &mut HashSet<String>, funs: &mut Vec<
     }
 }
 
+/// The bindings of a law's arguments for one applied force: each argument
+/// symbol and its value, a parameter or a number.
+pub fn argument_bindings(
+    law: &ParsedLaw,
+    force: &boxfish_model_spec::Force,
+) -> Vec<(Symbol, Atom)> {
+    law.arguments
+        .iter()
+        .map(|a| {
+            let text = &force.arguments[a];
+            let value = match text.parse::<f64>() {
+                Ok(x) if x.fract() == 0.0 => Atom::num(x as i64),
+                Ok(x) => Atom::num(x),
+                Err(_) => Atom::var(symbol!(text.as_str())),
+            };
+            (symbol!(a.as_str()), value)
+        })
+        .collect()
+}
+
 /// Replace each argument symbol by its binding (a parameter or a number).
 pub fn bind_arguments(expr: &Atom, bindings: &[(Symbol, Atom)]) -> Atom {
     let mut out = expr.clone();
