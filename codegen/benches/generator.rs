@@ -23,7 +23,8 @@ fn generator(c: &mut Criterion) {
     ] {
         group.bench_function(name, |b| {
             b.iter(|| {
-                let g = boxfish_codegen::generate(path, text).expect("the shipped specs generate");
+                let g = boxfish_codegen::generate(path, text, "bench")
+                    .expect("the shipped specs generate");
                 std::hint::black_box(g.rust.len())
             })
         });

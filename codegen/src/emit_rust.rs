@@ -199,10 +199,14 @@ impl Model<'_> {
         let (obs_body, ops) = self.forces_body(&leaves, true)?;
         stats.functions.push(("observe".into(), ops));
         let observed_struct = self.emit_observed_struct();
+        let interface = self.emit_interface();
 
         let nl = Literal::usize_unsuffixed(n);
         let ml = Literal::usize_unsuffixed(m);
         let tokens = quote! {
+            #![allow(non_snake_case, unused_variables, unused_imports, clippy::all)]
+            use boxfish_model::support::{atan_folded, dot, rotate, rotate_back, sgn};
+
             #header
             #params
             #laws
@@ -210,7 +214,6 @@ impl Model<'_> {
 
             /// The Lagrangian L = T - V (eq. 14).
             #order
-            #[allow(non_snake_case, unused_variables, clippy::all)]
             pub fn lagrangian(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters) -> f64 {
                 #unpack_qqd
                 #(#lag_stmts)*
@@ -219,7 +222,6 @@ impl Model<'_> {
 
             /// Generalized momenta dL/dqd, in coordinate order.
             #order
-            #[allow(non_snake_case, unused_variables, clippy::all)]
             pub fn momenta(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters) -> [f64; #nl] {
                 #unpack_qqd
                 #(#mom_stmts)*
@@ -228,7 +230,6 @@ impl Model<'_> {
 
             /// Mass matrix M = d2L / dqd dqd (eq. 15), symmetric; rows and columns in coordinate order.
             #order
-            #[allow(non_snake_case, unused_variables, clippy::all)]
             pub fn mass_matrix(q: &[f64; #nl], u: &[f64; #ml], p: &Parameters) -> [[f64; #nl]; #nl] {
                 #unpack_qu
                 #(#mm_stmts)*
@@ -241,7 +242,6 @@ impl Model<'_> {
             /// `dL/dq - d2L/dqd dq * qd - d2L/dqd du * ud - d2L/dqd dud * udd`,
             /// so that `M qdd = forcing + Q`.
             #order
-            #[allow(non_snake_case, unused_variables, clippy::all)]
             pub fn forcing(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters) -> [f64; #nl] {
                 #unpack_all
                 #(#fo_stmts)*
@@ -251,7 +251,6 @@ impl Model<'_> {
             /// Generalized forces `Q_k = sum_j F_j . d r_j / d q_k` (eq. 16) of every applied force.
             #order
             /// - `laws`: the force law chosen for each selector
-            #[allow(non_snake_case, unused_variables, clippy::all)]
             pub fn generalized_forces(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters, laws: &Laws) -> [f64; #nl] {
                 #unpack_qqd
                 #gf_body
@@ -262,56 +261,12 @@ impl Model<'_> {
             /// frame's origin velocity and angular velocity, and Q.
             #order
             /// - `laws`: the force law chosen for each selector
-            #[allow(non_snake_case, unused_variables, clippy::all)]
             pub fn observe(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters, laws: &Laws) -> Observed {
                 #unpack_qqd
                 #obs_body
             }
 
-            #[allow(dead_code)]
-            #[inline]
-            fn rotate(r: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
-                [
-                    r[0][0] * v[0] + r[0][1] * v[1] + r[0][2] * v[2],
-                    r[1][0] * v[0] + r[1][1] * v[1] + r[1][2] * v[2],
-                    r[2][0] * v[0] + r[2][1] * v[1] + r[2][2] * v[2],
-                ]
-            }
-
-            #[allow(dead_code)]
-            #[inline]
-            fn rotate_back(r: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
-                [
-                    r[0][0] * v[0] + r[1][0] * v[1] + r[2][0] * v[2],
-                    r[0][1] * v[0] + r[1][1] * v[1] + r[2][1] * v[2],
-                    r[0][2] * v[0] + r[1][2] * v[1] + r[2][2] * v[2],
-                ]
-            }
-
-            #[allow(dead_code)]
-            #[inline]
-            fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-                a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-            }
-
-            /// sgn of eq. 10: -1, 0 or 1 (0 also for NaN, so a guard never yields NaN).
-            #[allow(dead_code)]
-            #[inline]
-            fn sgn(x: f64) -> f64 {
-                if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
-            }
-
-            /// The acute-angle atan of `num / den` (eq. 6), guarded: `sgn(num) * pi/2`
-            /// where `den = 0`, and 0 where both are 0 (MODEL.md 3b).
-            #[allow(dead_code)]
-            #[inline]
-            fn atan_folded(num: f64, den: f64) -> f64 {
-                if den != 0.0 {
-                    (num / den).atan()
-                } else {
-                    sgn(num) * std::f64::consts::FRAC_PI_2
-                }
-            }
+            #interface
         };
         Ok((tokens, stats))
     }
@@ -418,7 +373,6 @@ impl Model<'_> {
         quote! {
             /// Model parameters, in SI units. `Default` holds the spec's values.
             #[derive(Debug, Clone, Copy, PartialEq)]
-            #[allow(non_snake_case)]
             pub struct Parameters {
                 #(#fields)*
             }
@@ -591,6 +545,242 @@ impl Model<'_> {
         out
     }
 
+    /// The model as the runtime sees it: `INFO` (names and sizes), a value
+    /// type holding parameters and law choices, and its `boxfish_model::Model`
+    /// implementation, so the runtime needs no model-specific code.
+    fn emit_interface(&self) -> TokenStream {
+        let spec = self.spec;
+        let n = self.n();
+        let m = self.m();
+        let nl = Literal::usize_unsuffixed(n);
+        let ml = Literal::usize_unsuffixed(m);
+        let ty = format_ident!("{}", camel(&spec.name));
+        let name = lit_str(&spec.name);
+        let model_doc = lit_str(&spec.doc);
+        let q_units: Vec<Literal> = spec.coordinates.iter().map(|c| lit_str(&c.unit)).collect();
+        let u_units: Vec<Literal> = spec.inputs.iter().map(|c| lit_str(&c.unit)).collect();
+        let input_rate = |k: usize| -> Vec<Literal> {
+            spec.inputs
+                .iter()
+                .map(|c| lit_str(&rate_name(&c.name, k)))
+                .collect()
+        };
+        let (ud_names, udd_names) = (input_rate(1), input_rate(2));
+        let params = spec.parameters.iter().map(|p| {
+            let (pn, pu, pd) = (lit_str(&p.name), lit_str(p.si_unit), lit_str(&p.doc));
+            let v = Literal::f64_unsuffixed(p.value.abs());
+            let v = if p.value < 0.0 {
+                quote! { -#v }
+            } else {
+                quote! { #v }
+            };
+            quote! { boxfish_model::ParameterInfo { name: #pn, unit: #pu, doc: #pd, default: #v } }
+        });
+        let selectors = spec.selectors.iter().map(|s| {
+            let (sn, sd) = (lit_str(&s.name), lit_str(&s.doc));
+            let ty = format_ident!("{}", camel(&s.name));
+            quote! { boxfish_model::SelectorInfo { name: #sn, doc: #sd, options: &#ty::NAMES } }
+        });
+        let mut observed = vec![quote! {
+            boxfish_model::ObservedInfo { name: "Q", doc: "Generalized forces, coordinate order (eq. 16).", len: #nl }
+        }];
+        let mut flatten = vec![quote! { out[0..#nl].copy_from_slice(&o.Q); }];
+        let mut at = n;
+        for (field, d, vector) in self.observed_fields() {
+            let (fl, dl) = (lit_str(&field), lit_str(&d));
+            let id = format_ident!("{field}");
+            let a = Literal::usize_unsuffixed(at);
+            if vector {
+                let b = Literal::usize_unsuffixed(at + 3);
+                observed
+                    .push(quote! { boxfish_model::ObservedInfo { name: #fl, doc: #dl, len: 3 } });
+                flatten.push(quote! { out[#a..#b].copy_from_slice(&o.#id); });
+                at += 3;
+            } else {
+                observed
+                    .push(quote! { boxfish_model::ObservedInfo { name: #fl, doc: #dl, len: 1 } });
+                flatten.push(quote! { out[#a] = o.#id; });
+                at += 1;
+            }
+        }
+        let total = Literal::usize_unsuffixed(at);
+        let get_arms = spec.parameters.iter().enumerate().map(|(i, p)| {
+            let (il, id) = (Literal::usize_unsuffixed(i), format_ident!("{}", p.name));
+            quote! { #il => self.params.#id, }
+        });
+        let set_arms = spec.parameters.iter().enumerate().map(|(i, p)| {
+            let (il, id) = (Literal::usize_unsuffixed(i), format_ident!("{}", p.name));
+            quote! { #il => self.params.#id = value, }
+        });
+        let sel_get = spec.selectors.iter().enumerate().map(|(i, s)| {
+            let (il, field, sty) = (
+                Literal::usize_unsuffixed(i),
+                format_ident!("{}", s.name),
+                format_ident!("{}", camel(&s.name)),
+            );
+            quote! { #il => #sty::ALL.iter().position(|o| *o == self.laws.#field).unwrap_or(0), }
+        });
+        let sel_set = spec.selectors.iter().enumerate().map(|(i, s)| {
+            let (il, field, sty) = (
+                Literal::usize_unsuffixed(i),
+                format_ident!("{}", s.name),
+                format_ident!("{}", camel(&s.name)),
+            );
+            quote! { #il => self.laws.#field = #sty::ALL[option], }
+        });
+        let np = Literal::usize_unsuffixed(spec.parameters.len());
+        let ns = Literal::usize_unsuffixed(spec.selectors.len());
+        let coordinate = |name: &str| spec.coordinates.iter().position(|c| c.name == name);
+        let root = &spec.frames[0];
+        let root_position =
+            root.offset
+                .iter()
+                .map(|t| match t.symbol.as_deref().and_then(coordinate) {
+                    Some(c) if t.coefficient == 1.0 => {
+                        let c = Literal::usize_unsuffixed(c);
+                        quote! { Some(#c) }
+                    }
+                    _ => quote! { None },
+                });
+        // Listed only when every angle is a coordinate (a root turned by an
+        // input has no rotation the runtime could compose from q alone).
+        let root_rotations: Vec<TokenStream> = root
+            .rotations
+            .iter()
+            .map(|r| {
+                let c = Literal::usize_unsuffixed(coordinate(&r.angle)?);
+                let a = Literal::usize_unsuffixed(r.axis.index());
+                Some(quote! { (#a, #c) })
+            })
+            .collect::<Option<Vec<_>>>()
+            .unwrap_or_default();
+        let type_doc = doc(&format!(
+            "The `{}` model as the runtime sees it: its parameters and law choices, with the equations (see [`INFO`] for every name).",
+            spec.name
+        ));
+        quote! {
+            /// Names and sizes of this model, for the runtime.
+            pub static INFO: boxfish_model::ModelInfo = boxfish_model::ModelInfo {
+                name: #name,
+                doc: #model_doc,
+                coordinates: &COORDINATES,
+                coordinate_units: &[#(#q_units),*],
+                rates: &RATES,
+                accelerations: &ACCELERATIONS,
+                inputs: &INPUTS,
+                input_units: &[#(#u_units),*],
+                input_rates: &[#(#ud_names),*],
+                input_accelerations: &[#(#udd_names),*],
+                parameters: &[#(#params),*],
+                selectors: &[#(#selectors),*],
+                observed: &[#(#observed),*],
+                frames: &FRAMES,
+                bodies: &BODIES,
+                root_position: [#(#root_position),*],
+                root_rotations: &[#(#root_rotations),*],
+            };
+
+            /// Number of scalars [`boxfish_model::Model::observe`] writes.
+            pub const OBSERVED_LEN: usize = #total;
+
+            #type_doc
+            #[derive(Debug, Clone, Copy, PartialEq, Default)]
+            pub struct #ty {
+                /// Parameter values (SI).
+                pub params: Parameters,
+                /// The force law chosen for each selector.
+                pub laws: Laws,
+            }
+
+            /// This model with the spec's parameters and default laws, for the runtime.
+            pub fn new_model() -> Box<dyn boxfish_model::Model> {
+                Box::new(#ty::default())
+            }
+
+            impl boxfish_model::Model for #ty {
+                fn info(&self) -> &'static boxfish_model::ModelInfo {
+                    &INFO
+                }
+
+                fn parameter(&self, index: usize) -> f64 {
+                    match index {
+                        #(#get_arms)*
+                        _ => panic!("parameter index {index} out of range (the model has {})", #np),
+                    }
+                }
+
+                fn set_parameter(&mut self, index: usize, value: f64) {
+                    match index {
+                        #(#set_arms)*
+                        _ => panic!("parameter index {index} out of range (the model has {})", #np),
+                    }
+                }
+
+                fn selector(&self, index: usize) -> usize {
+                    match index {
+                        #(#sel_get)*
+                        _ => panic!("selector index {index} out of range (the model has {})", #ns),
+                    }
+                }
+
+                fn set_selector(&mut self, index: usize, option: usize) {
+                    match index {
+                        #(#sel_set)*
+                        _ => panic!("selector index {index} out of range (the model has {})", #ns),
+                    }
+                }
+
+                fn equations_of_motion(&self, x: &boxfish_model::Point, mass: &mut [f64], rhs: &mut [f64]) {
+                    let (q, qd, u, ud, udd) = arrays(x);
+                    let m = mass_matrix(q, u, &self.params);
+                    let f = forcing(q, qd, u, ud, udd, &self.params);
+                    let g = generalized_forces(q, qd, u, ud, &self.params, &self.laws);
+                    for i in 0..#nl {
+                        mass[#nl * i..#nl * (i + 1)].copy_from_slice(&m[i]);
+                        rhs[i] = f[i] + g[i];
+                    }
+                }
+
+                fn observe(&self, x: &boxfish_model::Point, out: &mut [f64]) {
+                    let (q, qd, u, ud, _) = arrays(x);
+                    let o = observe(q, qd, u, ud, &self.params, &self.laws);
+                    #(#flatten)*
+                }
+
+                fn lagrangian(&self, x: &boxfish_model::Point) -> f64 {
+                    let (q, qd, u, ud, _) = arrays(x);
+                    lagrangian(q, qd, u, ud, &self.params)
+                }
+
+                fn momenta(&self, x: &boxfish_model::Point, out: &mut [f64]) {
+                    let (q, qd, u, ud, _) = arrays(x);
+                    out.copy_from_slice(&momenta(q, qd, u, ud, &self.params));
+                }
+
+                fn boxed(&self) -> Box<dyn boxfish_model::Model> {
+                    Box::new(*self)
+                }
+
+                fn as_any(&self) -> &dyn std::any::Any {
+                    self
+                }
+            }
+
+            /// The point's slices as this model's arrays (a wrong length is a caller's bug).
+            #[allow(clippy::type_complexity)]
+            fn arrays<'a>(x: &boxfish_model::Point<'a>) -> (&'a [f64; #nl], &'a [f64; #nl], &'a [f64; #ml], &'a [f64; #ml], &'a [f64; #ml]) {
+                let bad = "a Point of the wrong size for this model";
+                (
+                    x.q.try_into().expect(bad),
+                    x.qd.try_into().expect(bad),
+                    x.u.try_into().expect(bad),
+                    x.ud.try_into().expect(bad),
+                    x.udd.try_into().expect(bad),
+                )
+            }
+        }
+    }
+
     fn emit_observed_struct(&self) -> TokenStream {
         let n = Literal::usize_unsuffixed(self.n());
         let fields = self.observed_fields().into_iter().map(|(name, d, vector)| {
@@ -606,7 +796,6 @@ impl Model<'_> {
             /// Quantities derived from the state that the equations of motion
             /// eliminate but a user may want to plot (see [`observe`]).
             #[derive(Debug, Clone, Copy, PartialEq, Default)]
-            #[allow(non_snake_case)]
             pub struct Observed {
                 /// Generalized forces, coordinate order (eq. 16).
                 pub Q: [f64; #n],

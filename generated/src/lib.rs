@@ -1,38 +1,30 @@
 //! The generated model: equations of motion derived at build time by
 //! `boxfish-codegen` (Symbolica) from the specs in `model-spec/specs/`.
 //!
-//! Each module is one spec. The same sources are committed under
-//! `generated/equations/` for reading; a test fails when they are stale.
+//! Each module is one spec, discovered by the build script: a new
+//! `model-spec/specs/NAME.toml` becomes the module `NAME`. The same sources
+//! are committed under `generated/equations/` for reading, and the build
+//! uses them as they are while their stamp is current (so a fresh clone
+//! compiles no Symbolica); a test fails when they are stale.
 //! Every function documents the order of its arguments; parameters are a
 //! [`boxfish::Parameters`] value, so changing one needs no rebuild.
 
-/// The boxfish robot (`model-spec/specs/boxfish.toml`).
-#[allow(clippy::excessive_precision, clippy::approx_constant)]
-pub mod boxfish {
-    include!(concat!(env!("OUT_DIR"), "/boxfish.rs"));
+include!(concat!(env!("OUT_DIR"), "/models.rs"));
 
-    /// The equations in Markdown with LaTeX math, as generated.
-    pub const EQUATIONS_MARKDOWN: &str = include_str!(concat!(env!("OUT_DIR"), "/boxfish.md"));
-    /// This module's Rust source, as generated.
-    pub const RUST_SOURCE: &str = include_str!(concat!(env!("OUT_DIR"), "/boxfish.rs"));
-    /// Canonical texts of selected derivatives (the snapshot tests read these).
-    pub const DERIVATIVES: &str =
-        include_str!(concat!(env!("OUT_DIR"), "/boxfish.derivatives.txt"));
-}
-
-/// The cart with a driven arm (`model-spec/specs/cart_arm.toml`), the
-/// closed-form test case of the generator.
-#[allow(clippy::excessive_precision, clippy::approx_constant)]
-pub mod cart_arm {
-    include!(concat!(env!("OUT_DIR"), "/cart_arm.rs"));
-
-    /// The equations in Markdown with LaTeX math, as generated.
-    pub const EQUATIONS_MARKDOWN: &str = include_str!(concat!(env!("OUT_DIR"), "/cart_arm.md"));
-    /// This module's Rust source, as generated.
-    pub const RUST_SOURCE: &str = include_str!(concat!(env!("OUT_DIR"), "/cart_arm.rs"));
+/// The texts the generator wrote for one spec (the committed-copies and
+/// snapshot tests go through these, so they cover every spec).
+#[derive(Debug, Clone, Copy)]
+pub struct GeneratedTexts {
+    /// The model's name: the spec's file stem and the module's name.
+    pub name: &'static str,
+    /// The spec, relative to the workspace root.
+    pub spec_path: &'static str,
+    /// The Rust module.
+    pub rust: &'static str,
+    /// The equations in Markdown with LaTeX math.
+    pub markdown: &'static str,
     /// Canonical texts of selected derivatives.
-    pub const DERIVATIVES: &str =
-        include_str!(concat!(env!("OUT_DIR"), "/cart_arm.derivatives.txt"));
+    pub derivatives: &'static str,
 }
 
 /// The sections `== title ==` of a derivative text, in order.

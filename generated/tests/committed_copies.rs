@@ -1,16 +1,23 @@
 //! The generated sources committed under `generated/equations/` must be
-//! exactly what this build generated (rust-analyzer's "sourcegen" check).
+//! exactly what this build used (rust-analyzer's "sourcegen" check), for
+//! every spec of `model-spec/specs/`, and no copy may be left of a spec
+//! that is gone.
 //!
-//! When the spec or the generator changes, refresh them with
+//! When the spec or the generator changes, the build regenerates into
+//! OUT_DIR; refresh the copies with
 //!     BOXFISH_BLESS=1 cargo test -p boxfish-generated --test committed_copies
 //! which copies this build's output (no second Symbolica run).
 
 use std::path::PathBuf;
 
+use boxfish_generated::TEXTS;
+
+fn equations_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("equations")
+}
+
 fn check(file: &str, generated: &str) -> Option<String> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("equations")
-        .join(file);
+    let path = equations_dir().join(file);
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
     if committed == generated {
         return None;
@@ -25,21 +32,38 @@ fn check(file: &str, generated: &str) -> Option<String> {
 
 #[test]
 fn committed_generated_sources_are_current() {
-    use boxfish_generated::{boxfish, cart_arm};
-    let stale: Vec<String> = [
-        ("boxfish.rs", boxfish::RUST_SOURCE),
-        ("boxfish.md", boxfish::EQUATIONS_MARKDOWN),
-        ("boxfish.derivatives.txt", boxfish::DERIVATIVES),
-        ("cart_arm.rs", cart_arm::RUST_SOURCE),
-        ("cart_arm.md", cart_arm::EQUATIONS_MARKDOWN),
-        ("cart_arm.derivatives.txt", cart_arm::DERIVATIVES),
-    ]
-    .into_iter()
-    .filter_map(|(f, g)| check(f, g))
-    .collect();
+    let stale: Vec<String> = TEXTS
+        .iter()
+        .flat_map(|t| {
+            [
+                (format!("{}.rs", t.name), t.rust),
+                (format!("{}.md", t.name), t.markdown),
+                (format!("{}.derivatives.txt", t.name), t.derivatives),
+            ]
+        })
+        .filter_map(|(f, g)| check(&f, g))
+        .collect();
     assert!(
         stale.is_empty(),
         "the committed generated files are stale: {}\nrefresh them with:\n    BOXFISH_BLESS=1 cargo test -p boxfish-generated --test committed_copies",
         stale.join(", ")
+    );
+}
+
+#[test]
+fn no_copy_of_a_spec_that_is_gone() {
+    let known: Vec<&str> = TEXTS.iter().map(|t| t.name).collect();
+    let orphans: Vec<String> = std::fs::read_dir(equations_dir())
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|f| {
+            let stem = f.split('.').next().unwrap_or_default();
+            !known.contains(&stem)
+        })
+        .collect();
+    assert!(
+        orphans.is_empty(),
+        "generated/equations/ has files of no spec in model-spec/specs/: {}",
+        orphans.join(", ")
     );
 }

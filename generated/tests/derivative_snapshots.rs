@@ -1,9 +1,10 @@
-//! Snapshot tests of the derivation: each section of the derivative texts
-//! the generator wrote (never a Symbolica call from a test thread) is an
-//! insta snapshot, so a change in the derivation shows as a readable diff.
+//! Snapshot tests of the derivation: every section of every spec's
+//! derivative text (written by the generator, never a Symbolica call from a
+//! test thread) is an insta snapshot, so a change in the derivation shows as
+//! a readable diff. A new spec gets its snapshots with no test edit.
 //! Review changes with `cargo insta review` (or INSTA_UPDATE=always).
 
-use boxfish_generated::{boxfish, cart_arm, derivative_sections};
+use boxfish_generated::{TEXTS, derivative_sections};
 
 /// A file-name-safe snapshot name: `boxfish M[0][5]` -> `boxfish__M_0_5`.
 fn snap(model: &str, title: &str) -> String {
@@ -21,69 +22,35 @@ fn snap(model: &str, title: &str) -> String {
     name.trim_end_matches('_').to_string()
 }
 
-fn section<'a>(text: &'a str, title: &str) -> &'a str {
-    derivative_sections(text)
-        .into_iter()
-        .find(|(t, _)| *t == title)
-        .map(|(_, b)| b)
-        .unwrap_or_else(|| panic!("the generator wrote no section `{title}`"))
-}
-
 #[test]
-fn boxfish_yaw_momentum() {
-    insta::assert_snapshot!(
-        snap("boxfish", "dL/dpsid"),
-        section(boxfish::DERIVATIVES, "dL/dpsid")
-    );
-}
-
-#[test]
-fn boxfish_surge_momentum() {
-    insta::assert_snapshot!(
-        snap("boxfish", "dL/dXd"),
-        section(boxfish::DERIVATIVES, "dL/dXd")
-    );
-}
-
-#[test]
-fn boxfish_mass_matrix_entries() {
-    for (i, j) in [(0, 0), (0, 5), (3, 3), (4, 4), (5, 5), (3, 5)] {
-        let title = format!("M[{i}][{j}]");
-        insta::assert_snapshot!(
-            snap("boxfish", &title),
-            section(boxfish::DERIVATIVES, &title)
+fn every_spec_has_derivative_texts() {
+    for t in TEXTS {
+        let sections = derivative_sections(t.derivatives);
+        assert!(
+            sections
+                .iter()
+                .any(|(title, _)| title.starts_with("M[0][0]")),
+            "{}: no mass-matrix section in its derivative text",
+            t.name
+        );
+        let mut names: Vec<String> = sections.iter().map(|(s, _)| snap(t.name, s)).collect();
+        let n = names.len();
+        names.sort();
+        names.dedup();
+        assert_eq!(
+            names.len(),
+            n,
+            "{}: two sections share a snapshot name",
+            t.name
         );
     }
 }
 
 #[test]
-fn boxfish_tail_point_jacobian() {
-    for q in ["X", "psi", "theta"] {
-        let title = format!("d r_T / d {q}");
-        insta::assert_snapshot!(
-            snap("boxfish", &title),
-            section(boxfish::DERIVATIVES, &title)
-        );
-    }
-}
-
-#[test]
-fn boxfish_tail_angle_of_attack() {
-    for law in ["quasi-steady", "paper"] {
-        let title = format!("alpha_T ({law}) as a function of the state");
-        insta::assert_snapshot!(
-            snap("boxfish", &title),
-            section(boxfish::DERIVATIVES, &title)
-        );
-    }
-}
-
-#[test]
-fn cart_arm_derivatives() {
-    for (title, _) in derivative_sections(cart_arm::DERIVATIVES) {
-        insta::assert_snapshot!(
-            snap("cart_arm", title),
-            section(cart_arm::DERIVATIVES, title)
-        );
+fn derivatives_of_every_spec() {
+    for t in TEXTS {
+        for (title, body) in derivative_sections(t.derivatives) {
+            insta::assert_snapshot!(snap(t.name, title), body);
+        }
     }
 }

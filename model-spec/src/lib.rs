@@ -35,16 +35,6 @@ pub const CART_ARM_SPEC: &str = include_str!("../specs/cart_arm.toml");
 /// Path of the cart-arm spec relative to the workspace root.
 pub const CART_ARM_SPEC_PATH: &str = "model-spec/specs/cart_arm.toml";
 
-/// This crate's own source, part of the generator's stamp: a change in how
-/// specs are read may change what is generated.
-pub const SOURCES: &[&str] = &[
-    include_str!("lib.rs"),
-    include_str!("error.rs"),
-    include_str!("expr.rs"),
-    include_str!("raw.rs"),
-    include_str!("units.rs"),
-];
-
 /// Names that force laws get from the kinematics of their point.
 pub const KINEMATIC_BUILTINS: &[&str] = &[
     "v_x",

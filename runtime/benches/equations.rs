@@ -2,35 +2,41 @@
 //! generalized forces and the 6x6 Cholesky solve — with the generated code
 //! and with the numeric automatic-differentiation reference, at the same state.
 
-use boxfish::cpg::FinSignals;
-use boxfish::model::{FinLaw, Model};
+use boxfish::cpg::Signals;
+use boxfish::model::Model;
 use boxfish::reference::{FinLaw as ReferenceLaw, Reference};
+use boxfish_model::Point;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector};
 use std::hint::black_box;
 
 /// A representative swimming state (forward speed, some yaw, fins mid-stroke).
-fn state() -> ([f64; 6], [f64; 6], FinSignals) {
+fn state() -> ([f64; 6], [f64; 6], Signals) {
     let q = [0.3, -0.02, 0.0, 0.01, -0.02, 0.15];
     let qd = [0.09, 0.01, 0.0, 0.02, -0.01, 0.3];
-    let s = FinSignals {
-        theta: [0.05, -0.05, 0.3],
-        thetad: [0.4, -0.4, 1.2],
-        thetadd: [-2.0, 2.0, -8.0],
+    let s = Signals {
+        theta: vec![0.05, -0.05, 0.3],
+        thetad: vec![0.4, -0.4, 1.2],
+        thetadd: vec![-2.0, 2.0, -8.0],
     };
     (q, qd, s)
 }
 
 fn equations(c: &mut Criterion) {
     let (q, qd, s) = state();
-    let model = Model::default();
+    let model = Model::boxfish();
     let reference = Reference::new(&boxfish_model_spec::Spec::boxfish()).expect("the boxfish spec");
     let mut group = c.benchmark_group("equations of motion, one evaluation");
     group.bench_function("generated", |b| {
         b.iter(|| {
-            model
-                .accelerations(black_box(&q), black_box(&qd), black_box(&s))
-                .unwrap()
+            let x = Point {
+                q: black_box(&q),
+                qd: black_box(&qd),
+                u: black_box(&s.theta),
+                ud: &s.thetad,
+                udd: &s.thetadd,
+            };
+            model.accelerations(&x).unwrap()
         })
     });
     group.bench_function("AD reference", |b| {
@@ -45,7 +51,6 @@ fn equations(c: &mut Criterion) {
         })
     });
     group.finish();
-    let _ = FinLaw::QuasiSteady;
 }
 
 criterion_group!(benches, equations);

@@ -81,7 +81,7 @@ fn real_main() -> Result<(), String> {
             _ => base_name = Some(a),
         }
     }
-    let mut base = scenario::load(base_name.as_deref()).map_err(|e| e.to_string())?;
+    let mut base = scenario::load(base_name.as_deref(), None).map_err(|e| e.to_string())?;
     for (k, v) in &sets {
         base.set(k, v).map_err(|e| e.to_string())?;
     }

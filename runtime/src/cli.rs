@@ -16,13 +16,12 @@ use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use boxfish::cpg::Schedule;
-use boxfish::model::FinLaw;
+use boxfish::model::Model;
 use boxfish::output::{self, Summary};
 use boxfish::scenario::{self, Scenario, ScenarioError};
 use boxfish::simulate;
 use boxfish::sweep::{self, SweepArgs};
 use boxfish::verify;
-use boxfish_generated::boxfish as generated;
 
 /// Why a command did not succeed.
 #[derive(Debug, Clone, PartialEq)]
@@ -107,6 +106,9 @@ pub struct SimulateArgs {
     /// Built-in scenario (`forward`: Fig. 4, `turning`: Fig. 5) or the path of a scenario file (TOML).
     #[arg(value_name = "SCENARIO")]
     pub scenario: Option<String>,
+    /// The model to run (a spec of model-spec/specs); default: a scenario file's own, else boxfish.
+    #[arg(long, value_name = "NAME")]
+    pub model: Option<String>,
     /// Simulated time, s (shorthand for `--set duration=S`).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<String>,
@@ -146,28 +148,26 @@ pub enum Format {
     Latex,
 }
 
-#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ModelName {
-    /// The boxfish robot.
-    Boxfish,
-    /// The cart with a driven arm (the generator's closed-form test case).
-    #[value(name = "cart_arm", alias = "cart-arm")]
-    CartArm,
-}
-
 #[derive(Args, Debug, Clone)]
 pub struct EquationsArgs {
     #[arg(long, value_enum, default_value_t = Format::Latex)]
     pub format: Format,
-    #[arg(long, value_enum, default_value_t = ModelName::Boxfish)]
-    pub model: ModelName,
+    /// The model (a spec of model-spec/specs).
+    #[arg(long, value_name = "NAME", default_value = "boxfish")]
+    pub model: String,
 }
 
 #[derive(Args, Debug, Clone)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepCliArgs {
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
     /// Built-in scenario or scenario file every run starts from.
     #[arg(value_name = "SCENARIO")]
     pub scenario: Option<String>,
+    /// The model to run; default: a scenario file's own, else boxfish.
+    #[arg(long, value_name = "NAME")]
+    pub model: Option<String>,
     /// Override the base scenario before the sweep (as for `simulate`); repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
@@ -180,14 +180,31 @@ pub struct SweepCliArgs {
     #[arg(long, value_name = "NAME=VALUES", required = true)]
     pub grid: Vec<String>,
     /// The CSV file of results, one row per run.
-    #[arg(long, value_name = "FILE.csv")]
-    pub out: PathBuf,
+    #[arg(long, value_name = "FILE.csv", required = true)]
+    pub out: Option<PathBuf>,
     /// Runs at a time (default and 0: one per CPU core).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
     /// Run only part I of N disjoint parts of the grid (1-based), e.g. `--shard 2/4`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+}
+
+#[derive(Subcommand, Debug, Clone)]
+pub enum SweepAction {
+    /// Join the CSVs of a sweep's shards (`--shard I/N` runs) into one,
+    /// every grid point once, after checking they are shards of one sweep.
+    Merge(MergeArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// The shards' CSV files (each with its STEM.sweep.toml beside it).
+    #[arg(value_name = "SHARD.csv", required = true)]
+    pub shards: Vec<PathBuf>,
+    /// The joined CSV.
+    #[arg(long, value_name = "ALL.csv")]
+    pub out: PathBuf,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -393,7 +410,7 @@ const MAX_SAMPLES: f64 = 2e7;
 fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
     // 1. The scenario, every override, and every output path: input errors
     //    are all found before the run starts.
-    let mut sc = scenario::load(a.scenario.as_deref())?;
+    let mut sc = scenario::load(a.scenario.as_deref(), a.model.as_deref())?;
     apply_sets(&mut sc, &a.set)?;
     for (flag, name, value) in [
         ("--duration", "duration", &a.duration),
@@ -407,7 +424,7 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
             })?;
         }
     }
-    let schedule = Schedule::new(sc.gait, sc.changes.clone()).map_err(|e| {
+    let schedule = Schedule::new(sc.gait.clone(), sc.changes.clone()).map_err(|e| {
         CliError::Input(format!(
             "scenario `{}`: the gait changes are not usable: {e}",
             sc.name
@@ -464,7 +481,9 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
             if let Some(out) = &a.out {
                 let (rows, _) = output::rows(&failure.partial, &sc.model, st.output_interval);
                 let partial = output::beside(out, "partial.csv");
-                write_file(&partial, "partial CSV", |w| output::write_csv(w, &rows))?;
+                write_file(&partial, "partial CSV", |w| {
+                    output::write_csv(w, &sc.model, &rows)
+                })?;
                 msg.push_str(&format!(
                     "\n  the {} samples up to t = {:.3} s were written to {} (not to {}); no summary was written.",
                     rows.len(),
@@ -500,7 +519,9 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         );
         if let Some(out) = &a.out {
             let partial = output::beside(out, "partial.csv");
-            write_file(&partial, "partial CSV", |w| output::write_csv(w, &rows))?;
+            write_file(&partial, "partial CSV", |w| {
+                output::write_csv(w, &sc.model, &rows)
+            })?;
             msg.push_str(&format!(
                 "; the {} finite rows before it are in {}",
                 rows.len(),
@@ -511,7 +532,7 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
     }
     let mut wrote = Vec::new();
     if let Some(out) = &a.out {
-        write_file(out, "CSV file", |w| output::write_csv(w, &rows))?;
+        write_file(out, "CSV file", |w| output::write_csv(w, &sc.model, &rows))?;
         wrote.push(format!("{} ({} rows)", out.display(), rows.len()));
     }
     if let Some(sp) = &scenario_path {
@@ -563,24 +584,30 @@ fn short(x: f64) -> String {
     }
 }
 
-/// What a settable name means, with its unit at the interface.
-fn describe(name: &str) -> String {
-    let fin = |s: &str| match s {
-        "L" => "left pectoral fin",
-        "R" => "right pectoral fin",
-        _ => "tail",
-    };
-    if let Some(i) = generated::PARAMETER_NAMES.iter().position(|n| *n == name) {
-        let default = generated::Parameters::default().values()[i];
-        return format!(
-            "{} [{}], default {}",
-            generated::PARAMETER_DOCS[i],
-            generated::PARAMETER_UNITS[i],
-            short(default)
-        );
+/// What a settable name of `model` means, with its unit at the interface.
+fn describe(model: &Model, name: &str) -> String {
+    let info = model.info();
+    if let Some(i) = info.parameter(name) {
+        let p = &info.parameters[i];
+        return format!("{} [{}], default {}", p.doc, p.unit, short(p.default));
     }
+    let selector = if name == scenario::FIRST_SELECTOR_ALIAS {
+        info.selectors.first()
+    } else {
+        info.selectors.iter().find(|s| s.name == name)
+    };
+    if let Some(sel) = selector {
+        return format!("{}: {}", sel.doc, sel.options.join(" | "));
+    }
+    let short_names = scenario::input_short_names(model);
+    let input = |which: &str| {
+        short_names
+            .iter()
+            .position(|s| s == which)
+            .map(|i| info.inputs[i])
+    };
     match name {
-        "f" => "frequency of all three oscillators, Hz".into(),
+        "f" => "frequency of every oscillator, Hz".into(),
         "duration" => "simulated time, s".into(),
         "rtol" => "relative tolerance of the solver (Dormand-Prince 5(4))".into(),
         "atol" => "absolute tolerance of the solver".into(),
@@ -588,34 +615,39 @@ fn describe(name: &str) -> String {
         "gamma" => "CPG amplitude filter gain, 1/s".into(),
         "eta" => "CPG offset filter gain, 1/s".into(),
         "mu" => "CPG phase coupling between every pair of oscillators, 1/s".into(),
-        "force_law" => format!("fin force law: {}", FinLaw::NAMES.join(" | ")),
         _ => {
-            if let Some((kind, which)) = name.split_once('_') {
+            if let Some((kind, which)) = name.split_once('_')
+                && let Some(u) = input(which)
+            {
                 match kind {
-                    "f" => return format!("frequency of the {}, Hz", fin(which)),
-                    "K" => return format!("amplitude of the {}, deg", fin(which)),
-                    "X" => return format!("offset of the {}, deg", fin(which)),
+                    "f" => return format!("frequency of the oscillator of {u}, Hz"),
+                    "K" => return format!("amplitude of {u}, deg"),
+                    "X" => return format!("offset of {u}, deg"),
+                    "lag" => return format!("phase lag of {u} (phi_ij = lag_i - lag_j), deg"),
                     _ => {}
                 }
             }
-            let initial = [
-                ("X0", "initial X, m"),
-                ("Y0", "initial Y, m"),
-                ("Z0", "initial Z (down), m"),
-                ("phi0", "initial roll, deg"),
-                ("theta0", "initial pitch, deg"),
-                ("psi0", "initial yaw, deg"),
-                ("Xd0", "initial rate of X, m/s"),
-                ("Yd0", "initial rate of Y, m/s"),
-                ("Zd0", "initial rate of Z, m/s"),
-                ("phid0", "initial roll rate, deg/s"),
-                ("thetad0", "initial pitch rate, deg/s"),
-                ("psid0", "initial yaw rate, deg/s"),
-            ];
-            initial
+            let n = info.n();
+            let at = scenario::initial_names(model)
                 .iter()
-                .find(|(n, _)| *n == name)
-                .map_or(String::new(), |(_, d)| d.to_string())
+                .position(|x| x == name);
+            match at {
+                Some(i) => {
+                    let (what, unit) = if i < n {
+                        (
+                            info.coordinates[i].to_string(),
+                            info.coordinate_units[i].to_string(),
+                        )
+                    } else {
+                        (
+                            format!("rate of {}", info.coordinates[i - n]),
+                            format!("{}/s", info.coordinate_units[i - n]),
+                        )
+                    };
+                    format!("initial {what}, {}", unit.replace("rad", "deg"))
+                }
+                None => String::new(),
+            }
         }
     }
 }
@@ -638,18 +670,23 @@ fn simulate_help() -> String {
         "Units at the interface: angles in degrees, initial angular rates in deg/s, frequencies in Hz, \
          everything else SI. Names (for --set and scenario files):\n",
     );
-    let names = scenario::settable_names();
+    let model = Model::boxfish();
+    let names = scenario::settable_names_of(&model);
     let w = names.iter().map(|n| n.len()).max().unwrap_or(8);
-    for n in names {
-        s.push_str(&format!("  {n:<w$}  {}\n", describe(n)));
+    for n in &names {
+        s.push_str(&format!("  {n:<w$}  {}\n", describe(&model, n)));
     }
     s.push_str(
         "\nOutputs: one CSV row per output sample (every `output_interval` s, from t = 0), SI units and radians. \
          Upper-case X, Y, Z are earth axes, lower-case x, y, z body axes. Columns:\n",
     );
-    for (name, unit, doc) in output::columns() {
-        s.push_str(&format!("  {name:<12} [{unit}] {doc}\n"));
+    for c in output::columns(&model) {
+        s.push_str(&format!("  {:<12} [{}] {}\n", c.name, c.unit, c.doc));
     }
+    s.push_str(&format!(
+        "\nOther models (--model NAME; names and columns follow each spec): {}.\n",
+        boxfish_generated::MODEL_NAMES.join(", ")
+    ));
     s.push_str(
         "\nThe summary (--summary) holds t_final, final_state (q, qd and the CPG states), final_qdd, the solver's \
          steps, rejected_steps and evaluations, wall_time_s, metrics over the last 5 s (mean forward speed, yaw \
@@ -689,11 +726,13 @@ fn verify_command(a: &VerifyArgs) -> Result<(), CliError> {
 // ---------------------------------------------------------------- equations
 
 fn equations_command(a: &EquationsArgs) -> Result<(), CliError> {
-    let text = match (a.model, a.format) {
-        (ModelName::Boxfish, Format::Rust) => generated::RUST_SOURCE,
-        (ModelName::Boxfish, Format::Latex) => generated::EQUATIONS_MARKDOWN,
-        (ModelName::CartArm, Format::Rust) => boxfish_generated::cart_arm::RUST_SOURCE,
-        (ModelName::CartArm, Format::Latex) => boxfish_generated::cart_arm::EQUATIONS_MARKDOWN,
+    let texts = boxfish_generated::TEXTS
+        .iter()
+        .find(|t| t.name == a.model)
+        .ok_or_else(|| CliError::Input(Model::new(&a.model).err().unwrap_or_default()))?;
+    let text = match a.format {
+        Format::Rust => texts.rust,
+        Format::Latex => texts.markdown,
     };
     print_out(text)
 }
@@ -716,8 +755,32 @@ fn parse_shard(text: &str) -> Result<(usize, usize), CliError> {
     Ok((i, n))
 }
 
+fn merge_command(a: &MergeArgs) -> Result<(), CliError> {
+    check_output_path(&a.out, "--out")?;
+    if a.shards.contains(&a.out) {
+        return Err(CliError::Input(format!(
+            "--out {} is one of the shards",
+            a.out.display()
+        )));
+    }
+    let r = sweep::merge(&a.shards, &a.out).map_err(CliError::Input)?;
+    eprintln!(
+        "merged {} shards: {} rows, every grid point once, into {}",
+        r.shards,
+        r.rows,
+        a.out.display()
+    );
+    Ok(())
+}
+
 fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
-    let mut base = scenario::load(a.scenario.as_deref())?;
+    if let Some(SweepAction::Merge(m)) = &a.action {
+        return merge_command(m);
+    }
+    let Some(out) = a.out.clone() else {
+        return Err(CliError::Input("sweep needs --out FILE.csv".into()));
+    };
+    let mut base = scenario::load(a.scenario.as_deref(), a.model.as_deref())?;
     let builtin = a
         .scenario
         .as_deref()
@@ -737,25 +800,26 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         .collect::<Result<Vec<_>, _>>()?;
     // Unknown names are input errors here; a bad value becomes a failed row
     // of the sweep, which goes on.
-    let known = scenario::settable_names();
+    let known = scenario::settable_names_of(&base.model);
     for (g, (name, _)) in a.grid.iter().zip(&grid) {
-        if !known.contains(&name.as_str()) {
-            let hint = boxfish_model_spec::nearest(name, known.iter().copied()).map_or_else(
-                || "; `boxfish simulate --help` lists the names".to_string(),
-                |n| format!("; did you mean `{n}`?"),
-            );
+        if !known.iter().any(|k| k == name) {
+            let hint = boxfish_model_spec::nearest(name, known.iter().map(String::as_str))
+                .map_or_else(
+                    || "; `boxfish simulate --help` lists the names".to_string(),
+                    |n| format!("; did you mean `{n}`?"),
+                );
             return Err(CliError::Input(format!(
                 "--grid {g}: unknown name `{name}`{hint}"
             )));
         }
     }
-    check_output_path(&a.out, "--out")?;
+    check_output_path(&out, "--out")?;
     let jobs = a.jobs.unwrap_or(0);
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     let args = SweepArgs {
         base,
         grid,
-        out: a.out.clone(),
+        out,
         jobs,
         shard,
         progress: io::stderr().is_terminal(),
@@ -766,7 +830,7 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         report.total,
         report.ran,
         report.skipped,
-        a.out.display(),
+        args.out.display(),
         report.failed,
         report.unsettled
     ))
@@ -820,9 +884,18 @@ mod tests {
 
     #[test]
     fn every_settable_name_is_described() {
+        for name in boxfish_generated::MODEL_NAMES {
+            let model = Model::new(name).unwrap();
+            for n in scenario::settable_names_of(&model) {
+                assert!(
+                    !describe(&model, &n).is_empty(),
+                    "{name}: `{n}` has no description in --help"
+                );
+            }
+        }
         for n in scenario::settable_names() {
             assert!(
-                !describe(n).is_empty(),
+                !describe(&Model::boxfish(), &n).is_empty(),
                 "`{n}` has no description in --help"
             );
         }

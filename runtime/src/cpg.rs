@@ -1,41 +1,35 @@
-//! Central pattern generator (CPG) for the three fins, eq. (1) of the paper.
+//! Central pattern generator (CPG), eq. (1) of the paper: one oscillator
+//! per prescribed input of the model (the boxfish has three: left and right
+//! pectoral fin, tail; a multi-link fish has one per joint).
 //!
-//! Each fin is driven by one oscillator whose amplitude `k` and offset `x`
-//! follow critically damped second-order filters towards the commanded
-//! amplitude `K` and offset `X`, and whose phase `zeta` advances at the
-//! commanded frequency plus a diffusive coupling to the other oscillators:
+//! Each oscillator's amplitude `k` and offset `x` follow critically damped
+//! second-order filters towards the commanded amplitude `K` and offset `X`,
+//! and its phase `zeta` advances at the commanded frequency plus a
+//! diffusive coupling to the other oscillators (eq. 1c):
 //!
 //! ```text
 //! kdd_i   = gamma * (gamma * (K_i - k_i) - 2 * kd_i)
 //! xdd_i   = eta * (eta * (X_i - x_i) - 2 * xd_i)
-//! zetad_i = 2*pi*f_i + sum_j mu_ij * k_j * sin(zeta_j - zeta_i)
+//! zetad_i = 2*pi*f_i + sum_j mu_ij * k_j * sin(zeta_j - zeta_i - phi_ij)
 //! theta_i = x_i + k_i * sin(zeta_i)
 //! ```
+//!
+//! The phase lags are `phi_ij = lag_i - lag_j` from one lag per oscillator
+//! (zero for the boxfish, as in the paper), so that oscillator `i` trails
+//! by `lag_i` once locked: a chain of joints with growing lags carries a
+//! travelling wave.
 //!
 //! The filters are what make gait changes smooth: a step in `K`, `X` or `f`
 //! never produces a jump in `theta`. (A step in `f` does make `thetad` jump,
 //! because the phase rate is algebraic in `f`.)
 //!
-//! This module only provides the vector field and the fin signals; the
+//! This module only provides the vector field and the joint signals; the
 //! caller owns the integrator.
 
 use std::f64::consts::TAU;
 
-/// Number of oscillators: left pectoral, right pectoral, tail.
-pub const OSCILLATORS: usize = 3;
 /// State variables per oscillator (`k, kd, x, xd, zeta`).
 pub const STATES_PER_OSCILLATOR: usize = 5;
-/// Length of the full CPG state vector.
-pub const CPG_STATES: usize = OSCILLATORS * STATES_PER_OSCILLATOR;
-
-/// Oscillator index of the left pectoral fin.
-pub const LEFT: usize = 0;
-/// Oscillator index of the right pectoral fin.
-pub const RIGHT: usize = 1;
-/// Oscillator index of the tail.
-pub const TAIL: usize = 2;
-/// Short fin names, indexed like the oscillators (for labels and logs).
-pub const FIN_NAMES: [&str; OSCILLATORS] = ["L", "R", "T"];
 
 /// Offset of the amplitude `k` within an oscillator's block.
 pub const AMPLITUDE: usize = 0;
@@ -47,6 +41,8 @@ pub const OFFSET: usize = 2;
 pub const OFFSET_RATE: usize = 3;
 /// Offset of the phase `zeta` within an oscillator's block.
 pub const PHASE: usize = 4;
+/// The names of an oscillator's states, in block order.
+pub const FIELD_NAMES: [&str; STATES_PER_OSCILLATOR] = ["k", "kd", "x", "xd", "zeta"];
 
 /// Index into the state vector of `field` (e.g. [`PHASE`]) of oscillator
 /// `osc`, so callers never hard-code the `5*i + j` layout.
@@ -54,45 +50,55 @@ pub const fn state_index(osc: usize, field: usize) -> usize {
     STATES_PER_OSCILLATOR * osc + field
 }
 
-/// Commanded gait: the set-points the oscillators converge to.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gait {
-    /// Oscillation frequency `f_i` of each fin, Hz.
-    pub f: [f64; OSCILLATORS],
-    /// Target amplitude `K_i` of each fin, rad.
-    pub amplitude: [f64; OSCILLATORS],
-    /// Target offset `X_i` of each fin, rad.
-    pub offset: [f64; OSCILLATORS],
+/// Length of the CPG state vector of `oscillators` oscillators.
+pub const fn states(oscillators: usize) -> usize {
+    STATES_PER_OSCILLATOR * oscillators
 }
 
-impl Default for Gait {
-    /// All fins still (zero amplitude and offset) at a nominal 1 Hz, so
-    /// the phases are still well defined.
-    fn default() -> Self {
-        Self {
-            f: [1.0; OSCILLATORS],
-            amplitude: [0.0; OSCILLATORS],
-            offset: [0.0; OSCILLATORS],
-        }
-    }
+/// Commanded gait: the set-points the oscillators converge to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gait {
+    /// Oscillation frequency `f_i` of each oscillator, Hz.
+    pub f: Vec<f64>,
+    /// Target amplitude `K_i`, rad.
+    pub amplitude: Vec<f64>,
+    /// Target offset `X_i`, rad.
+    pub offset: Vec<f64>,
+    /// Phase lag `lag_i` of each oscillator, rad (`phi_ij = lag_i - lag_j`).
+    pub lag: Vec<f64>,
 }
 
 impl Gait {
-    /// Straight swimming: only the tail beats (`K_T = k_tail_rad`), no
-    /// offsets, all three oscillators share `f_hz` so the coupling keeps
-    /// them phase-locked.
-    pub fn forward(f_hz: f64, k_tail_rad: f64) -> Self {
-        let mut amplitude = [0.0; OSCILLATORS];
-        amplitude[TAIL] = k_tail_rad;
+    /// All joints still (zero amplitude, offset and lag) at a nominal 1 Hz,
+    /// so the phases are still well defined.
+    pub fn still(oscillators: usize) -> Self {
         Self {
-            f: [f_hz; OSCILLATORS],
-            amplitude,
-            offset: [0.0; OSCILLATORS],
+            f: vec![1.0; oscillators],
+            amplitude: vec![0.0; oscillators],
+            offset: vec![0.0; oscillators],
+            lag: vec![0.0; oscillators],
         }
     }
 
-    /// Same gait with the offset `X_i` of fin `osc` replaced, e.g. a tail
-    /// offset for turning. Out-of-range `osc` leaves the gait unchanged.
+    /// Number of oscillators.
+    pub fn len(&self) -> usize {
+        self.f.len()
+    }
+
+    /// Whether the gait drives no oscillator.
+    pub fn is_empty(&self) -> bool {
+        self.f.is_empty()
+    }
+
+    /// Every oscillator at `f_hz`; oscillator `osc` beats at `amplitude_rad`.
+    pub fn beating(oscillators: usize, f_hz: f64, osc: usize, amplitude_rad: f64) -> Self {
+        let mut g = Self::still(oscillators);
+        g.f = vec![f_hz; oscillators];
+        g.with_amplitude(osc, amplitude_rad)
+    }
+
+    /// Same gait with the offset `X_i` of oscillator `osc` replaced.
+    /// Out-of-range `osc` leaves the gait unchanged.
     pub fn with_offset(mut self, osc: usize, offset_rad: f64) -> Self {
         if let Some(x) = self.offset.get_mut(osc) {
             *x = offset_rad;
@@ -100,7 +106,7 @@ impl Gait {
         self
     }
 
-    /// Same gait with the amplitude `K_i` of fin `osc` replaced.
+    /// Same gait with the amplitude `K_i` of oscillator `osc` replaced.
     /// Out-of-range `osc` leaves the gait unchanged.
     pub fn with_amplitude(mut self, osc: usize, amplitude_rad: f64) -> Self {
         if let Some(k) = self.amplitude.get_mut(osc) {
@@ -109,36 +115,50 @@ impl Gait {
         self
     }
 
-    /// True when every field is finite; a NaN set-point would silently
-    /// poison the whole simulation.
+    /// True when every field is finite and all have one entry per
+    /// oscillator; a NaN set-point would silently poison the simulation.
     pub fn is_finite(&self) -> bool {
-        self.f
-            .iter()
-            .chain(&self.amplitude)
-            .chain(&self.offset)
-            .all(|v| v.is_finite())
+        let n = self.f.len();
+        self.amplitude.len() == n
+            && self.offset.len() == n
+            && self.lag.len() == n
+            && self
+                .f
+                .iter()
+                .chain(&self.amplitude)
+                .chain(&self.offset)
+                .chain(&self.lag)
+                .all(|v| v.is_finite())
     }
 }
 
 /// Filter and coupling gains of the CPG.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Gains {
     /// Amplitude filter gain, 1/s (critically damped, time constant 1/gamma).
     pub gamma: f64,
     /// Offset filter gain, 1/s (critically damped, time constant 1/eta).
     pub eta: f64,
     /// Phase coupling weights `mu_ij` (row i is driven by column j), 1/s.
-    pub mu: [[f64; OSCILLATORS]; OSCILLATORS],
+    pub mu: Vec<Vec<f64>>,
 }
 
-impl Default for Gains {
+impl Gains {
     /// gamma = eta = 10 1/s and uniform all-to-all coupling mu_ij = 2
     /// (zero self-coupling, which would be meaningless: sin(0) = 0).
-    fn default() -> Self {
-        let mut mu = [[2.0; OSCILLATORS]; OSCILLATORS];
-        for (i, row) in mu.iter_mut().enumerate() {
-            row[i] = 0.0;
-        }
+    pub fn uniform(oscillators: usize) -> Self {
+        Self::with_coupling(oscillators, 2.0)
+    }
+
+    /// gamma = eta = 10 1/s and all-to-all coupling `mu`.
+    pub fn with_coupling(oscillators: usize, mu: f64) -> Self {
+        let mu = (0..oscillators)
+            .map(|i| {
+                (0..oscillators)
+                    .map(|j| if i == j { 0.0 } else { mu })
+                    .collect()
+            })
+            .collect();
         Self {
             gamma: 10.0,
             eta: 10.0,
@@ -147,15 +167,26 @@ impl Default for Gains {
     }
 }
 
-/// Fin angles and their first two time derivatives, per oscillator.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FinSignals {
-    /// Fin angle `theta_i`, rad.
-    pub theta: [f64; OSCILLATORS],
-    /// Fin angular velocity, rad/s.
-    pub thetad: [f64; OSCILLATORS],
-    /// Fin angular acceleration, rad/s^2.
-    pub thetadd: [f64; OSCILLATORS],
+/// Joint angles and their first two time derivatives, per oscillator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Signals {
+    /// Joint angle `theta_i`, rad.
+    pub theta: Vec<f64>,
+    /// Joint angular velocity, rad/s.
+    pub thetad: Vec<f64>,
+    /// Joint angular acceleration, rad/s^2.
+    pub thetadd: Vec<f64>,
+}
+
+impl Signals {
+    /// All zero, for `oscillators` oscillators.
+    pub fn zero(oscillators: usize) -> Self {
+        Self {
+            theta: vec![0.0; oscillators],
+            thetad: vec![0.0; oscillators],
+            thetadd: vec![0.0; oscillators],
+        }
+    }
 }
 
 /// One oscillator's state, unpacked for readability.
@@ -168,14 +199,14 @@ struct Osc {
     zeta: f64,
 }
 
-fn unpack(state: &[f64; CPG_STATES]) -> [Osc; OSCILLATORS] {
-    std::array::from_fn(|i| Osc {
+fn osc(state: &[f64], i: usize) -> Osc {
+    Osc {
         k: state[state_index(i, AMPLITUDE)],
         kd: state[state_index(i, AMPLITUDE_RATE)],
         x: state[state_index(i, OFFSET)],
         xd: state[state_index(i, OFFSET_RATE)],
         zeta: state[state_index(i, PHASE)],
-    })
+    }
 }
 
 /// Critically damped second-order filter towards `target`.
@@ -183,74 +214,107 @@ fn filter_accel(value: f64, rate: f64, target: f64, gain: f64) -> f64 {
     gain * (gain * (target - value) - 2.0 * rate)
 }
 
-/// Phase rates `zetad_i` (phase offsets phi_ij are zero).
-fn phase_rates(osc: &[Osc; OSCILLATORS], gait: &Gait, gains: &Gains) -> [f64; OSCILLATORS] {
-    std::array::from_fn(|i| {
-        let coupling: f64 = (0..OSCILLATORS)
-            .map(|j| gains.mu[i][j] * osc[j].k * (osc[j].zeta - osc[i].zeta).sin())
-            .sum();
-        TAU * gait.f[i] + coupling
-    })
+/// `zeta_j - zeta_i - phi_ij`, the argument of the coupling (eq. 1c).
+fn coupling_angle(state: &[f64], gait: &Gait, i: usize, j: usize) -> f64 {
+    osc(state, j).zeta - osc(state, i).zeta - (gait.lag[i] - gait.lag[j])
 }
 
-/// Time derivative of the CPG state under a fixed `gait`; the caller
-/// integrates it (and picks the gait, e.g. from a [`Schedule`]).
-pub fn derivative(state: &[f64; CPG_STATES], gait: &Gait, gains: &Gains) -> [f64; CPG_STATES] {
-    let osc = unpack(state);
-    let zetad = phase_rates(&osc, gait, gains);
-    let mut d = [0.0; CPG_STATES];
-    for (i, o) in osc.iter().enumerate() {
+/// Phase rate `zetad_i`.
+fn phase_rate(state: &[f64], gait: &Gait, gains: &Gains, i: usize) -> f64 {
+    let coupling: f64 = (0..gait.len())
+        .map(|j| gains.mu[i][j] * osc(state, j).k * coupling_angle(state, gait, i, j).sin())
+        .sum();
+    TAU * gait.f[i] + coupling
+}
+
+/// Time derivative of the CPG state under a fixed `gait`, written into `d`;
+/// the caller integrates it (and picks the gait, e.g. from a [`Schedule`]).
+pub fn derivative(state: &[f64], gait: &Gait, gains: &Gains, d: &mut [f64]) {
+    for i in 0..gait.len() {
+        let o = osc(state, i);
         d[state_index(i, AMPLITUDE)] = o.kd;
         d[state_index(i, AMPLITUDE_RATE)] = filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
         d[state_index(i, OFFSET)] = o.xd;
         d[state_index(i, OFFSET_RATE)] = filter_accel(o.x, o.xd, gait.offset[i], gains.eta);
-        d[state_index(i, PHASE)] = zetad[i];
+        d[state_index(i, PHASE)] = phase_rate(state, gait, gains, i);
     }
-    d
 }
 
-/// Fin angles with analytic first and second derivatives.
+/// Joint angles with analytic first and second derivatives, written into
+/// `theta`, `thetad`, `thetadd` (one entry per oscillator).
 ///
 /// The derivatives come from the chain rule through the dynamics rather
-/// than finite differences, so the fin-actuation torques computed from
-/// them are exact for the current state. The gait is treated as constant
-/// (it is piecewise constant in time).
-pub fn signals(state: &[f64; CPG_STATES], gait: &Gait, gains: &Gains) -> FinSignals {
-    let osc = unpack(state);
-    let zd = phase_rates(&osc, gait, gains);
-    // zdd_i = sum_j mu_ij [kd_j sin(z_j - z_i) + k_j cos(z_j - z_i) (zd_j - zd_i)]
-    let zdd: [f64; OSCILLATORS] = std::array::from_fn(|i| {
-        (0..OSCILLATORS)
+/// than finite differences, so the torques computed from them are exact for
+/// the current state. The gait is treated as constant (it is piecewise
+/// constant in time).
+pub fn signals_into(
+    state: &[f64],
+    gait: &Gait,
+    gains: &Gains,
+    theta: &mut [f64],
+    thetad: &mut [f64],
+    thetadd: &mut [f64],
+) {
+    let n = gait.len();
+    // The phase rates zd go into `thetad` first, as scratch: every
+    // acceleration needs all of them.
+    for (i, zd) in thetad.iter_mut().enumerate().take(n) {
+        *zd = phase_rate(state, gait, gains, i);
+    }
+    for i in 0..n {
+        let o = osc(state, i);
+        let zd_i = thetad[i];
+        // zdd_i = sum_j mu_ij [kd_j sin(a_ij) + k_j cos(a_ij) (zd_j - zd_i)]
+        let zdd: f64 = (0..n)
             .map(|j| {
-                let dz = osc[j].zeta - osc[i].zeta;
-                gains.mu[i][j] * (osc[j].kd * dz.sin() + osc[j].k * dz.cos() * (zd[j] - zd[i]))
+                let a = coupling_angle(state, gait, i, j);
+                let oj = osc(state, j);
+                gains.mu[i][j] * (oj.kd * a.sin() + oj.k * a.cos() * (thetad[j] - zd_i))
             })
-            .sum()
-    });
-
-    let mut out = FinSignals {
-        theta: [0.0; OSCILLATORS],
-        thetad: [0.0; OSCILLATORS],
-        thetadd: [0.0; OSCILLATORS],
-    };
-    for (i, o) in osc.iter().enumerate() {
+            .sum();
         let (s, c) = o.zeta.sin_cos();
         let kdd = filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
         let xdd = filter_accel(o.x, o.xd, gait.offset[i], gains.eta);
-        out.theta[i] = o.x + o.k * s;
-        out.thetad[i] = o.xd + o.kd * s + o.k * c * zd[i];
-        out.thetadd[i] =
-            xdd + kdd * s + 2.0 * o.kd * c * zd[i] + o.k * (c * zdd[i] - s * zd[i] * zd[i]);
+        theta[i] = o.x + o.k * s;
+        thetadd[i] = xdd + kdd * s + 2.0 * o.kd * c * zd_i + o.k * (c * zdd - s * zd_i * zd_i);
     }
-    out
+    for (i, rate) in thetad.iter_mut().enumerate().take(n) {
+        let o = osc(state, i);
+        let (s, c) = o.zeta.sin_cos();
+        *rate = o.xd + o.kd * s + o.k * c * *rate;
+    }
+}
+
+/// [`signals_into`] as a value.
+pub fn signals(state: &[f64], gait: &Gait, gains: &Gains) -> Signals {
+    let mut s = Signals::zero(gait.len());
+    signals_into(
+        state,
+        gait,
+        gains,
+        &mut s.theta,
+        &mut s.thetad,
+        &mut s.thetadd,
+    );
+    s
+}
+
+/// The CPG's state at the start of a run: at rest (zero amplitude and
+/// offset), each phase at `-lag_i` so that a travelling wave starts locked.
+pub fn initial_state(gait: &Gait) -> Vec<f64> {
+    let mut s = vec![0.0; states(gait.len())];
+    for (i, lag) in gait.lag.iter().enumerate() {
+        s[state_index(i, PHASE)] = -lag;
+    }
+    s
 }
 
 /// State in which every oscillator already sits at the gait's amplitude
-/// and offset with phase zero. With equal phases the coupling vanishes,
-/// so a simulation can start without the filter transient.
-pub fn settled_state(gait: &Gait) -> [f64; CPG_STATES] {
-    let mut s = [0.0; CPG_STATES];
-    for i in 0..OSCILLATORS {
+/// and offset, phases at `-lag_i`. With locked phases the coupling
+/// vanishes, so a simulation can start without the filter transient.
+pub fn settled_state(gait: &Gait) -> Vec<f64> {
+    let mut s = initial_state(gait);
+    for i in 0..gait.len() {
         s[state_index(i, AMPLITUDE)] = gait.amplitude[i];
         s[state_index(i, OFFSET)] = gait.offset[i];
     }
@@ -278,6 +342,13 @@ impl Schedule {
         let changes = changes.into();
         if !initial.is_finite() {
             return Err("initial gait has a non-finite field".to_string());
+        }
+        if let Some((t, g)) = changes.iter().find(|(_, g)| g.len() != initial.len()) {
+            return Err(format!(
+                "the gait change at t = {t} drives {} oscillators, the initial gait {}",
+                g.len(),
+                initial.len()
+            ));
         }
         for (n, (t, gait)) in changes.iter().enumerate() {
             if !t.is_finite() {
@@ -339,17 +410,37 @@ impl Schedule {
 mod tests {
     use super::*;
 
-    type State = [f64; CPG_STATES];
+    type State = Vec<f64>;
+    /// The boxfish's three oscillators, for these tests.
+    const OSCILLATORS: usize = 3;
+    const CPG_STATES: usize = states(OSCILLATORS);
+    const LEFT: usize = 0;
+    const RIGHT: usize = 1;
+    const TAIL: usize = 2;
+    const FIN_NAMES: [&str; 3] = ["L", "R", "T"];
+
+    fn deriv(s: &[f64], gait: &Gait, gains: &Gains) -> State {
+        let mut d = vec![0.0; s.len()];
+        derivative(s, gait, gains, &mut d);
+        d
+    }
+
+    fn forward(f: f64, k: f64) -> Gait {
+        Gait::beating(OSCILLATORS, f, TAIL, k)
+    }
 
     /// Classic fixed-step RK4; test-only, the library has no integrator.
     fn rk4_step(s: &State, gait: &Gait, gains: &Gains, h: f64) -> State {
-        let add =
-            |a: &State, b: &State, c: f64| -> State { std::array::from_fn(|i| a[i] + c * b[i]) };
-        let k1 = derivative(s, gait, gains);
-        let k2 = derivative(&add(s, &k1, 0.5 * h), gait, gains);
-        let k3 = derivative(&add(s, &k2, 0.5 * h), gait, gains);
-        let k4 = derivative(&add(s, &k3, h), gait, gains);
-        std::array::from_fn(|i| s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+        let add = |a: &State, b: &State, c: f64| -> State {
+            a.iter().zip(b).map(|(x, y)| x + c * y).collect()
+        };
+        let k1 = deriv(s, gait, gains);
+        let k2 = deriv(&add(s, &k1, 0.5 * h), gait, gains);
+        let k3 = deriv(&add(s, &k2, 0.5 * h), gait, gains);
+        let k4 = deriv(&add(s, &k3, h), gait, gains);
+        (0..s.len())
+            .map(|i| s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+            .collect()
     }
 
     /// Integrates from `s0` for `steps` steps of `h`, picking the gait at
@@ -362,28 +453,33 @@ mod tests {
         steps: usize,
     ) -> Vec<State> {
         let mut out = Vec::with_capacity(steps + 1);
-        out.push(s0);
+        out.push(s0.clone());
         let mut s = s0;
         for n in 0..steps {
             let gait = schedule.gait_at(n as f64 * h);
             s = rk4_step(&s, gait, gains, h);
-            out.push(s);
+            out.push(s.clone());
         }
         out
     }
 
     fn coupled_setup() -> (Gait, Gains, State) {
         let gait = Gait {
-            f: [0.8, 1.3, 1.1],
-            amplitude: [0.3, -0.2, 0.5],
-            offset: [0.1, -0.05, 0.2],
+            f: vec![0.8, 1.3, 1.1],
+            amplitude: vec![0.3, -0.2, 0.5],
+            offset: vec![0.1, -0.05, 0.2],
+            lag: vec![0.0, 0.7, -1.1],
         };
         let gains = Gains {
             gamma: 7.0,
             eta: 5.0,
-            mu: [[0.0, 1.5, 2.5], [0.7, 0.0, 1.9], [3.0, 1.2, 0.0]],
+            mu: vec![
+                vec![0.0, 1.5, 2.5],
+                vec![0.7, 0.0, 1.9],
+                vec![3.0, 1.2, 0.0],
+            ],
         };
-        let mut s0 = [0.0; CPG_STATES];
+        let mut s0 = vec![0.0; CPG_STATES];
         for (i, (k, kd, x, xd, z)) in [
             (0.05, 0.4, 0.0, -0.3, 0.0),
             (0.0, -0.2, 0.02, 0.1, 1.0),
@@ -406,8 +502,8 @@ mod tests {
         let (gait, gains, s0) = coupled_setup();
         let h = 2e-5;
         let steps = 150_000; // 3 s
-        let traj = trajectory(s0, &Schedule::constant(gait), &gains, h, steps);
-        let sig: Vec<FinSignals> = traj.iter().map(|s| signals(s, &gait, &gains)).collect();
+        let traj = trajectory(s0, &Schedule::constant(gait.clone()), &gains, h, steps);
+        let sig: Vec<Signals> = traj.iter().map(|s| signals(s, &gait, &gains)).collect();
 
         let mut err_d = [0.0f64; OSCILLATORS];
         let mut err_dd = [0.0f64; OSCILLATORS];
@@ -415,7 +511,7 @@ mod tests {
         let mut max_dd = [0.0f64; OSCILLATORS];
         let mut max_coupling = [0.0f64; OSCILLATORS];
         for n in (1..steps).step_by(50) {
-            let zd = derivative(&traj[n], &gait, &gains);
+            let zd = deriv(&traj[n], &gait, &gains);
             for i in 0..OSCILLATORS {
                 let fd = (sig[n + 1].theta[i] - sig[n - 1].theta[i]) / (2.0 * h);
                 let fdd = (sig[n + 1].thetad[i] - sig[n - 1].thetad[i]) / (2.0 * h);
@@ -448,7 +544,7 @@ mod tests {
     fn signals_theta_and_derivative_consistent_with_state() {
         let (gait, gains, s0) = coupled_setup();
         let sig = signals(&s0, &gait, &gains);
-        let d = derivative(&s0, &gait, &gains);
+        let d = deriv(&s0, &gait, &gains);
         for i in 0..OSCILLATORS {
             let k = s0[state_index(i, AMPLITUDE)];
             let x = s0[state_index(i, OFFSET)];
@@ -464,18 +560,18 @@ mod tests {
     #[test]
     fn forward_gait_from_rest_settles_to_commanded_tail_amplitude() {
         let k_t = 20f64.to_radians();
-        let gait = Gait::forward(1.0, k_t);
-        let gains = Gains::default();
+        let gait = forward(1.0, k_t);
+        let gains = Gains::uniform(OSCILLATORS);
         let h = 1e-3;
         let steps = 3000;
         let traj = trajectory(
-            [0.0; CPG_STATES],
-            &Schedule::constant(gait),
+            vec![0.0; CPG_STATES],
+            &Schedule::constant(gait.clone()),
             &gains,
             h,
             steps,
         );
-        let last = traj[steps];
+        let last = &traj[steps];
 
         assert!((last[state_index(TAIL, AMPLITUDE)] - k_t).abs() < 1e-3);
 
@@ -511,10 +607,10 @@ mod tests {
 
     #[test]
     fn schedule_lookup_is_piecewise_constant_including_switch_instants() {
-        let g0 = Gait::default();
-        let g1 = Gait::forward(1.0, 0.3);
-        let g2 = Gait::forward(2.0, 0.3).with_offset(TAIL, 0.1);
-        let sched = Schedule::new(g0, vec![(1.0, g1), (2.5, g2)]).unwrap();
+        let g0 = Gait::still(OSCILLATORS);
+        let g1 = forward(1.0, 0.3);
+        let g2 = forward(2.0, 0.3).with_offset(TAIL, 0.1);
+        let sched = Schedule::new(g0.clone(), vec![(1.0, g1.clone()), (2.5, g2.clone())]).unwrap();
         assert_eq!(sched.switch_times(), vec![1.0, 2.5]);
         assert_eq!(sched.gait_at(-5.0), &g0);
         assert_eq!(sched.gait_at(0.0), &g0);
@@ -527,47 +623,46 @@ mod tests {
         assert_eq!(sched.initial(), &g0);
         assert_eq!(sched.changes().len(), 2);
 
-        let c = Schedule::constant(g1);
+        let c = Schedule::constant(g1.clone());
         assert!(c.switch_times().is_empty());
         assert_eq!(c.gait_at(123.0), &g1);
         // Arrays are accepted too.
-        assert!(Schedule::new(g0, [(0.5, g1)]).is_ok());
+        assert!(Schedule::new(g0.clone(), [(0.5, g1)]).is_ok());
         assert!(Schedule::new(g0, Vec::new()).is_ok());
     }
 
     #[test]
     fn schedule_rejects_unsorted_duplicate_and_non_finite_entries() {
-        let g = Gait::default();
-        assert!(Schedule::new(g, vec![(2.0, g), (1.0, g)]).is_err());
-        assert!(Schedule::new(g, vec![(1.0, g), (1.0, g)]).is_err());
-        assert!(Schedule::new(g, vec![(f64::NAN, g)]).is_err());
-        assert!(Schedule::new(g, vec![(0.0, g), (f64::INFINITY, g)]).is_err());
-        let bad = Gait::forward(f64::NAN, 0.1);
-        assert!(Schedule::new(bad, Vec::new()).is_err());
-        assert!(Schedule::new(g, vec![(1.0, bad)]).is_err());
+        let g = Gait::still(OSCILLATORS);
+        let c = || g.clone();
+        assert!(Schedule::new(c(), vec![(2.0, c()), (1.0, c())]).is_err());
+        assert!(Schedule::new(c(), vec![(1.0, c()), (1.0, c())]).is_err());
+        assert!(Schedule::new(c(), vec![(f64::NAN, c())]).is_err());
+        assert!(Schedule::new(c(), vec![(0.0, c()), (f64::INFINITY, c())]).is_err());
+        // Every gait drives the same oscillators.
+        assert!(Schedule::new(c(), vec![(1.0, Gait::still(2))]).is_err());
+        let bad = forward(f64::NAN, 0.1);
+        assert!(Schedule::new(bad.clone(), Vec::new()).is_err());
+        assert!(Schedule::new(c(), vec![(1.0, bad)]).is_err());
     }
 
     #[test]
     fn frequency_switch_keeps_theta_continuous() {
         let k_t = 20f64.to_radians();
         let t_switch = 1.5;
-        let sched = Schedule::new(
-            Gait::forward(1.0, k_t),
-            vec![(t_switch, Gait::forward(2.0, k_t))],
-        )
-        .unwrap();
-        let gains = Gains::default();
+        let sched = Schedule::new(forward(1.0, k_t), vec![(t_switch, forward(2.0, k_t))]).unwrap();
+        let gains = Gains::uniform(OSCILLATORS);
         let h = 1e-3;
         let steps = 3000;
         let traj = trajectory(settled_state(sched.initial()), &sched, &gains, h, steps);
 
         // Signals at each step start, evaluated with the gait that step used.
-        let sig: Vec<FinSignals> = (0..=steps)
+        let sig: Vec<Signals> = (0..=steps)
             .map(|n| signals(&traj[n], sched.gait_at(n as f64 * h), &gains))
             .collect();
         let max_dd = sig
             .iter()
-            .flat_map(|s| s.thetadd)
+            .flat_map(|s| s.thetadd.clone())
             .fold(0.0f64, |m, v| m.max(v.abs()));
         let n_switch = (t_switch / h).round() as usize;
         let mut jump_near_switch = 0.0f64;
@@ -597,35 +692,78 @@ mod tests {
 
     #[test]
     fn defaults_and_helpers() {
-        let g = Gait::default();
+        let g = Gait::still(OSCILLATORS);
         assert_eq!(g.f, [1.0; 3]);
         assert_eq!(g.amplitude, [0.0; 3]);
         assert_eq!(g.offset, [0.0; 3]);
-        let gains = Gains::default();
+        let gains = Gains::uniform(OSCILLATORS);
         assert_eq!((gains.gamma, gains.eta), (10.0, 10.0));
         for i in 0..OSCILLATORS {
             for j in 0..OSCILLATORS {
                 assert_eq!(gains.mu[i][j], if i == j { 0.0 } else { 2.0 });
             }
         }
-        let fw = Gait::forward(1.5, 0.2);
+        let fw = forward(1.5, 0.2);
         assert_eq!(fw.f, [1.5; 3]);
         assert_eq!(fw.amplitude, [0.0, 0.0, 0.2]);
         assert_eq!(fw.offset, [0.0; 3]);
-        assert_eq!(fw.with_offset(7, 1.0), fw);
-        assert_eq!(fw.with_amplitude(LEFT, 0.1).amplitude, [0.1, 0.0, 0.2]);
+        assert_eq!(fw.clone().with_offset(7, 1.0), fw);
+        assert_eq!(
+            fw.clone().with_amplitude(LEFT, 0.1).amplitude,
+            [0.1, 0.0, 0.2]
+        );
         assert_eq!(state_index(TAIL, PHASE), 14);
         assert_eq!(CPG_STATES, 15);
 
         // Settled state: amplitude/offset filters at rest, phases advance
         // at exactly 2*pi*f because equal phases cancel the coupling.
         let gait = fw.with_offset(TAIL, -0.1);
-        let d = derivative(&settled_state(&gait), &gait, &gains);
+        let d = deriv(&settled_state(&gait), &gait, &gains);
         for i in 0..OSCILLATORS {
             for field in [AMPLITUDE, AMPLITUDE_RATE, OFFSET, OFFSET_RATE] {
                 assert_eq!(d[state_index(i, field)], 0.0);
             }
             assert_eq!(d[state_index(i, PHASE)], TAU * 1.5);
+        }
+    }
+
+    #[test]
+    fn phase_lags_give_a_travelling_wave_that_stays_locked() {
+        // A chain of four joints, each trailing the previous by 60 deg.
+        let n = 4;
+        let lag: Vec<f64> = (0..n).map(|i| i as f64 * 60f64.to_radians()).collect();
+        let mut gait = Gait::still(n);
+        gait.f = vec![1.5; n];
+        gait.amplitude = vec![0.3; n];
+        gait.lag = lag.clone();
+        let gains = Gains::uniform(n);
+        // Settled and locked: the coupling vanishes and every phase runs at 2 pi f.
+        let s = settled_state(&gait);
+        let d = deriv(&s, &gait, &gains);
+        for i in 0..n {
+            assert!((d[state_index(i, PHASE)] - TAU * 1.5).abs() < 1e-12);
+            assert_eq!(s[state_index(i, PHASE)], -lag[i]);
+        }
+        // Knocked off the lags, the coupling pulls the phases back to them.
+        let mut s0 = initial_state(&gait);
+        s0[state_index(2, PHASE)] += 0.5;
+        let h = 1e-3;
+        let traj = trajectory(s0, &Schedule::constant(gait.clone()), &gains, h, 8000);
+        let last = &traj[8000];
+        for i in 1..n {
+            let dz = last[state_index(i - 1, PHASE)] - last[state_index(i, PHASE)];
+            let want = lag[i] - lag[i - 1];
+            assert!(
+                (dz - want).abs() < 1e-3,
+                "joint {i} trails by {dz} rad, not {want}"
+            );
+        }
+        // And the joint angles form the wave: theta_i peaks lag_i later.
+        let sig = signals(last, &gait, &gains);
+        let zeta0 = last[state_index(0, PHASE)];
+        for (theta, lag) in sig.theta.iter().zip(&lag) {
+            let expect = 0.3 * (zeta0 - lag).sin();
+            assert!((theta - expect).abs() < 1e-3);
         }
     }
 }

@@ -32,7 +32,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rayon::prelude::*;
 
 use crate::analysis;
-use crate::metrics::{self, BODY_LENGTH};
+use crate::builtins::BOXFISH_BODY_LENGTH as BODY_LENGTH;
+use crate::metrics;
 use crate::scenario::Scenario;
 use crate::simulate::{self, Sample};
 use crate::sweep::SWEEP_DURATION;
@@ -98,8 +99,7 @@ impl Variant {
                 for n in ["I_bx", "I_by", "I_bz"] {
                     let v = sc
                         .model
-                        .params
-                        .get(n)
+                        .parameter(n)
                         .ok_or_else(|| format!("no parameter {n}"))?;
                     set(sc, n, &format!("{:?}", 10.0 * v))?;
                 }
@@ -165,7 +165,7 @@ fn speed_point(variant: Variant, k: f64, f: f64) -> SpeedPoint {
             return Err(format!("diverged at t = {t:.3} s ({why})"));
         }
         let m = metrics::metrics(&run.samples, f)?;
-        Ok((m.mean_speed, m.mean_speed_bl, m.steady_from))
+        Ok((m.mean_speed, m.mean_speed / BODY_LENGTH, m.steady_from))
     })();
     SpeedPoint {
         variant,
@@ -587,7 +587,7 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
         analysis::peak_to_peak(&t, &y, 1.0, 10).unwrap_or(f64::NAN)
     };
     let ripple = (
-        steady_p2p(&|x| x.y[6]),
+        steady_p2p(&|x| metrics::position_rate(x)[0]),
         steady_p2p(&|x| metrics::total_force(x)[0]),
         steady_p2p(&|x| metrics::total_force(x)[1]),
     );
@@ -600,14 +600,16 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
         summary,
         "after {:.0} s: X = {:.3} m, Y = {:.4} m, path heading atan2(Y, X) = {:.3} deg, yaw psi = {:.2} deg",
         last.t,
-        last.y[0],
-        last.y[1],
-        last.y[1].atan2(last.y[0]).to_degrees(),
-        last.y[5].to_degrees()
+        metrics::position(last)[0],
+        metrics::position(last)[1],
+        metrics::position(last)[1]
+            .atan2(metrics::position(last)[0])
+            .to_degrees(),
+        metrics::heading(last).to_degrees()
     );
     let psi_mean_10_20 = analysis::cycle_mean(
         &s.iter().map(|x| x.t).collect::<Vec<_>>(),
-        &s.iter().map(|x| x.y[5]).collect::<Vec<_>>(),
+        &s.iter().map(metrics::heading).collect::<Vec<_>>(),
         1.0,
         10,
     )
@@ -616,7 +618,7 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
     let rng = |f: &dyn Fn(&Sample) -> f64| {
         analysis::range(&w.iter().map(f).collect::<Vec<_>>()).unwrap_or((f64::NAN, f64::NAN))
     };
-    let vx = rng(&|x| x.y[6]);
+    let vx = rng(&|x| metrics::position_rate(x)[0]);
     let fx = rng(&|x| metrics::total_force(x)[0]);
     let fy = rng(&|x| metrics::total_force(x)[1]);
     let _ = writeln!(
@@ -634,7 +636,7 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
         "steady ({:.0} s run): speed {:.4} m/s ({:.3} BL/s), yaw p2p {:.2} deg, sway {:.2} mm, tail AoA [{:.1}, {:.1}] deg, mean fin thrust {:.4} N, steady from {}",
         SWEEP_DURATION,
         m.mean_speed,
-        m.mean_speed_bl,
+        m.mean_speed / BODY_LENGTH,
         m.yaw_p2p.to_degrees(),
         1e3 * m.sway,
         m.aoa_range.0.to_degrees(),
@@ -663,16 +665,18 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
     let p10 = simulate_scenario(&scenario("forward", Variant::PaperInertia10, &[])?);
     if let (None, Some(l)) = (&p10.failed, p10.samples.last()) {
         let t: Vec<f64> = p10.samples.iter().map(|x| x.t).collect();
-        let psi: Vec<f64> = p10.samples.iter().map(|x| x.y[5]).collect();
+        let psi: Vec<f64> = p10.samples.iter().map(metrics::heading).collect();
         let mean = analysis::cycle_mean(&t, &psi, 1.0, 10).unwrap_or(f64::NAN);
         let _ = writeln!(
             summary,
             "{}, same gait, after {:.0} s: X = {:.3} m, Y = {:.4} m, path heading {:.3} deg, cycle-mean yaw over 10-20 s {:.2} deg\n",
             Variant::PaperInertia10.label(),
             l.t,
-            l.y[0],
-            l.y[1],
-            l.y[1].atan2(l.y[0]).to_degrees(),
+            metrics::position(l)[0],
+            metrics::position(l)[1],
+            metrics::position(l)[1]
+                .atan2(metrics::position(l)[0])
+                .to_degrees(),
             mean.to_degrees()
         );
     }
@@ -683,7 +687,9 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
         "Y (mm)",
         vec![Series::line(
             "path of the C.M.",
-            pts(s, 2, |x| (x.y[0], 1e3 * x.y[1])),
+            pts(s, 2, |x| {
+                (metrics::position(x)[0], 1e3 * metrics::position(x)[1])
+            }),
             BLUE_,
         )],
     );
@@ -694,13 +700,13 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
             "(b) velocity v_x",
             "t (s)",
             "v_x = dX/dt (m/s)",
-            series(|x| x.y[6]),
+            series(|x| metrics::position_rate(x)[0]),
         ),
         Panel::new(
             "(c) yaw angle",
             "t (s)",
             "yaw psi (deg)",
-            series(|x| x.y[5].to_degrees()),
+            series(|x| metrics::heading(x).to_degrees()),
         ),
         Panel::new(
             "(d) force F_X (= Q_X)",
@@ -718,7 +724,7 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
             "(f) tail angle of attack",
             "t (s)",
             "alpha_T (deg)",
-            series(|x| x.observed.alpha_T.to_degrees()),
+            series(|x| metrics::caudal_alpha(x).to_degrees()),
         ),
     ];
     Ok(Figure {
@@ -794,7 +800,9 @@ fn fig5(summary: &mut String) -> Result<Figure, String> {
         let s = &run.samples;
         let mut traj = vec![Series::line(
             "path of the C.M.",
-            pts(s, 10, |x| (x.y[0], x.y[1])),
+            pts(s, 10, |x| {
+                (metrics::position(x)[0], metrics::position(x)[1])
+            }),
             color,
         )];
         let title = match m.circle {
@@ -835,7 +843,7 @@ fn fig5(summary: &mut String) -> Result<Figure, String> {
         let w = within(s, 20.0, 30.0);
         let f_yb: Vec<f64> = w
             .iter()
-            .map(|x| metrics::to_body(&x.y, metrics::total_force(x))[1])
+            .map(|x| metrics::to_body(x, metrics::total_force(x))[1])
             .collect();
         let f_fin: Vec<f64> = w.iter().map(|x| metrics::fin_force_body(x)[1]).collect();
         let tw: Vec<f64> = w.iter().map(|x| x.t).collect();
@@ -844,7 +852,7 @@ fn fig5(summary: &mut String) -> Result<Figure, String> {
         let r = analysis::range(&f_yb).unwrap_or((f64::NAN, f64::NAN));
         let al = analysis::range(
             &w.iter()
-                .map(|x| x.observed.alpha_T.to_degrees())
+                .map(|x| metrics::caudal_alpha(x).to_degrees())
                 .collect::<Vec<_>>(),
         )
         .unwrap_or((f64::NAN, f64::NAN));
@@ -858,7 +866,7 @@ fn fig5(summary: &mut String) -> Result<Figure, String> {
         let fy = Series::line("", tw.iter().copied().zip(f_yb).collect(), color);
         let al_s = Series::line(
             "",
-            pts(w, 1, |x| (x.t, x.observed.alpha_T.to_degrees())),
+            pts(w, 1, |x| (x.t, metrics::caudal_alpha(x).to_degrees())),
             color,
         );
         panels.push(a);
@@ -1117,7 +1125,7 @@ fn fig7(summary: &mut String) -> Result<Figure, String> {
         let acc: Vec<[f64; 3]> = w.iter().map(metrics::body_acceleration).collect();
         let ax: Vec<f64> = acc.iter().map(|a| a[0]).collect();
         let ay: Vec<f64> = acc.iter().map(|a| a[1]).collect();
-        let psi: Vec<f64> = w.iter().map(|s| s.y[5].to_degrees()).collect();
+        let psi: Vec<f64> = w.iter().map(|s| metrics::heading(s).to_degrees()).collect();
         let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
         let _ = writeln!(
             summary,
@@ -1236,7 +1244,7 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
         let run = simulate_scenario(&scenario(base, variant, &[("duration", "1.0".into())])?);
         let end = match &run.failed {
             Some((t, why)) => {
-                let last = run.samples.last().map_or(f64::NAN, |s| s.y[11]);
+                let last = run.samples.last().map_or(f64::NAN, metrics::heading_rate);
                 let _ = writeln!(
                     summary,
                     "{base}, {}: fails at t = {t:.3} s ({why}); last yaw rate sampled {last:.2} rad/s",
@@ -1248,7 +1256,7 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
                 let m = run
                     .samples
                     .iter()
-                    .map(|s| s.y[11].abs())
+                    .map(|s| metrics::heading_rate(s).abs())
                     .fold(0.0, f64::max);
                 let _ = writeln!(
                     summary,
@@ -1261,7 +1269,7 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
         rate.push(
             Series::line(
                 format!("{base}, {}{end}", variant.label()),
-                pts(&run.samples, 1, |s| (s.t, s.y[11])),
+                pts(&run.samples, 1, |s| (s.t, metrics::heading_rate(s))),
                 color,
             )
             .with(line, Marker::None),
@@ -1285,14 +1293,16 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
             run.failed
                 .as_ref()
                 .map_or(String::new(), |(t, w)| format!("fails at {t:.3} s ({w}); ")),
-            last.y[0],
-            last.y[6],
+            metrics::position(last)[0],
+            metrics::position_rate(last)[0],
             last.t
         );
         rest.push(
             Series::line(
                 variant.label(),
-                pts(&run.samples, 5, |s| (s.t, 1e3 * s.y[6])),
+                pts(&run.samples, 5, |s| {
+                    (s.t, 1e3 * metrics::position_rate(s)[0])
+                }),
                 color,
             )
             .with(line, Marker::None),
@@ -1333,12 +1343,15 @@ type Sets = Vec<(&'static str, String)>;
 
 /// `names` of the default parameters times `factor`, as `--set` pairs.
 fn scaled(names: &[&'static str], factor: f64) -> Sets {
-    let p = Scenario::builtin("turning")
-        .map(|s| s.model.params)
-        .unwrap_or_default();
+    let p = crate::model::Model::boxfish();
     names
         .iter()
-        .map(|n| (*n, format!("{:?}", factor * p.get(n).unwrap_or(f64::NAN))))
+        .map(|n| {
+            (
+                *n,
+                format!("{:?}", factor * p.parameter(n).unwrap_or(f64::NAN)),
+            )
+        })
         .collect()
 }
 
@@ -1458,7 +1471,7 @@ fn radius_cell(sets: &Sets) -> Cell {
     if let Some((t, _)) = run.failed {
         return (format!("diverges at {t:.2} s"), None);
     }
-    match metrics::metrics(&run.samples, sc.gait.f[crate::cpg::TAIL]) {
+    match metrics::metrics(&run.samples, metrics::beat_frequency(&sc.gait)) {
         Ok(m) => match m.turning_radius {
             Some(r) => (format!("{r:.2}"), Some((r, m.mean_speed))),
             None => (
@@ -1646,19 +1659,22 @@ mod tests {
     #[test]
     fn paper_variant_with_inertia_x10_scales_the_body_only() {
         let mut sc = Scenario::builtin("turning").unwrap();
-        let before = sc.model.params;
+        let before = sc.model.clone();
         Variant::PaperInertia10.apply(&mut sc).unwrap();
-        assert_eq!(sc.model.laws.fin_law.name(), "paper");
+        assert_eq!(
+            sc.model.equations.selector_by_name("fin_law"),
+            Some("paper")
+        );
         for n in BODY_INERTIA {
-            let r = sc.model.params.get(n).unwrap() / before.get(n).unwrap();
+            let r = sc.model.parameter(n).unwrap() / before.parameter(n).unwrap();
             assert!((r - 10.0).abs() < 1e-12, "{n}: x{r}");
         }
-        assert_eq!(sc.model.params.get("I_Ty"), before.get("I_Ty"));
+        assert_eq!(sc.model.parameter("I_Ty"), before.parameter("I_Ty"));
         let all = scaled(&ALL_INERTIA, 10.0);
         assert_eq!(all.len(), 12);
         let (name, v) = &all[10];
         assert_eq!(*name, "I_Ty");
         let v: f64 = v.parse().unwrap();
-        assert!((v / before.get("I_Ty").unwrap() - 10.0).abs() < 1e-12);
+        assert!((v / before.parameter("I_Ty").unwrap() - 10.0).abs() < 1e-12);
     }
 }

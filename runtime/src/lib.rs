@@ -7,6 +7,7 @@
 //! numeric Euler-Lagrange check), [`analysis`] (what a run measures).
 
 pub mod analysis;
+pub mod builtins;
 pub mod cpg;
 pub mod figures;
 pub mod metrics;

@@ -29,17 +29,10 @@
 //!   heading turned by at least [`MIN_TURN`] over it and the fit's RMS
 //!   residual is below [`MAX_CIRCLE_RESIDUAL`] of the radius.
 
+use boxfish_model::ModelInfo;
+
 use crate::analysis::{self, Circle};
 use crate::simulate::Sample;
-
-/// Body length used for speeds in body lengths per second, m **\[choice\]**:
-/// not in the paper. A box with Table I's frontal and side areas (S_xy,
-/// S_xz) that holds the robot's displaced volume (m_b / rho, neutral
-/// buoyancy) is 0.276 m long, 0.101 m wide and 0.110 m tall; with the C.M.
-/// at its centre the nose is 0.138 m ahead of it, the tail joint
-/// (c = -0.13 m) sits at its rear, and the 0.14 m tail chord ends 0.27 m
-/// behind the C.M.: 0.41 m from nose to tail tip.
-pub const BODY_LENGTH: f64 = 0.41;
 
 /// Relative tolerance on cycle-mean speeds for the steady state.
 pub const SETTLE_REL_TOL: f64 = 0.01;
@@ -71,8 +64,9 @@ pub const MAX_CIRCLE_RESIDUAL: f64 = 0.05;
 pub struct Metrics {
     /// Cycle-mean horizontal speed of the body C.M., m/s.
     pub mean_speed: f64,
-    /// The same in body lengths per second ([`BODY_LENGTH`]).
-    pub mean_speed_bl: f64,
+    /// The same in body lengths per second, for a model whose body length
+    /// is known ([`crate::builtins::body_length`]).
+    pub mean_speed_bl: Option<f64>,
     /// Peak-to-peak yaw over the window after removing the steady turning
     /// trend (a straight line in time), rad.
     pub yaw_p2p: f64,
@@ -100,46 +94,145 @@ pub struct Metrics {
     pub circle: Option<Circle>,
 }
 
-/// `R^T v`: an earth-frame vector in body coordinates, with
-/// `R = Rz(psi) Ry(theta) Rx(phi)` and `q = [X, Y, Z, phi, theta, psi]`.
-pub fn to_body(q: &[f64], v: [f64; 3]) -> [f64; 3] {
-    let (sf, cf) = q[3].sin_cos();
-    let (st, ct) = q[4].sin_cos();
-    let (sp, cp) = q[5].sin_cos();
-    // Rz(-psi)
-    let a = [cp * v[0] + sp * v[1], -sp * v[0] + cp * v[1], v[2]];
-    // Ry(-theta)
-    let b = [ct * a[0] - st * a[2], a[1], st * a[0] + ct * a[2]];
-    // Rx(-phi)
-    [b[0], cf * b[1] + sf * b[2], -sf * b[1] + cf * b[2]]
+// The quantities a sample is measured by, each defined once here and used
+// by the CSV, the summary, the sweeps and the figures. The "body" is the
+// model's root frame (the boxfish's box, a fish's head); its position and
+// heading are the coordinates the spec makes them (`root_position`,
+// `root_rotations` of its ModelInfo).
+
+/// The observed vector `name` of a sample (3 values), if the model has it.
+fn observed3(s: &Sample, name: &str) -> Option<[f64; 3]> {
+    let at = s.info.observed_offset(name)?;
+    Some([s.observed[at], s.observed[at + 1], s.observed[at + 2]])
 }
 
-/// Sum of the three fin forces, earth coordinates, N.
+/// The body's position (its root frame's origin), earth coordinates, m;
+/// an axis the model does not move along reads 0.
+pub fn position(s: &Sample) -> [f64; 3] {
+    s.info.root_position.map(|c| c.map_or(0.0, |c| s.y[c]))
+}
+
+/// The body's velocity, earth coordinates, m/s.
+pub fn position_rate(s: &Sample) -> [f64; 3] {
+    let n = s.info.n();
+    s.info.root_position.map(|c| c.map_or(0.0, |c| s.y[n + c]))
+}
+
+/// The heading (yaw) of the body, rad; 0 for a model that cannot turn.
+pub fn heading(s: &Sample) -> f64 {
+    s.info.heading().map_or(0.0, |c| s.y[c])
+}
+
+/// The heading's rate, rad/s; 0 for a model that cannot turn.
+pub fn heading_rate(s: &Sample) -> f64 {
+    s.info.heading().map_or(0.0, |c| s.y[s.info.n() + c])
+}
+
+/// `R^T v`: an earth-frame vector in body coordinates, with R the body's
+/// rotation (for the boxfish `Rz(psi) Ry(theta) Rx(phi)`, docs/model.md 1).
+pub fn to_body(s: &Sample, v: [f64; 3]) -> [f64; 3] {
+    let r = s.info.root_rotation(&s.y[..s.info.n()]);
+    std::array::from_fn(|j| r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2])
+}
+
+/// The body's velocity in its own axes (`v_x, v_y, v_z`), m/s.
+pub fn body_velocity(s: &Sample) -> [f64; 3] {
+    observed3(s, &format!("velocity_{}", s.info.frames[0])).unwrap_or_default()
+}
+
+/// The body's angular velocity in its own axes, rad/s.
+pub fn body_omega(s: &Sample) -> [f64; 3] {
+    observed3(s, &format!("omega_{}", s.info.frames[0])).unwrap_or_default()
+}
+
+/// The applied forces' names (observed `F_NAME` vectors), in spec order.
+pub fn force_names(info: &ModelInfo) -> Vec<&'static str> {
+    info.observed
+        .iter()
+        .filter(|o| o.len == 3)
+        .filter_map(|o| o.name.strip_prefix("F_"))
+        .collect()
+}
+
+/// The forces with an angle of attack (observed `alpha_NAME`): the fins.
+pub fn fin_names(info: &ModelInfo) -> Vec<&'static str> {
+    force_names(info)
+        .into_iter()
+        .filter(|f| info.observed_offset(&format!("alpha_{f}")).is_some())
+        .collect()
+}
+
+/// Force `name` in earth coordinates, N.
+pub fn force(s: &Sample, name: &str) -> [f64; 3] {
+    observed3(s, &format!("F_{name}")).unwrap_or_default()
+}
+
+fn sum(s: &Sample, names: &[&str]) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for n in names {
+        let f = force(s, n);
+        for k in 0..3 {
+            out[k] += f[k];
+        }
+    }
+    out
+}
+
+/// Sum of the fin forces, earth coordinates, N.
 pub fn fin_force(s: &Sample) -> [f64; 3] {
-    let o = &s.observed;
-    std::array::from_fn(|i| o.F_L[i] + o.F_R[i] + o.F_T[i])
+    sum(s, &fin_names(s.info))
 }
 
 /// All hydrodynamic forces (fins and body drag), earth coordinates, N.
 pub fn total_force(s: &Sample) -> [f64; 3] {
-    let f = fin_force(s);
-    std::array::from_fn(|i| f[i] + s.observed.F_body[i])
+    sum(s, &force_names(s.info))
 }
 
 /// The summed fin forces in body coordinates, N.
 pub fn fin_force_body(s: &Sample) -> [f64; 3] {
-    to_body(&s.y, fin_force(s))
+    to_body(s, fin_force(s))
 }
 
-/// The body C.M.'s acceleration in body coordinates, `R^T [Xdd, Ydd, Zdd]`,
-/// m/s^2 (what an IMU at the C.M. reads, gravity aside).
+/// The body's acceleration in body coordinates, `R^T [Xdd, Ydd, Zdd]`,
+/// m/s^2 (what an IMU at the body's origin reads, gravity aside).
 pub fn body_acceleration(s: &Sample) -> [f64; 3] {
-    to_body(&s.y, [s.qdd[0], s.qdd[1], s.qdd[2]])
+    let a = s.info.root_position.map(|c| c.map_or(0.0, |c| s.qdd[c]));
+    to_body(s, a)
 }
 
-/// Horizontal speed of the body C.M., m/s.
+/// Horizontal speed of the body, m/s.
 pub fn horizontal_speed(s: &Sample) -> f64 {
-    s.y[6].hypot(s.y[7])
+    let v = position_rate(s);
+    v[0].hypot(v[1])
+}
+
+/// The angle of attack of force `name`, rad.
+pub fn alpha(s: &Sample, name: &str) -> f64 {
+    s.info
+        .observed_offset(&format!("alpha_{name}"))
+        .map_or(0.0, |at| s.observed[at])
+}
+
+/// The last fin of the spec: the caudal fin (the boxfish's tail `T`).
+pub fn caudal_fin(info: &ModelInfo) -> Option<&'static str> {
+    fin_names(info).last().copied()
+}
+
+/// The caudal fin's angle of attack, rad.
+pub fn caudal_alpha(s: &Sample) -> f64 {
+    caudal_fin(s.info).map_or(0.0, |f| alpha(s, f))
+}
+
+/// The frequency a run's cycles are measured by: that of the oscillator
+/// with the largest commanded amplitude (the last of equals), Hz.
+pub fn beat_frequency(gait: &crate::cpg::Gait) -> f64 {
+    let mut best = 0;
+    for i in 0..gait.len() {
+        if gait.amplitude[i].abs() >= gait.amplitude[best].abs() {
+            best = i;
+        }
+    }
+    gait.f.get(best).copied().unwrap_or(1.0)
 }
 
 /// Measure a run whose tail beats at `f` Hz (the gait's tail frequency).
@@ -185,7 +278,7 @@ pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
     // Yaw, less its steady trend. The trend is the change of the cycle-mean
     // yaw from the window's first cycle to its last, which is exact for a
     // linear drift plus any periodic ripple (a least-squares line is not).
-    let psi_all: Vec<f64> = samples.iter().map(|s| s.y[5]).collect();
+    let psi_all: Vec<f64> = samples.iter().map(heading).collect();
     let slope = if cycles >= 2 {
         let mean_n = |n: usize| analysis::cycle_mean(&t, &psi_all, period, n);
         let last = mean_n(1).ok_or_else(|| bad("yaw"))?;
@@ -194,7 +287,7 @@ pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
             - (cycles - 1) as f64 * m_n1.ok_or_else(|| bad("yaw"))?;
         (last - first) / ((cycles - 1) as f64 * period)
     } else {
-        (psi_all[psi_all.len() - 1] - win[0].y[5]) / (t_end - tw[0]).max(f64::MIN_POSITIVE)
+        (psi_all[psi_all.len() - 1] - heading(&win[0])) / (t_end - tw[0]).max(f64::MIN_POSITIVE)
     };
     let psi = &psi_all[first..];
     let detrended: Vec<f64> = tw
@@ -206,23 +299,26 @@ pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
     let yaw_p2p = hi - lo;
 
     // Sway: lateral displacement from the window's chord.
-    let (a, b) = (&win[0], &win[win.len() - 1]);
-    let (dx, dy) = (b.y[0] - a.y[0], b.y[1] - a.y[1]);
+    let (a, b) = (position(&win[0]), position(&win[win.len() - 1]));
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let chord = dx.hypot(dy);
     let (ux, uy) = if chord > 1e-12 {
         (dx / chord, dy / chord)
     } else {
-        let h = a.y[5];
+        let h = heading(&win[0]);
         (h.cos(), h.sin())
     };
     let lateral: Vec<f64> = win
         .iter()
-        .map(|s| -(s.y[0] - a.y[0]) * uy + (s.y[1] - a.y[1]) * ux)
+        .map(|s| {
+            let p = position(s);
+            -(p[0] - a[0]) * uy + (p[1] - a[1]) * ux
+        })
         .collect();
     let (lo, hi) = analysis::range(&lateral).ok_or_else(|| bad("position"))?;
     let sway = hi - lo;
 
-    let alpha: Vec<f64> = win.iter().map(|s| s.observed.alpha_T).collect();
+    let alpha: Vec<f64> = win.iter().map(caudal_alpha).collect();
     let aoa_range = analysis::range(&alpha).ok_or_else(|| bad("tail angle of attack"))?;
 
     let thrust: Vec<f64> = samples.iter().map(|s| fin_force_body(s)[0]).collect();
@@ -232,7 +328,7 @@ pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
     let circle = steady_from.and_then(|ts| turning_circle(samples, ts));
     Ok(Metrics {
         mean_speed,
-        mean_speed_bl: mean_speed / BODY_LENGTH,
+        mean_speed_bl: crate::builtins::body_length(samples[0].info.name).map(|l| mean_speed / l),
         yaw_p2p,
         sway,
         turning_radius: circle.map(|c| c.radius),
@@ -251,11 +347,11 @@ pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
 pub fn turning_circle(samples: &[Sample], from: f64) -> Option<Circle> {
     let part: Vec<&Sample> = samples.iter().filter(|s| s.t >= from).collect();
     let (first, last) = (part.first()?, part.last()?);
-    if (last.y[5] - first.y[5]).abs() < MIN_TURN {
+    if (heading(last) - heading(first)).abs() < MIN_TURN {
         return None;
     }
-    let x: Vec<f64> = part.iter().map(|s| s.y[0]).collect();
-    let y: Vec<f64> = part.iter().map(|s| s.y[1]).collect();
+    let x: Vec<f64> = part.iter().map(|s| position(s)[0]).collect();
+    let y: Vec<f64> = part.iter().map(|s| position(s)[1]).collect();
     let c = analysis::fit_circle(&x, &y)?;
     (c.rms_residual <= MAX_CIRCLE_RESIDUAL * c.radius).then_some(c)
 }
@@ -263,31 +359,33 @@ pub fn turning_circle(samples: &[Sample], from: f64) -> Option<Circle> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cpg::FinSignals;
-    use crate::model::{Observed, STATES};
+    use crate::builtins::BOXFISH_BODY_LENGTH as BODY_LENGTH;
+    use crate::cpg::Signals;
+    use boxfish_generated::boxfish::INFO;
     use std::f64::consts::TAU;
 
-    /// A sample at time t with pose q, rates qd, and tail AoA alpha.
+    /// A boxfish sample at time t with pose q, rates qd, tail AoA alpha and
+    /// tail force f_t (everything else zero).
     fn sample(t: f64, q: [f64; 6], qd: [f64; 6], alpha: f64, f_t: [f64; 3]) -> Sample {
-        let mut y = [0.0; STATES];
+        let mut y = vec![0.0; 27];
         y[..6].copy_from_slice(&q);
         y[6..12].copy_from_slice(&qd);
-        let observed = Observed {
-            alpha_T: alpha,
-            F_T: f_t,
-            ..Observed::default()
-        };
+        let mut observed = vec![0.0; INFO.observed_len()];
+        observed[INFO.observed_offset("alpha_T").unwrap()] = alpha;
+        let at = INFO.observed_offset("F_T").unwrap();
+        observed[at..at + 3].copy_from_slice(&f_t);
         Sample {
             t,
             y,
-            qdd: [0.0; 6],
-            signals: FinSignals {
-                theta: [0.0; 3],
-                thetad: [0.0; 3],
-                thetadd: [0.0; 3],
-            },
+            qdd: vec![0.0; 6],
+            signals: Signals::zero(3),
             observed,
+            info: &INFO,
         }
+    }
+
+    fn pose(q: [f64; 6]) -> Sample {
+        sample(0.0, q, [0.0; 6], 0.0, [0.0; 3])
     }
 
     /// Straight swimming along a heading h at speed v with a yaw ripple of
@@ -321,7 +419,7 @@ mod tests {
     #[test]
     fn to_body_inverts_the_rotation() {
         // Body x axis after yaw 90 deg points along earth +Y.
-        let b = to_body(&[0.0, 0.0, 0.0, 0.0, 0.0, TAU / 4.0], [0.0, 1.0, 0.0]);
+        let b = to_body(&pose([0.0, 0.0, 0.0, 0.0, 0.0, TAU / 4.0]), [0.0, 1.0, 0.0]);
         assert!((b[0] - 1.0).abs() < 1e-15 && b[1].abs() < 1e-15);
         // R = Rz Ry Rx applied to e, then R^T, gives e back.
         let (phi, th, psi) = (0.3, -0.2, 1.1);
@@ -348,7 +446,7 @@ mod tests {
             ]
         };
         let earth = rz(ry(rx(e, phi), th), psi);
-        let back = to_body(&[0.0, 0.0, 0.0, phi, th, psi], earth);
+        let back = to_body(&pose([0.0, 0.0, 0.0, phi, th, psi]), earth);
         for i in 0..3 {
             assert!((back[i] - e[i]).abs() < 1e-14, "{back:?}");
         }
@@ -361,7 +459,7 @@ mod tests {
         // Horizontal speed includes the sway velocity: mean of
         // |(v, s w cos)| over a cycle, a little above v.
         assert!(m.mean_speed > v && m.mean_speed < v * 1.01, "{m:?}");
-        assert!((m.mean_speed_bl - m.mean_speed / BODY_LENGTH).abs() < 1e-15);
+        assert!((m.mean_speed_bl.unwrap() - m.mean_speed / BODY_LENGTH).abs() < 1e-15);
         // Sampled every 0.01 s, the peaks are missed by up to 0.2 %.
         assert!((m.yaw_p2p - 2.0 * ay).abs() < 5e-4, "{m:?}");
         assert!((m.sway - 2.0 * s).abs() < 1e-5, "{m:?}");

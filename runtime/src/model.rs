@@ -1,28 +1,29 @@
-//! The generated boxfish equations put together: `M qdd = forcing + Q`,
-//! solved for the accelerations with a Cholesky factorization of M.
+//! A generated model put together with its CPG: `M qdd = rhs` solved for
+//! the accelerations with a Cholesky factorization of M, and the layout of
+//! the integrated state.
+//!
+//! Nothing here knows a particular robot: sizes and names come from the
+//! model's [`ModelInfo`], the equations from its [`boxfish_model::Model`]
+//! implementation.
 
-use boxfish_generated::boxfish as generated;
-use nalgebra::{SMatrix, SVector};
+use std::ops::Range;
 
-use crate::cpg::{self, CPG_STATES, FinSignals, Gains, Gait};
+use boxfish_model::{ModelInfo, Point};
+use nalgebra::{DMatrix, DVector};
 
-pub use generated::{FinLaw, Laws, Observed, Parameters};
+use crate::cpg::{self, Gains, Gait, Signals};
 
-/// Generalized coordinates.
-pub const N: usize = generated::N_COORDINATES;
-/// Fin inputs.
-pub const M: usize = generated::N_INPUTS;
-/// Integrated states: q, qd, then the CPG's.
-pub const STATES: usize = 2 * N + CPG_STATES;
+pub use boxfish_model::Model as Equations;
 
-/// How close to +-90 deg the pitch may come before the Euler angles are
-/// called singular (|cos(theta)| below this).
+/// How close to +-90 deg the middle Euler angle (the pitch of a swimming
+/// body) may come before the angles are called singular (|cos| below this).
 pub const PITCH_SINGULARITY: f64 = 1e-3;
 
 /// Why accelerations could not be computed.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DynamicsError {
-    /// The pitch is at +-90 deg: the Euler-angle rates are undefined there.
+    /// The middle angle of the root's three rotations is at +-90 deg: the
+    /// Euler-angle rates are undefined there.
     PitchSingular { theta: f64 },
     /// M is not positive definite (numerically singular).
     SingularMass,
@@ -46,95 +47,222 @@ impl std::fmt::Display for DynamicsError {
     }
 }
 
-/// The robot: parameters, the chosen force laws, and the CPG gains.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Where each part of the integrated state lives: `q`, then `qd`, then the
+/// CPG's five states per oscillator (one oscillator per input).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    /// Generalized coordinates.
+    pub n: usize,
+    /// Inputs (and oscillators).
+    pub m: usize,
+}
+
+impl Layout {
+    pub fn q(&self) -> Range<usize> {
+        0..self.n
+    }
+    pub fn qd(&self) -> Range<usize> {
+        self.n..2 * self.n
+    }
+    pub fn cpg(&self) -> Range<usize> {
+        2 * self.n..self.len()
+    }
+    /// Length of the whole state.
+    pub fn len(&self) -> usize {
+        2 * self.n + cpg::states(self.m)
+    }
+    /// Whether the state is empty (never, for a model with a coordinate).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A model: the generated equations with their parameters and law choices,
+/// and the CPG gains that drive its inputs.
+#[derive(Debug, Clone)]
 pub struct Model {
-    pub params: Parameters,
-    pub laws: Laws,
+    pub equations: Box<dyn Equations>,
     pub gains: Gains,
 }
 
-/// State split into its parts.
-pub fn split(y: &[f64; STATES]) -> ([f64; N], [f64; N], [f64; CPG_STATES]) {
-    let mut q = [0.0; N];
-    let mut qd = [0.0; N];
-    let mut c = [0.0; CPG_STATES];
-    q.copy_from_slice(&y[..N]);
-    qd.copy_from_slice(&y[N..2 * N]);
-    c.copy_from_slice(&y[2 * N..]);
-    (q, qd, c)
+impl PartialEq for Model {
+    fn eq(&self, other: &Self) -> bool {
+        let (a, b) = (&self.equations, &other.equations);
+        let info = a.info();
+        std::ptr::eq(info, b.info())
+            && (0..info.parameters.len())
+                .all(|i| a.parameter(i).to_bits() == b.parameter(i).to_bits())
+            && (0..info.selectors.len()).all(|i| a.selector(i) == b.selector(i))
+            && self.gains == other.gains
+    }
+}
+
+/// The names of every generated model.
+pub fn model_names() -> &'static [&'static str] {
+    boxfish_generated::MODEL_NAMES
 }
 
 impl Model {
-    /// Accelerations qdd from `M qdd = forcing + Q` at one state.
-    pub fn accelerations(
-        &self,
-        q: &[f64; N],
-        qd: &[f64; N],
-        s: &FinSignals,
-    ) -> Result<[f64; N], DynamicsError> {
-        if q[4].cos().abs() < PITCH_SINGULARITY {
-            return Err(DynamicsError::PitchSingular { theta: q[4] });
+    /// The generated model `name` with its spec's parameters, default laws
+    /// and uniform CPG coupling.
+    pub fn new(name: &str) -> Result<Model, String> {
+        let equations = boxfish_generated::new_model(name).ok_or_else(|| {
+            let hint = boxfish_model_spec::nearest(name, model_names().iter().copied())
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default();
+            format!(
+                "unknown model `{name}`{hint} (models: {})",
+                model_names().join(", ")
+            )
+        })?;
+        let m = equations.info().m();
+        Ok(Model {
+            equations,
+            gains: Gains::uniform(m),
+        })
+    }
+
+    /// The boxfish, the default model.
+    pub fn boxfish() -> Model {
+        Model::new("boxfish").expect("the boxfish spec is shipped")
+    }
+
+    pub fn info(&self) -> &'static ModelInfo {
+        self.equations.info()
+    }
+
+    pub fn layout(&self) -> Layout {
+        let info = self.info();
+        Layout {
+            n: info.n(),
+            m: info.m(),
         }
-        let p = &self.params;
-        let m = generated::mass_matrix(q, &s.theta, p);
-        let f = generated::forcing(q, qd, &s.theta, &s.thetad, &s.thetadd, p);
-        let g = generated::generalized_forces(q, qd, &s.theta, &s.thetad, p, &self.laws);
-        let mm = SMatrix::<f64, N, N>::from_fn(|i, j| m[i][j]);
-        let rhs = SVector::<f64, N>::from_fn(|i, _| f[i] + g[i]);
-        if !rhs.iter().all(|x| x.is_finite()) {
+    }
+
+    /// A parameter by its spec name.
+    pub fn parameter(&self, name: &str) -> Option<f64> {
+        self.equations.parameter_by_name(name)
+    }
+
+    /// Set a parameter by its spec name; `Err` names an unknown one.
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), String> {
+        let i = self
+            .info()
+            .parameter(name)
+            .ok_or_else(|| format!("unknown parameter `{name}`"))?;
+        self.equations.set_parameter(i, value);
+        Ok(())
+    }
+
+    /// Choose a selector's option by names; `Err` says what is known.
+    pub fn set_selector(&mut self, name: &str, option: &str) -> Result<(), String> {
+        let info = self.info();
+        let i = info
+            .selector(name)
+            .ok_or_else(|| format!("unknown selector `{name}`"))?;
+        let options = info.selectors[i].options;
+        let o = options.iter().position(|o| *o == option).ok_or_else(|| {
+            format!(
+                "`{option}` is not an option of `{name}` (options: {})",
+                options.join(", ")
+            )
+        })?;
+        self.equations.set_selector(i, o);
+        Ok(())
+    }
+
+    /// A still gait for this model's oscillators.
+    pub fn still_gait(&self) -> Gait {
+        Gait::still(self.info().m())
+    }
+
+    /// The singular angle of the root's Euler angles, when it has three
+    /// rotations: the middle one.
+    fn pitch_coordinate(&self) -> Option<usize> {
+        let r = self.info().root_rotations;
+        (r.len() == 3).then(|| r[1].1)
+    }
+
+    /// Accelerations qdd from `M qdd = rhs` at one point.
+    pub fn accelerations(&self, x: &Point) -> Result<Vec<f64>, DynamicsError> {
+        let n = self.info().n();
+        if let Some(c) = self.pitch_coordinate()
+            && x.q[c].cos().abs() < PITCH_SINGULARITY
+        {
+            return Err(DynamicsError::PitchSingular { theta: x.q[c] });
+        }
+        let mut mass = DMatrix::<f64>::zeros(n, n);
+        let mut rhs = DVector::<f64>::zeros(n);
+        // Row-major from the model; M is symmetric, so column-major storage
+        // holds the same matrix.
+        self.equations
+            .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
+        if !rhs.iter().all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFinite {
                 what: "the generalized forces",
             });
         }
-        if !mm.iter().all(|x| x.is_finite()) {
+        if !mass.iter().all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFinite {
                 what: "the mass matrix",
             });
         }
-        let chol = mm.cholesky().ok_or(DynamicsError::SingularMass)?;
+        let chol = mass.cholesky().ok_or(DynamicsError::SingularMass)?;
         let qdd = chol.solve(&rhs);
-        let out: [f64; N] = std::array::from_fn(|i| qdd[i]);
-        if !out.iter().all(|x| x.is_finite()) {
+        if !qdd.iter().all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFinite {
                 what: "the accelerations",
             });
         }
-        Ok(out)
+        Ok(qdd.as_slice().to_vec())
     }
 
-    /// The time derivative of the whole state under one gait.
-    pub fn derivative(
-        &self,
-        y: &[f64; STATES],
-        gait: &Gait,
-    ) -> Result<[f64; STATES], DynamicsError> {
-        if !y.iter().all(|x| x.is_finite()) {
+    /// The time derivative of the whole state under one gait, into `dy`.
+    pub fn derivative(&self, y: &[f64], gait: &Gait, dy: &mut [f64]) -> Result<(), DynamicsError> {
+        if !y.iter().all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFinite { what: "the state" });
         }
-        let (q, qd, c) = split(y);
-        let s = cpg::signals(&c, gait, &self.gains);
-        let qdd = self.accelerations(&q, &qd, &s)?;
-        let dc = cpg::derivative(&c, gait, &self.gains);
-        let mut dy = [0.0; STATES];
-        dy[..N].copy_from_slice(&qd);
-        dy[N..2 * N].copy_from_slice(&qdd);
-        dy[2 * N..].copy_from_slice(&dc);
-        Ok(dy)
+        let l = self.layout();
+        let s = cpg::signals(&y[l.cpg()], gait, &self.gains);
+        let qdd = self.accelerations(&point(y, &l, &s))?;
+        dy[l.q()].copy_from_slice(&y[l.qd()]);
+        dy[l.qd()].copy_from_slice(&qdd);
+        cpg::derivative(&y[l.cpg()], gait, &self.gains, &mut dy[l.cpg()]);
+        Ok(())
     }
 
-    /// Everything a user may plot at one state.
-    pub fn observe(&self, y: &[f64; STATES], gait: &Gait) -> (FinSignals, Observed) {
-        let (q, qd, c) = split(y);
-        let s = cpg::signals(&c, gait, &self.gains);
-        let o = generated::observe(&q, &qd, &s.theta, &s.thetad, &self.params, &self.laws);
-        (s, o)
+    /// The joint signals and the observed outputs at one state.
+    pub fn observe(&self, y: &[f64], gait: &Gait) -> (Signals, Vec<f64>) {
+        let l = self.layout();
+        let s = cpg::signals(&y[l.cpg()], gait, &self.gains);
+        let mut out = vec![0.0; self.info().observed_len()];
+        self.equations.observe(&point(y, &l, &s), &mut out);
+        (s, out)
     }
 
-    /// Kinetic energy qd . p - L, which equals T here (the potential is constant).
-    pub fn energy(&self, q: &[f64; N], qd: &[f64; N], s: &FinSignals) -> f64 {
-        let p = generated::momenta(q, qd, &s.theta, &s.thetad, &self.params);
-        let l = generated::lagrangian(q, qd, &s.theta, &s.thetad, &self.params);
-        qd.iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() - l
+    /// Kinetic energy qd . p - L, which equals T when the potential is
+    /// constant (neutral buoyancy, a planar model).
+    pub fn energy(&self, q: &[f64], qd: &[f64], s: &Signals) -> f64 {
+        let x = Point {
+            q,
+            qd,
+            u: &s.theta,
+            ud: &s.thetad,
+            udd: &s.thetadd,
+        };
+        let mut p = vec![0.0; q.len()];
+        self.equations.momenta(&x, &mut p);
+        qd.iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() - self.equations.lagrangian(&x)
+    }
+}
+
+/// The point of state `y` with inputs from `s`.
+pub fn point<'a>(y: &'a [f64], l: &Layout, s: &'a Signals) -> Point<'a> {
+    Point {
+        q: &y[l.q()],
+        qd: &y[l.qd()],
+        u: &s.theta,
+        ud: &s.thetad,
+        udd: &s.thetadd,
     }
 }

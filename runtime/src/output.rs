@@ -13,229 +13,319 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
 
-use boxfish_generated::boxfish as generated;
+use boxfish_model::ModelInfo;
 
 use crate::analysis;
-use crate::cpg::{CPG_STATES, FIN_NAMES, STATES_PER_OSCILLATOR, state_index};
-use crate::model::{Model, N, split};
-use crate::scenario::Scenario;
+use crate::cpg::{FIELD_NAMES, state_index};
+use crate::metrics;
+use crate::model::Model;
+use crate::scenario::{Scenario, input_short_names};
 use crate::simulate::{Counts, Sample};
 
-/// The columns every CSV starts with, in this order.
+/// The columns every boxfish CSV starts with, in this order (every model's
+/// CSV starts with the same kinds of column, named by its spec).
 pub const REQUIRED_COLUMNS: [&str; 28] = [
     "t", "X", "Y", "Z", "phi", "theta", "psi", "Xd", "Yd", "Zd", "phid", "thetad", "psid",
     "theta_L", "theta_R", "theta_T", "alpha_L", "alpha_R", "alpha_T", "F_X", "F_Y", "F_Z", "v_x",
     "v_y", "v_z", "a_x", "a_y", "a_z",
 ];
 
-/// Names of the CPG states, in state order: `k_L, kd_L, x_L, xd_L, zeta_L`, then `_R`, `_T`.
-pub fn cpg_state_names() -> Vec<String> {
-    const FIELDS: [&str; STATES_PER_OSCILLATOR] = ["k", "kd", "x", "xd", "zeta"];
-    let mut names = vec![String::new(); CPG_STATES];
-    for (osc, fin) in FIN_NAMES.iter().enumerate() {
-        for (field, f) in FIELDS.iter().enumerate() {
-            names[state_index(osc, field)] = format!("{f}_{fin}");
+/// Names of the CPG states, in state order: `k_I, kd_I, x_I, xd_I, zeta_I`
+/// per input short name `I` (`k_L, ..., zeta_T` for the boxfish).
+pub fn cpg_state_names(model: &Model) -> Vec<String> {
+    let short = input_short_names(model);
+    let mut names = vec![String::new(); crate::cpg::states(short.len())];
+    for (osc, input) in short.iter().enumerate() {
+        for (field, f) in FIELD_NAMES.iter().enumerate() {
+            names[state_index(osc, field)] = format!("{f}_{input}");
         }
     }
     names
 }
 
-/// Every CSV column with its unit and meaning, in file order.
-pub fn columns() -> Vec<(String, &'static str, String)> {
-    let mut c: Vec<(String, &'static str, String)> = Vec::new();
-    let mut push = |name: String, unit: &'static str, doc: String| c.push((name, unit, doc));
-    push("t".into(), "s", "time".into());
-    let coord_units = ["m", "m", "m", "rad", "rad", "rad"];
-    let coord_docs = [
-        "body C.M. along earth X (forward at start)",
-        "body C.M. along earth Y",
-        "body C.M. along earth Z (down)",
-        "roll",
-        "pitch",
-        "yaw",
-    ];
-    for i in 0..N {
-        push(
-            generated::COORDINATES[i].into(),
-            coord_units[i],
-            coord_docs[i].into(),
-        );
-    }
-    let rate_units = ["m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"];
-    for ((rate, unit), coord) in generated::RATES
+/// Where a column's value comes from.
+#[derive(Debug, Clone, PartialEq)]
+enum Source {
+    Time,
+    /// An entry of the state vector.
+    State(usize),
+    Input(usize),
+    InputRate(usize),
+    InputAcceleration(usize),
+    Acceleration(usize),
+    /// A scalar of the observed outputs.
+    Observed(usize),
+    TotalForce(usize),
+    BodyVelocity(usize),
+    BodyAcceleration(usize),
+    BodyOmega(usize),
+    Energy,
+}
+
+/// One CSV column: name, unit, meaning, and where its value comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    pub name: String,
+    pub unit: String,
+    pub doc: String,
+    source: Source,
+}
+
+fn rate_unit(u: &str) -> String {
+    format!("{u}/s")
+}
+
+fn acceleration_unit(u: &str) -> String {
+    format!("{u}/s^2")
+}
+
+/// Every CSV column of `model`, in file order: time, coordinates, rates,
+/// inputs, the fins' angles of attack, total force, body velocity and
+/// acceleration (the required block); then accelerations, body angular
+/// velocity, input rates and accelerations, the laws' other scalars, each
+/// force, Q, the kinetic energy and the CPG states.
+pub fn columns(model: &Model) -> Vec<Column> {
+    let info: &ModelInfo = model.info();
+    let layout = model.layout();
+    let mut c = Vec::new();
+    let mut push = |name: String, unit: &str, doc: String, source: Source| {
+        c.push(Column {
+            name,
+            unit: unit.to_string(),
+            doc,
+            source,
+        })
+    };
+    push("t".into(), "s", "time".into(), Source::Time);
+    for (i, (q, u)) in info
+        .coordinates
         .iter()
-        .zip(rate_units)
-        .zip(generated::COORDINATES)
+        .zip(info.coordinate_units)
+        .enumerate()
     {
-        push(rate.to_string(), unit, format!("rate of {coord}"));
-    }
-    for (i, fin) in FIN_NAMES.iter().enumerate() {
         push(
-            generated::INPUTS[i].into(),
-            "rad",
-            format!("joint angle of fin {fin} (CPG output)"),
+            q.to_string(),
+            u,
+            format!("coordinate {q}"),
+            Source::State(layout.q().start + i),
         );
     }
-    for fin in FIN_NAMES {
+    for (i, (r, u)) in info.rates.iter().zip(info.coordinate_units).enumerate() {
+        let q = info.coordinates[i];
         push(
-            format!("alpha_{fin}"),
-            "rad",
-            format!("angle of attack of fin {fin}, as its fin law defines it"),
+            r.to_string(),
+            &rate_unit(u),
+            format!("rate of {q}"),
+            Source::State(layout.qd().start + i),
         );
     }
-    for axis in ["X", "Y", "Z"] {
+    for (i, (name, u)) in info.inputs.iter().zip(info.input_units).enumerate() {
+        push(
+            name.to_string(),
+            u,
+            format!("input {name} (CPG output)"),
+            Source::Input(i),
+        );
+    }
+    let fins = metrics::fin_names(info);
+    for f in &fins {
+        let at = info
+            .observed_offset(&format!("alpha_{f}"))
+            .expect("a fin has alpha");
+        push(
+            format!("alpha_{f}"),
+            "rad",
+            format!("angle of attack of fin {f}, as its law defines it"),
+            Source::Observed(at),
+        );
+    }
+    for (k, axis) in ["X", "Y", "Z"].iter().enumerate() {
         push(
             format!("F_{axis}"),
             "N",
             format!("total hydrodynamic force (fins + body drag) along earth {axis}"),
+            Source::TotalForce(k),
         );
     }
-    for axis in ["x", "y", "z"] {
+    let root = info.frames[0];
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
         push(
             format!("v_{axis}"),
             "m/s",
-            format!("velocity of the body C.M. along body {axis}"),
+            format!("velocity of the origin of `{root}` along its {axis} axis"),
+            Source::BodyVelocity(k),
         );
     }
-    for axis in ["x", "y", "z"] {
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
         push(
             format!("a_{axis}"),
             "m/s^2",
-            format!("acceleration of the body C.M. along body {axis}: R^T [Xdd, Ydd, Zdd]"),
+            format!(
+                "acceleration of the origin of `{root}` along its {axis} axis: R^T [Xdd, Ydd, Zdd]"
+            ),
+            Source::BodyAcceleration(k),
         );
     }
     // Extras.
-    let acc_units = ["m/s^2", "m/s^2", "m/s^2", "rad/s^2", "rad/s^2", "rad/s^2"];
-    for ((acc, unit), coord) in generated::ACCELERATIONS
+    for (i, (a, u)) in info
+        .accelerations
         .iter()
-        .zip(acc_units)
-        .zip(generated::COORDINATES)
+        .zip(info.coordinate_units)
+        .enumerate()
     {
+        let q = info.coordinates[i];
         push(
-            acc.to_string(),
-            unit,
-            format!("second derivative of {coord}"),
+            a.to_string(),
+            &acceleration_unit(u),
+            format!("second derivative of {q}"),
+            Source::Acceleration(i),
         );
     }
-    for axis in ["x", "y", "z"] {
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
         push(
             format!("omega_{axis}"),
             "rad/s",
-            format!("angular velocity of the body about body {axis}"),
+            format!("angular velocity of `{root}` about its {axis} axis"),
+            Source::BodyOmega(k),
         );
     }
-    for fin in FIN_NAMES {
+    for (i, (r, u)) in info.input_rates.iter().zip(info.input_units).enumerate() {
         push(
-            format!("thetad_{fin}"),
-            "rad/s",
-            format!("joint rate of fin {fin}"),
+            r.to_string(),
+            &rate_unit(u),
+            format!("rate of input {}", info.inputs[i]),
+            Source::InputRate(i),
         );
     }
-    for fin in FIN_NAMES {
+    for (i, (r, u)) in info
+        .input_accelerations
+        .iter()
+        .zip(info.input_units)
+        .enumerate()
+    {
         push(
-            format!("thetadd_{fin}"),
-            "rad/s^2",
-            format!("joint acceleration of fin {fin}"),
+            r.to_string(),
+            &acceleration_unit(u),
+            format!("acceleration of input {}", info.inputs[i]),
+            Source::InputAcceleration(i),
         );
     }
-    for fin in FIN_NAMES {
-        push(
-            format!("speed_{fin}"),
-            "m/s",
-            format!("flow speed the law of fin {fin} uses"),
-        );
+    // The laws' other scalars (the flow speed each uses), by kind then force.
+    let mut at = 0;
+    let mut scalars: Vec<(&str, &str, &str, usize)> = Vec::new();
+    for o in info.observed {
+        if o.len == 1
+            && !o.name.starts_with("alpha_")
+            && let Some((kind, force)) = o.name.split_once('_')
+        {
+            scalars.push((kind, force, o.doc, at));
+        }
+        at += o.len;
     }
-    for part in ["L", "R", "T", "body"] {
-        for axis in ["X", "Y", "Z"] {
-            let what = if part == "body" {
-                "body drag".to_string()
-            } else {
-                format!("force on fin {part}")
-            };
+    let mut kinds: Vec<&str> = Vec::new();
+    for (k, _, _, _) in &scalars {
+        if !kinds.contains(k) {
+            kinds.push(k);
+        }
+    }
+    for kind in kinds {
+        for (k, force, doc, at) in &scalars {
+            if *k == kind {
+                let unit = if kind == "speed" { "m/s" } else { "" };
+                push(
+                    format!("{kind}_{force}"),
+                    unit,
+                    doc.to_string(),
+                    Source::Observed(*at),
+                );
+            }
+        }
+    }
+    for f in metrics::force_names(info) {
+        let at = info
+            .observed_offset(&format!("F_{f}"))
+            .expect("listed force");
+        let what = if fins.contains(&f) {
+            format!("force on fin {f}")
+        } else {
+            format!("force `{f}`")
+        };
+        for (k, axis) in ["X", "Y", "Z"].iter().enumerate() {
             push(
-                format!("F_{part}_{axis}"),
+                format!("F_{f}_{axis}"),
                 "N",
                 format!("{what} along earth {axis}"),
+                Source::Observed(at + k),
             );
         }
     }
-    for (i, q) in generated::COORDINATES.iter().enumerate() {
+    let q_at = info.observed_offset("Q").expect("every model observes Q");
+    for (i, (q, u)) in info
+        .coordinates
+        .iter()
+        .zip(info.coordinate_units)
+        .enumerate()
+    {
+        let unit = if *u == "rad" { "N m" } else { "N" };
         push(
             format!("Q_{q}"),
-            if i < 3 { "N" } else { "N m" },
+            unit,
             format!("generalized force on {q}"),
+            Source::Observed(q_at + i),
         );
     }
     push(
         "E_kin".into(),
         "J",
-        "kinetic energy of body and fins".into(),
+        "kinetic energy of the bodies".into(),
+        Source::Energy,
     );
-    for name in cpg_state_names() {
-        let unit = if name.starts_with("zeta") {
-            "rad"
-        } else if name.starts_with("kd") || name.starts_with("xd") {
+    for (i, name) in cpg_state_names(model).into_iter().enumerate() {
+        let unit = if name.starts_with("kd") || name.starts_with("xd") {
             "rad/s"
         } else {
             "rad"
         };
-        push(name.clone(), unit, "CPG state (MODEL.md 5)".into());
+        push(
+            name,
+            unit,
+            "CPG state (docs/model.md 5)".into(),
+            Source::State(layout.cpg().start + i),
+        );
     }
     c
 }
 
 /// The header line's names.
-pub fn column_names() -> Vec<String> {
-    columns().into_iter().map(|(n, _, _)| n).collect()
+pub fn column_names(model: &Model) -> Vec<String> {
+    columns(model).into_iter().map(|c| c.name).collect()
 }
 
-/// `R = Rz(psi) Ry(theta) Rx(phi)` (body to earth, MODEL.md 1).
-pub fn rotation(phi: f64, theta: f64, psi: f64) -> [[f64; 3]; 3] {
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = psi.sin_cos();
-    [
-        [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
-        [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
-        [-st, ct * sf, ct * cf],
-    ]
-}
-
-fn transpose_times(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|j| r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2])
-}
-
-/// One CSV row, in the order of [`columns`].
-pub fn row(sample: &Sample, model: &Model) -> Vec<f64> {
-    let (q, qd, c) = split(&sample.y);
-    let o = &sample.observed;
+/// One CSV row, in the order of `columns`.
+pub fn row(sample: &Sample, model: &Model, columns: &[Column]) -> Vec<f64> {
+    let l = model.layout();
     let s = &sample.signals;
-    let mut r = Vec::with_capacity(112);
-    r.push(sample.t);
-    r.extend_from_slice(&q);
-    r.extend_from_slice(&qd);
-    r.extend_from_slice(&s.theta);
-    r.extend_from_slice(&[o.alpha_L, o.alpha_R, o.alpha_T]);
-    let total: [f64; 3] = std::array::from_fn(|k| o.F_L[k] + o.F_R[k] + o.F_T[k] + o.F_body[k]);
-    r.extend_from_slice(&total);
-    r.extend_from_slice(&o.velocity_body);
-    let rot = rotation(q[3], q[4], q[5]);
-    r.extend_from_slice(&transpose_times(
-        &rot,
-        [sample.qdd[0], sample.qdd[1], sample.qdd[2]],
-    ));
-    r.extend_from_slice(&sample.qdd);
-    r.extend_from_slice(&o.omega_body);
-    r.extend_from_slice(&s.thetad);
-    r.extend_from_slice(&s.thetadd);
-    r.extend_from_slice(&[o.speed_L, o.speed_R, o.speed_T]);
-    for f in [o.F_L, o.F_R, o.F_T, o.F_body] {
-        r.extend_from_slice(&f);
-    }
-    r.extend_from_slice(&o.Q);
-    r.push(model.energy(&q, &qd, s));
-    r.extend_from_slice(&c);
-    r
+    let total = metrics::total_force(sample);
+    let v = metrics::body_velocity(sample);
+    let a = metrics::body_acceleration(sample);
+    let w = metrics::body_omega(sample);
+    columns
+        .iter()
+        .map(|c| match c.source {
+            Source::Time => sample.t,
+            Source::State(i) => sample.y[i],
+            Source::Input(i) => s.theta[i],
+            Source::InputRate(i) => s.thetad[i],
+            Source::InputAcceleration(i) => s.thetadd[i],
+            Source::Acceleration(i) => sample.qdd[i],
+            Source::Observed(i) => sample.observed[i],
+            Source::TotalForce(k) => total[k],
+            Source::BodyVelocity(k) => v[k],
+            Source::BodyAcceleration(k) => a[k],
+            Source::BodyOmega(k) => w[k],
+            Source::Energy => model.energy(&sample.y[l.q()], &sample.y[l.qd()], s),
+        })
+        .collect()
 }
 
 /// A value that must not reach a file.
@@ -288,12 +378,13 @@ pub fn rows(
     model: &Model,
     interval: f64,
 ) -> (Vec<Vec<f64>>, Option<NonFinite>) {
+    let columns = columns(model);
     let mut out = Vec::with_capacity(samples.len());
     for s in samples {
-        let mut r = row(s, model);
+        let mut r = row(s, model, &columns);
         r[0] = snap_time(r[0], interval);
         if let Some(i) = r.iter().position(|v| !v.is_finite()) {
-            let column = column_names().swap_remove(i);
+            let column = columns[i].name.clone();
             return (
                 out,
                 Some(NonFinite {
@@ -309,8 +400,8 @@ pub fn rows(
 }
 
 /// Write the header and `rows` as CSV (shortest round-trip decimal numbers).
-pub fn write_csv(w: &mut impl Write, rows: &[Vec<f64>]) -> io::Result<()> {
-    writeln!(w, "{}", column_names().join(","))?;
+pub fn write_csv(w: &mut impl Write, model: &Model, rows: &[Vec<f64>]) -> io::Result<()> {
+    writeln!(w, "{}", column_names(model).join(","))?;
     for r in rows {
         let mut first = true;
         for v in r {
@@ -441,22 +532,22 @@ pub fn metrics(samples: &[Sample]) -> Option<Metrics> {
     let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
     let vx: Vec<f64> = samples
         .iter()
-        .map(|s| s.observed.velocity_body[0])
+        .map(|s| metrics::body_velocity(s)[0])
         .collect();
-    let psi: Vec<f64> = samples.iter().map(|s| s.y[5]).collect();
+    let psi: Vec<f64> = samples.iter().map(metrics::heading).collect();
     let start = t.partition_point(|&ti| ti < last.t - window * (1.0 + 1e-12));
-    let alpha: Vec<f64> = samples[start..]
-        .iter()
-        .map(|s| s.observed.alpha_T)
-        .collect();
+    let alpha: Vec<f64> = samples[start..].iter().map(metrics::caudal_alpha).collect();
     let (tail_aoa_min, tail_aoa_max) = analysis::range(&alpha)?;
-    let dist =
-        |a: &Sample, b: &Sample| ((0..3).map(|k| (a.y[k] - b.y[k]).powi(2)).sum::<f64>()).sqrt();
+    let dist = |a: &Sample, b: &Sample| {
+        let (pa, pb) = (metrics::position(a), metrics::position(b));
+        ((0..3).map(|k| (pa[k] - pb[k]).powi(2)).sum::<f64>()).sqrt()
+    };
     Some(Metrics {
         window_s: window,
         mean_forward_speed: analysis::cycle_mean(&t, &vx, window, 1)?,
         yaw_peak_to_peak: analysis::peak_to_peak(&t, &psi, window, 1)?,
-        mean_yaw_rate: (last.y[5] - samples[start].y[5]) / (last.t - samples[start].t),
+        mean_yaw_rate: (metrics::heading(last) - metrics::heading(&samples[start]))
+            / (last.t - samples[start].t),
         tail_aoa_min,
         tail_aoa_max,
         displacement: dist(last, first),
@@ -497,31 +588,31 @@ impl Summary {
         wall_time_s: f64,
     ) -> Option<Summary> {
         let last = samples.last()?;
-        let (q, qd, c) = split(&last.y);
-        let mut state: Vec<(String, f64)> = Vec::new();
-        state.extend(
-            generated::COORDINATES
-                .iter()
-                .zip(q)
-                .map(|(n, v)| (n.to_string(), v)),
-        );
-        state.extend(
-            generated::RATES
-                .iter()
-                .zip(qd)
-                .map(|(n, v)| (n.to_string(), v)),
-        );
-        state.extend(cpg_state_names().into_iter().zip(c));
-        let qdd = generated::ACCELERATIONS
+        let model = &scenario.model;
+        let info = model.info();
+        let names = info
+            .coordinates
             .iter()
-            .zip(last.qdd)
-            .map(|(n, v)| (n.to_string(), v))
+            .chain(info.rates)
+            .map(|n| n.to_string())
+            .chain(cpg_state_names(model));
+        let state: Vec<(String, f64)> = names.zip(last.y.iter().copied()).collect();
+        let qdd = info
+            .accelerations
+            .iter()
+            .zip(&last.qdd)
+            .map(|(n, v)| (n.to_string(), *v))
             .collect();
         let st = &scenario.settings;
+        // The first selector's choice (the boxfish's fin law).
+        let force_law = info
+            .selectors
+            .first()
+            .map_or("none", |s| s.options[model.equations.selector(0)]);
         Some(Summary {
             scenario: scenario.name.clone(),
             description: scenario.description.clone(),
-            force_law: scenario.model.laws.fin_law.name().to_string(),
+            force_law: force_law.to_string(),
             units: "SI, angles in rad",
             t_final: last.t,
             duration: st.duration,
@@ -573,49 +664,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn rotation_is_the_z_y_x_product() {
-        // Rz(psi) Ry(theta) Rx(phi) applied to unit vectors, by hand.
-        let (phi, theta, psi) = (0.3f64, -0.7f64, 2.1f64);
-        let rx = [
-            [1.0, 0.0, 0.0],
-            [0.0, phi.cos(), -phi.sin()],
-            [0.0, phi.sin(), phi.cos()],
-        ];
-        let ry = [
-            [theta.cos(), 0.0, theta.sin()],
-            [0.0, 1.0, 0.0],
-            [-theta.sin(), 0.0, theta.cos()],
-        ];
-        let rz = [
-            [psi.cos(), -psi.sin(), 0.0],
-            [psi.sin(), psi.cos(), 0.0],
-            [0.0, 0.0, 1.0],
-        ];
-        let mul = |a: [[f64; 3]; 3], b: [[f64; 3]; 3]| -> [[f64; 3]; 3] {
-            std::array::from_fn(|i| {
-                std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum())
-            })
-        };
-        let expected = mul(mul(rz, ry), rx);
-        let r = rotation(phi, theta, psi);
-        for i in 0..3 {
-            for j in 0..3 {
-                assert!((r[i][j] - expected[i][j]).abs() < 1e-15, "{i},{j}");
-            }
-        }
-        let v = [0.2, -1.0, 3.0];
-        let back = transpose_times(
-            &r,
-            std::array::from_fn(|i| (0..3).map(|k| r[i][k] * v[k]).sum()),
-        );
-        for k in 0..3 {
-            assert!((back[k] - v[k]).abs() < 1e-14);
-        }
-    }
-
-    #[test]
     fn columns_start_with_the_required_ones_and_are_unique() {
-        let names = column_names();
+        let model = Model::boxfish();
+        let names = column_names(&model);
         assert_eq!(
             &names[..REQUIRED_COLUMNS.len()],
             REQUIRED_COLUMNS.map(String::from).as_slice()
@@ -624,7 +675,7 @@ mod tests {
         sorted.sort();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len(), "duplicate column names");
-        assert_eq!(cpg_state_names()[state_index(2, 4)], "zeta_T");
+        assert_eq!(cpg_state_names(&model)[state_index(2, 4)], "zeta_T");
     }
 
     #[test]

@@ -12,10 +12,12 @@
 
 use std::fmt;
 
-use crate::cpg::{Gains, Gait, LEFT, RIGHT, Schedule, TAIL};
-use crate::model::{FinLaw, Model, Parameters};
+use crate::cpg::{Gait, Schedule};
+use crate::model::Model;
 use crate::simulate::{Initial, Settings};
-use boxfish_generated::boxfish as generated;
+
+/// The model a scenario runs when it names none.
+pub const DEFAULT_MODEL: &str = "boxfish";
 
 /// A complete, validated description of one run.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,69 +48,124 @@ impl fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
-const GAIT_NAMES: &[&str] = &[
-    "f", "f_L", "f_R", "f_T", "K_L", "K_R", "K_T", "X_L", "X_R", "X_T",
-];
-const INITIAL_NAMES: &[&str] = &[
-    "X0", "Y0", "Z0", "phi0", "theta0", "psi0", "Xd0", "Yd0", "Zd0", "phid0", "thetad0", "psid0",
-];
 const SETTING_NAMES: &[&str] = &["duration", "rtol", "atol", "output_interval"];
 const GAIN_NAMES: &[&str] = &["gamma", "eta", "mu"];
+/// The historical name of a model's first selector (the boxfish's fin law).
+pub const FIRST_SELECTOR_ALIAS: &str = "force_law";
 
-/// Every name `--set` and scenario files accept, for messages and completion.
-pub fn settable_names() -> Vec<&'static str> {
-    let mut v: Vec<&'static str> = Vec::new();
-    v.extend(GAIT_NAMES);
-    v.extend(INITIAL_NAMES);
-    v.extend(SETTING_NAMES);
-    v.extend(GAIN_NAMES);
-    v.push("force_law");
-    v.extend(generated::PARAMETER_NAMES);
+/// The short name of each input in the gait vocabulary: the input names
+/// without the prefix they all share up to an `_` (`theta_L` -> `L`,
+/// `theta_2` -> `2`), or the whole name when there is none.
+pub fn input_short_names(model: &Model) -> Vec<String> {
+    let inputs = model.info().inputs;
+    let prefix = match inputs.first().and_then(|i| i.rfind('_')) {
+        Some(at) if inputs.len() > 1 => {
+            let p = &inputs[0][..=at];
+            if inputs.iter().all(|i| i.starts_with(p) && i.len() > p.len()) {
+                p.len()
+            } else {
+                0
+            }
+        }
+        _ => 0,
+    };
+    inputs.iter().map(|i| i[prefix..].to_string()).collect()
+}
+
+/// The gait names of a model: `f`, then per input `f_I`, `K_I`, `X_I`,
+/// `lag_I` (Hz and degrees).
+pub fn gait_names(model: &Model) -> Vec<String> {
+    let short = input_short_names(model);
+    let mut v = vec!["f".to_string()];
+    for kind in ["f", "K", "X", "lag"] {
+        v.extend(short.iter().map(|i| format!("{kind}_{i}")));
+    }
     v
 }
 
-/// Names of the built-in scenarios.
+/// The initial-state names: `NAME0` of every coordinate and rate.
+pub fn initial_names(model: &Model) -> Vec<String> {
+    let info = model.info();
+    info.coordinates
+        .iter()
+        .chain(info.rates)
+        .map(|c| format!("{c}0"))
+        .collect()
+}
+
+/// Every name `--set` and scenario files accept for a model, for messages
+/// and completion: gait, initial state, solver, CPG gains, selectors
+/// (and `force_law` for the first), model parameters.
+pub fn settable_names_of(model: &Model) -> Vec<String> {
+    let info = model.info();
+    let mut v = gait_names(model);
+    v.extend(initial_names(model));
+    v.extend(SETTING_NAMES.iter().map(|s| s.to_string()));
+    v.extend(GAIN_NAMES.iter().map(|s| s.to_string()));
+    if !info.selectors.is_empty() {
+        v.push(FIRST_SELECTOR_ALIAS.to_string());
+    }
+    v.extend(info.selectors.iter().map(|s| s.name.to_string()));
+    v.extend(info.parameters.iter().map(|p| p.name.to_string()));
+    v
+}
+
+/// [`settable_names_of`] the default model.
+pub fn settable_names() -> Vec<String> {
+    settable_names_of(&Model::boxfish())
+}
+
+/// Names of the built-in scenarios of every model.
 pub const BUILTINS: &[&str] = &["forward", "turning"];
 
 impl Scenario {
-    /// A built-in scenario (MODEL.md 7): `forward` (Fig. 4) or `turning` (Fig. 5).
+    /// A built-in scenario of the default model (the boxfish).
     pub fn builtin(name: &str) -> Option<Scenario> {
-        let mut initial = Initial::default();
-        initial.qd[0] = 0.1; // [choice] MODEL.md 7: 0.1 m/s along X
-        let model = Model::default();
-        match name {
-            "forward" => Some(Scenario {
-                name: "forward".into(),
-                description: "Forward gait of Fig. 4: f = 1 Hz, K_T = 20 deg, pectoral fins still"
-                    .into(),
-                settings: Settings::default(),
-                gait: Gait::forward(1.0, 20f64.to_radians()),
-                changes: Vec::new(),
-                initial,
-                model,
-            }),
-            "turning" => Some(Scenario {
-                name: "turning".into(),
-                description: "Turning gait of Fig. 5: f = 1.2 Hz, K_T = 20 deg, X_T = 20 deg"
-                    .into(),
-                settings: Settings {
-                    duration: 40.0,
-                    ..Settings::default()
-                },
-                gait: Gait::forward(1.2, 20f64.to_radians()).with_offset(TAIL, 20f64.to_radians()),
-                changes: Vec::new(),
-                initial,
-                model,
-            }),
-            _ => None,
-        }
+        Scenario::builtin_of(DEFAULT_MODEL, name).ok().flatten()
     }
 
-    /// Load a scenario file. A file may start from a built-in (`base = "forward"`);
+    /// A built-in scenario of a model: the model's own (see
+    /// [`crate::builtins`]), else the generic one: `forward` beats every
+    /// input at 1 Hz and 20 deg, `turning` adds a 20 deg offset on the last.
+    pub fn builtin_of(model: &str, name: &str) -> Result<Option<Scenario>, String> {
+        let m = Model::new(model)?;
+        if let Some(s) = crate::builtins::scenario(&m, name) {
+            return Ok(Some(s));
+        }
+        let k = 20f64.to_radians();
+        let n = m.info().m();
+        let mut gait = m.still_gait();
+        gait.amplitude = vec![k; n];
+        let initial = Initial::zero(m.info().n());
+        let (gait, description) = match name {
+            "forward" => (gait, "every input beating at 1 Hz, 20 deg, in phase"),
+            "turning" => (
+                gait.with_offset(n.saturating_sub(1), k),
+                "every input beating at 1 Hz, 20 deg, the last offset by 20 deg",
+            ),
+            _ => return Ok(None),
+        };
+        Ok(Some(Scenario {
+            name: name.into(),
+            description: description.into(),
+            settings: Settings::default(),
+            gait,
+            changes: Vec::new(),
+            initial,
+            model: m,
+        }))
+    }
+
+    /// Load a scenario file. A file may name its model (`model = "..."`,
+    /// else `default_model`) and start from a built-in (`base = "forward"`);
     /// every other key is a settable name, at the top level or in any table
     /// (`[gait]`, `[initial]`, `[parameters]`, ...), plus `[[gait_change]]`
     /// entries with their time `t`.
-    pub fn from_toml(path: &str, text: &str) -> Result<Scenario, ScenarioError> {
+    pub fn from_toml(
+        path: &str,
+        text: &str,
+        default_model: &str,
+    ) -> Result<Scenario, ScenarioError> {
         let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
             let line = e
                 .span()
@@ -125,35 +182,42 @@ impl Scenario {
             Some(l) => format!("{path}:{l}"),
             None => path.to_string(),
         };
-        let base = match table.get("base") {
-            Some(toml::Value::String(b)) => b.clone(),
-            Some(_) => {
-                return Err(ScenarioError {
-                    location: at("base"),
-                    message: "`base` must be the name of a built-in scenario, e.g. \"forward\""
-                        .into(),
-                });
-            }
-            None => "forward".to_string(),
+        let string_key = |key: &str, what: &str| match table.get(key) {
+            Some(toml::Value::String(b)) => Ok(Some(b.clone())),
+            Some(_) => Err(ScenarioError {
+                location: at(key),
+                message: format!("`{key}` must be {what}"),
+            }),
+            None => Ok(None),
         };
-        let mut sc = Scenario::builtin(&base).ok_or_else(|| ScenarioError {
-            location: at("base"),
-            message: format!(
-                "unknown base scenario `{base}`; built-ins are {}",
-                BUILTINS.join(", ")
-            ),
-        })?;
+        let model = string_key("model", "the name of a model, e.g. \"boxfish\"")?
+            .unwrap_or_else(|| default_model.to_string());
+        let base = string_key("base", "the name of a built-in scenario, e.g. \"forward\"")?
+            .unwrap_or_else(|| "forward".to_string());
+        let mut sc = Scenario::builtin_of(&model, &base)
+            .map_err(|message| ScenarioError {
+                location: at("model"),
+                message,
+            })?
+            .ok_or_else(|| ScenarioError {
+                location: at("base"),
+                message: format!(
+                    "unknown base scenario `{base}`; built-ins are {}",
+                    BUILTINS.join(", ")
+                ),
+            })?;
         sc.name = std::path::Path::new(path)
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or("scenario")
             .to_string();
+        let gait_vocabulary = gait_names(&sc.model);
         type Change = (f64, Vec<(String, f64, String)>);
         let mut changes: Vec<Change> = Vec::new();
         for (key, value) in &table {
             let loc = at(key);
             match (key.as_str(), value) {
-                ("base", _) => {}
+                ("base" | "model", _) => {}
                 ("name", toml::Value::String(v)) => sc.name = v.clone(),
                 ("description", toml::Value::String(v)) => sc.description = v.clone(),
                 ("name" | "description", _) => {
@@ -180,13 +244,13 @@ impl Scenario {
                             })?;
                             if k == "t" {
                                 time = Some(x);
-                            } else if GAIT_NAMES.contains(&k.as_str()) {
+                            } else if gait_vocabulary.contains(k) {
                                 sets.push((k.clone(), x, kl));
                             } else {
                                 return Err(unknown(
                                     &kl,
                                     k,
-                                    GAIT_NAMES,
+                                    &gait_vocabulary,
                                     "a gait change sets only gait names; ",
                                 ));
                             }
@@ -214,15 +278,16 @@ impl Scenario {
             }
         }
         changes.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut g = sc.gait;
+        let mut g = sc.gait.clone();
+        let short = input_short_names(&sc.model);
         for (t, sets) in changes {
             for (k, x, loc) in sets {
-                apply_gait(&mut g, &k, x).map_err(|m| ScenarioError {
+                apply_gait(&mut g, &short, &k, x).map_err(|m| ScenarioError {
                     location: loc,
                     message: m,
                 })?;
             }
-            sc.changes.push((t, g));
+            sc.changes.push((t, g.clone()));
         }
         sc.validate(path)?;
         Ok(sc)
@@ -241,7 +306,7 @@ impl Scenario {
             _ => {
                 return Err(ScenarioError {
                     location: location.into(),
-                    message: format!("`{key}` must be a number (or a law name for `force_law`)"),
+                    message: format!("`{key}` must be a number (or a law name for a selector)"),
                 });
             }
         };
@@ -259,23 +324,28 @@ impl Scenario {
             location: location.to_string(),
             message,
         };
-        if name == "force_law" {
+        let info = self.model.info();
+        let selector = if name == FIRST_SELECTOR_ALIAS {
+            info.selectors.first()
+        } else {
+            info.selectors.iter().find(|s| s.name == name)
+        };
+        if let Some(sel) = selector {
             let v = value.trim().trim_matches('"');
-            self.model.laws.fin_law = FinLaw::from_name(v).ok_or_else(|| {
+            return self.model.set_selector(sel.name, v).map_err(|_| {
                 err(format!(
                     "unknown force law `{v}`; expected one of {}",
-                    FinLaw::NAMES.join(", ")
+                    sel.options.join(", ")
                 ))
-            })?;
-            return Ok(());
+            });
         }
-        let known = settable_names();
-        if !known.contains(&name) {
+        let known = settable_names_of(&self.model);
+        if !known.iter().any(|k| k == name) {
             return Err(unknown(
                 location,
                 name,
                 &known,
-                "valid names are the CPG parameters, initial state, solver settings, `force_law` and the model parameters; ",
+                "valid names are the CPG parameters, initial state, solver settings, the force-law selectors and the model parameters; ",
             ));
         }
         let x: f64 = value
@@ -287,17 +357,23 @@ impl Scenario {
                 "`{name}` must be a finite number, found `{value}`"
             )));
         }
-        if GAIT_NAMES.contains(&name) {
-            apply_gait(&mut self.gait, name, x).map_err(err)?;
+        if gait_names(&self.model).iter().any(|g| g == name) {
+            let short = input_short_names(&self.model);
+            apply_gait(&mut self.gait, &short, name, x).map_err(err)?;
             return Ok(());
         }
-        if let Some(i) = INITIAL_NAMES.iter().position(|n| *n == name) {
+        if let Some(i) = initial_names(&self.model).iter().position(|n| n == name) {
+            let n = info.n();
             // Angles and angular rates in degrees at this interface.
-            let v = if i % 6 >= 3 { x.to_radians() } else { x };
-            if i < 6 {
+            let v = if info.coordinate_units[i % n] == "rad" {
+                x.to_radians()
+            } else {
+                x
+            };
+            if i < n {
                 self.initial.q[i] = v;
             } else {
-                self.initial.qd[i - 6] = v;
+                self.initial.qd[i - n] = v;
             }
             return Ok(());
         }
@@ -309,13 +385,13 @@ impl Scenario {
             "gamma" => self.model.gains.gamma = x,
             "eta" => self.model.gains.eta = x,
             "mu" => {
-                for i in 0..3 {
-                    for j in 0..3 {
-                        self.model.gains.mu[i][j] = if i == j { 0.0 } else { x };
-                    }
-                }
+                let m = info.m();
+                self.model.gains = crate::cpg::Gains {
+                    mu: crate::cpg::Gains::with_coupling(m, x).mu,
+                    ..self.model.gains.clone()
+                };
             }
-            _ => self.model.params.set(name, x).map_err(err)?,
+            _ => self.model.set_parameter(name, x).map_err(err)?,
         }
         Ok(())
     }
@@ -342,31 +418,34 @@ impl Scenario {
         if s.rtol >= 1.0 {
             return err(format!("`rtol` must be below 1, found {}", s.rtol));
         }
+        let short = input_short_names(&self.model);
         for (t, g) in
             std::iter::once((0.0, &self.gait)).chain(self.changes.iter().map(|(t, g)| (*t, g)))
         {
             if !t.is_finite() || t < 0.0 {
                 return err(format!("a gait change time must be >= 0, found {t}"));
             }
-            for (k, f) in ["f_L", "f_R", "f_T"].iter().zip(g.f) {
-                if f.is_nan() || f <= 0.0 {
-                    return err(format!("frequency `{k}` must be positive, found {f} Hz"));
+            for (k, f) in short.iter().zip(&g.f) {
+                if f.is_nan() || *f <= 0.0 {
+                    return err(format!("frequency `f_{k}` must be positive, found {f} Hz"));
                 }
             }
         }
-        let gains: &Gains = &self.model.gains;
+        let gains = &self.model.gains;
         if gains.gamma.is_nan() || gains.gamma <= 0.0 || gains.eta.is_nan() || gains.eta <= 0.0 {
             return err("the CPG gains `gamma` and `eta` must be positive".into());
         }
-        if let Err(e) = Schedule::new(self.gait, self.changes.clone()) {
+        if let Err(e) = Schedule::new(self.gait.clone(), self.changes.clone()) {
             return err(format!("invalid gait changes: {e}"));
         }
-        let p: &Parameters = &self.model.params;
-        for (name, v) in generated::PARAMETER_NAMES.iter().zip(p.values()) {
-            let positive = name.starts_with("m_") || name.starts_with("I_");
+        for (i, p) in self.model.info().parameters.iter().enumerate() {
+            let v = self.model.equations.parameter(i);
+            // Masses and inertias, by their dimension.
+            let positive = p.unit == "kg" || p.unit == "kg m^2";
             if positive && (v.is_nan() || v <= 0.0) {
                 return err(format!(
-                    "model parameter `{name}` (a mass or inertia) must be positive, found {v}"
+                    "model parameter `{}` (a mass or inertia) must be positive, found {v}",
+                    p.name
                 ));
             }
         }
@@ -375,24 +454,37 @@ impl Scenario {
 
     /// The gait schedule of this scenario.
     pub fn schedule(&self) -> Schedule {
-        Schedule::new(self.gait, self.changes.clone()).expect("validated scenario")
+        Schedule::new(self.gait.clone(), self.changes.clone()).expect("validated scenario")
     }
 
     /// A scenario file that reproduces this scenario exactly.
     pub fn to_toml(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
-        let g = &self.gait;
+        let info = self.model.info();
+        let short = input_short_names(&self.model);
         let _ = writeln!(
             s,
             "# boxfish scenario, written by `boxfish`; rerun with `boxfish simulate THIS_FILE`."
         );
+        if info.name != DEFAULT_MODEL {
+            let _ = writeln!(s, "model = {:?}", info.name);
+        }
         let _ = writeln!(
             s,
             "name = {:?}\ndescription = {:?}",
             self.name, self.description
         );
-        let _ = writeln!(s, "force_law = {:?}\n", self.model.laws.fin_law.name());
+        for (i, sel) in info.selectors.iter().enumerate() {
+            let key = if i == 0 {
+                FIRST_SELECTOR_ALIAS
+            } else {
+                sel.name
+            };
+            let option = sel.options[self.model.equations.selector(i)];
+            let _ = writeln!(s, "{key} = {option:?}");
+        }
+        let _ = writeln!(s);
         let st = &self.settings;
         let _ = writeln!(
             s,
@@ -400,48 +492,58 @@ impl Scenario {
             st.duration, st.rtol, st.atol, st.output_interval
         );
         let _ = writeln!(s, "[gait] # Hz and degrees");
-        write_gait(&mut s, g);
+        write_gait(&mut s, &short, &self.gait);
         for (t, c) in &self.changes {
             let _ = writeln!(s, "\n[[gait_change]]\nt = {t:?}");
-            write_gait(&mut s, c);
+            write_gait(&mut s, &short, c);
         }
         let _ = writeln!(s, "\n[initial] # m, m/s, degrees, deg/s");
-        for (i, n) in INITIAL_NAMES.iter().enumerate() {
-            let v = if i < 6 {
+        let n = info.n();
+        for (i, name) in initial_names(&self.model).iter().enumerate() {
+            let v = if i < n {
                 self.initial.q[i]
             } else {
-                self.initial.qd[i - 6]
+                self.initial.qd[i - n]
             };
-            let v = if i % 6 >= 3 { v.to_degrees() } else { v };
-            let _ = writeln!(s, "{n} = {v:?}");
+            let v = if info.coordinate_units[i % n] == "rad" {
+                v.to_degrees()
+            } else {
+                v
+            };
+            let _ = writeln!(s, "{name} = {v:?}");
         }
         let gn = &self.model.gains;
+        let mu = gn.mu.first().and_then(|r| r.get(1)).copied().unwrap_or(2.0);
         let _ = writeln!(
             s,
             "\n[cpg_gains]\ngamma = {:?}\neta = {:?}\nmu = {:?}",
-            gn.gamma, gn.eta, gn.mu[0][1]
+            gn.gamma, gn.eta, mu
         );
         let _ = writeln!(s, "\n[parameters] # SI, by spec name");
-        for (n, v) in generated::PARAMETER_NAMES
-            .iter()
-            .zip(self.model.params.values())
-        {
-            let _ = writeln!(s, "{n} = {v:?}");
+        for (i, p) in info.parameters.iter().enumerate() {
+            let _ = writeln!(s, "{} = {:?}", p.name, self.model.equations.parameter(i));
         }
         s
     }
 }
 
-fn write_gait(s: &mut String, g: &Gait) {
+/// One gait's lines: per input `f_I`, `K_I`, `X_I` and, when any is not
+/// zero, the lags (so a boxfish file keeps its form).
+fn write_gait(s: &mut String, short: &[String], g: &Gait) {
     use std::fmt::Write;
-    for (i, fin) in ["L", "R", "T"].iter().enumerate() {
+    for (i, name) in short.iter().enumerate() {
         let _ = writeln!(
             s,
-            "f_{fin} = {:?}\nK_{fin} = {:?}\nX_{fin} = {:?}",
+            "f_{name} = {:?}\nK_{name} = {:?}\nX_{name} = {:?}",
             g.f[i],
             g.amplitude[i].to_degrees(),
             g.offset[i].to_degrees()
         );
+    }
+    if g.lag.iter().any(|l| *l != 0.0) {
+        for (i, name) in short.iter().enumerate() {
+            let _ = writeln!(s, "lag_{name} = {:?}", g.lag[i].to_degrees());
+        }
     }
 }
 
@@ -466,8 +568,8 @@ fn key_line(text: &str, key: &str) -> Option<usize> {
         .map(|i| i + 1)
 }
 
-fn unknown(location: &str, name: &str, known: &[&str], context: &str) -> ScenarioError {
-    let hint = match boxfish_model_spec::nearest(name, known.iter().copied()) {
+fn unknown(location: &str, name: &str, known: &[String], context: &str) -> ScenarioError {
+    let hint = match boxfish_model_spec::nearest(name, known.iter().map(String::as_str)) {
         Some(n) => format!("did you mean `{n}`?"),
         None => format!("{context}see `boxfish simulate --help`"),
     };
@@ -477,34 +579,39 @@ fn unknown(location: &str, name: &str, known: &[&str], context: &str) -> Scenari
     }
 }
 
-fn apply_gait(g: &mut Gait, name: &str, x: f64) -> Result<(), String> {
-    let fin = |s: &str| match s {
-        "L" => LEFT,
-        "R" => RIGHT,
-        _ => TAIL,
-    };
-    match name {
-        "f" => g.f = [x; 3],
-        _ => {
-            let (kind, which) = name
-                .split_once('_')
-                .ok_or_else(|| format!("unknown gait name `{name}`"))?;
-            let i = fin(which);
-            match kind {
-                "f" => g.f[i] = x,
-                "K" => g.amplitude[i] = x.to_radians(),
-                "X" => g.offset[i] = x.to_radians(),
-                _ => return Err(format!("unknown gait name `{name}`")),
-            }
-        }
+fn apply_gait(g: &mut Gait, short: &[String], name: &str, x: f64) -> Result<(), String> {
+    if name == "f" {
+        g.f = vec![x; g.len()];
+        return Ok(());
+    }
+    let (kind, which) = name
+        .split_once('_')
+        .ok_or_else(|| format!("unknown gait name `{name}`"))?;
+    let i = short
+        .iter()
+        .position(|s| s == which)
+        .ok_or_else(|| format!("unknown gait name `{name}`"))?;
+    match kind {
+        "f" => g.f[i] = x,
+        "K" => g.amplitude[i] = x.to_radians(),
+        "X" => g.offset[i] = x.to_radians(),
+        "lag" => g.lag[i] = x.to_radians(),
+        _ => return Err(format!("unknown gait name `{name}`")),
     }
     Ok(())
 }
 
-/// A scenario from the command line: a built-in name, or a scenario file's path.
-pub fn load(arg: Option<&str>) -> Result<Scenario, ScenarioError> {
+/// A scenario from the command line: a built-in name of `model`, or a
+/// scenario file's path (which may name its model; it must agree with an
+/// explicit `model`).
+pub fn load(arg: Option<&str>, model: Option<&str>) -> Result<Scenario, ScenarioError> {
     let arg = arg.unwrap_or("forward");
-    if let Some(s) = Scenario::builtin(arg) {
+    let wanted = model.unwrap_or(DEFAULT_MODEL);
+    let bad_model = |message: String| ScenarioError {
+        location: "--model".into(),
+        message,
+    };
+    if let Some(s) = Scenario::builtin_of(wanted, arg).map_err(bad_model)? {
         return Ok(s);
     }
     let path = std::path::Path::new(arg);
@@ -521,5 +628,14 @@ pub fn load(arg: Option<&str>) -> Result<Scenario, ScenarioError> {
         location: arg.to_string(),
         message: format!("cannot read the scenario file: {e}"),
     })?;
-    Scenario::from_toml(arg, &text)
+    let sc = Scenario::from_toml(arg, &text, wanted)?;
+    if let Some(m) = model
+        && sc.model.info().name != m
+    {
+        return Err(bad_model(format!(
+            "the scenario file {arg} is for the model `{}`, not `{m}`",
+            sc.model.info().name
+        )));
+    }
+    Ok(sc)
 }

@@ -1,5 +1,6 @@
-//! Integration of the 27 states (q, qd, CPG) with an adaptive Dormand-Prince
-//! 5(4) solver (`ode_solvers`), segment by segment between gait changes.
+//! Integration of the state (q, qd, CPG; 27 numbers for the boxfish) with an
+//! adaptive Dormand-Prince 5(4) solver (`ode_solvers`), segment by segment
+//! between gait changes, for any generated model.
 //!
 //! A numerical failure (singular M, NaN, step-size collapse) stops the run
 //! with a [`Failure`] that names the time and the state, and keeps the
@@ -9,12 +10,13 @@ use std::cell::RefCell;
 
 use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::dop_shared::IntegrationError;
-use ode_solvers::{Dopri5, SVector, System};
+use ode_solvers::{DVector, Dopri5, System};
 
-use crate::cpg::{CPG_STATES, FinSignals, Gait, Schedule};
-use crate::model::{DynamicsError, Model, N, Observed, STATES, split};
+use crate::cpg::{self, Gait, Schedule, Signals};
+use crate::model::{DynamicsError, Model};
+use boxfish_model::ModelInfo;
 
-type State = SVector<f64, STATES>;
+type State = DVector<f64>;
 
 /// Solver settings of one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,21 +40,36 @@ impl Default for Settings {
     }
 }
 
-/// Initial mechanical state; the CPG always starts at rest (MODEL.md 5).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Initial mechanical state; the CPG always starts at rest (docs/model.md 5).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Initial {
-    pub q: [f64; N],
-    pub qd: [f64; N],
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+}
+
+impl Initial {
+    /// At rest at the origin, for `n` coordinates.
+    pub fn zero(n: usize) -> Self {
+        Initial {
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+        }
+    }
 }
 
 /// One output sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     pub t: f64,
-    pub y: [f64; STATES],
-    pub qdd: [f64; N],
-    pub signals: FinSignals,
-    pub observed: Observed,
+    /// The whole state, in the model's [`crate::model::Layout`].
+    pub y: Vec<f64>,
+    pub qdd: Vec<f64>,
+    pub signals: Signals,
+    /// The observed outputs, flattened in the order of the model's `observed`.
+    pub observed: Vec<f64>,
+    /// The model's names and sizes, so a sample can be read by name
+    /// (see [`crate::metrics`]).
+    pub info: &'static ModelInfo,
 }
 
 /// Integrator statistics.
@@ -100,7 +117,9 @@ impl std::fmt::Display for Cause {
 #[derive(Debug, Clone)]
 pub struct Failure {
     pub t: f64,
-    pub state: [f64; STATES],
+    pub state: Vec<f64>,
+    /// The coordinate and rate names with their units, for the message.
+    pub names: Vec<(String, String)>,
     pub cause: Cause,
     pub partial: Vec<Sample>,
     pub counts: Counts,
@@ -117,7 +136,7 @@ impl Failure {
                 "a mass or inertia parameter is zero or negative"
             }
             _ => {
-                "the motion diverged; under the `paper` fin law this is a known defect of eqs. 6-10 (MODEL.md 9), \
+                "the motion diverged; under the `paper` fin law this is a known defect of eqs. 6-10 (docs/model.md 9), \
                  otherwise check the parameters and the initial state"
             }
         }
@@ -126,24 +145,22 @@ impl Failure {
 
 impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let (q, qd, _) = split(&self.state);
+        let values: Vec<String> = self
+            .names
+            .iter()
+            .zip(&self.state)
+            .map(|((name, unit), v)| match unit.as_str() {
+                "rad" => format!("{name}={:.3} deg", v.to_degrees()),
+                "rad/s" => format!("{name}={v:.4} rad/s"),
+                u => format!("{name}={v:.6} {u}"),
+            })
+            .collect();
         write!(
             f,
-            "the simulation failed at t = {:.6} s: {}.\n  state: X={:.6} m, Y={:.6} m, Z={:.6} m, phi={:.3} deg, theta={:.3} deg, psi={:.3} deg,\n         Xd={:.6} m/s, Yd={:.6} m/s, Zd={:.6} m/s, phid={:.4} rad/s, thetad={:.4} rad/s, psid={:.4} rad/s.\n  likely cause: {}.",
+            "the simulation failed at t = {:.6} s: {}.\n  state: {}.\n  likely cause: {}.",
             self.t,
             self.cause,
-            q[0],
-            q[1],
-            q[2],
-            q[3].to_degrees(),
-            q[4].to_degrees(),
-            q[5].to_degrees(),
-            qd[0],
-            qd[1],
-            qd[2],
-            qd[3],
-            qd[4],
-            qd[5],
+            values.join(", "),
             self.likely_cause()
         )
     }
@@ -155,25 +172,20 @@ impl std::error::Error for Failure {}
 struct Segment<'a> {
     model: &'a Model,
     gait: Gait,
-    error: &'a RefCell<Option<(f64, [f64; STATES], DynamicsError)>>,
+    error: &'a RefCell<Option<(f64, Vec<f64>, DynamicsError)>>,
 }
 
 impl System<f64, State> for Segment<'_> {
     fn system(&self, t: f64, y: &State, dy: &mut State) {
-        let ya: [f64; STATES] = std::array::from_fn(|i| y[i]);
-        match self.model.derivative(&ya, &self.gait) {
-            Ok(d) => {
-                for (i, v) in d.iter().enumerate() {
-                    dy[i] = *v;
-                }
+        if let Err(e) = self
+            .model
+            .derivative(y.as_slice(), &self.gait, dy.as_mut_slice())
+        {
+            let mut slot = self.error.borrow_mut();
+            if slot.is_none() {
+                *slot = Some((t, y.as_slice().to_vec(), e));
             }
-            Err(e) => {
-                let mut slot = self.error.borrow_mut();
-                if slot.is_none() {
-                    *slot = Some((t, ya, e));
-                }
-                dy.fill(f64::NAN);
-            }
+            dy.fill(f64::NAN);
         }
     }
 
@@ -182,27 +194,46 @@ impl System<f64, State> for Segment<'_> {
     }
 }
 
-fn sample(model: &Model, gait: &Gait, t: f64, y: [f64; STATES]) -> Result<Sample, DynamicsError> {
-    let dy = model.derivative(&y, gait)?;
+fn sample(model: &Model, gait: &Gait, t: f64, y: Vec<f64>) -> Result<Sample, DynamicsError> {
+    let l = model.layout();
+    let mut dy = vec![0.0; y.len()];
+    model.derivative(&y, gait, &mut dy)?;
     let (signals, observed) = model.observe(&y, gait);
-    let qdd = std::array::from_fn(|i| dy[N + i]);
     Ok(Sample {
         t,
+        qdd: dy[l.qd()].to_vec(),
         y,
-        qdd,
         signals,
         observed,
+        info: model.info(),
     })
 }
 
-/// The initial state vector.
-pub fn initial_state(init: &Initial) -> [f64; STATES] {
-    let mut y = [0.0; STATES];
-    y[..N].copy_from_slice(&init.q);
-    y[N..2 * N].copy_from_slice(&init.qd);
-    // CPG at rest: y[2N..] stays 0.
-    let _ = CPG_STATES;
+/// The initial state vector: `init`, and the CPG at rest with the
+/// initial gait's phase lags.
+pub fn initial_state(model: &Model, init: &Initial, gait: &Gait) -> Vec<f64> {
+    let l = model.layout();
+    let mut y = vec![0.0; l.len()];
+    y[l.q()].copy_from_slice(&init.q);
+    y[l.qd()].copy_from_slice(&init.qd);
+    y[l.cpg()].copy_from_slice(&cpg::initial_state(gait));
     y
+}
+
+/// The names and units of the coordinates and rates, for messages.
+fn state_names(model: &Model) -> Vec<(String, String)> {
+    let info = model.info();
+    let q = info
+        .coordinates
+        .iter()
+        .zip(info.coordinate_units)
+        .map(|(c, u)| (c.to_string(), u.to_string()));
+    let qd = info
+        .rates
+        .iter()
+        .zip(info.coordinate_units)
+        .map(|(r, u)| (r.to_string(), format!("{u}/s")));
+    q.chain(qd).collect()
 }
 
 /// Integrate from `init` for `settings.duration` seconds. `progress` is told
@@ -214,7 +245,8 @@ pub fn run(
     settings: &Settings,
     mut progress: impl FnMut(f64),
 ) -> Result<Run, Box<Failure>> {
-    let mut y = initial_state(init);
+    let mut y = initial_state(model, init, schedule.initial());
+    let names = state_names(model);
     let mut samples: Vec<Sample> = Vec::new();
     let mut counts = Counts::default();
     let end = settings.duration;
@@ -228,19 +260,19 @@ pub fn run(
     bounds.push(end);
     let mut t0 = 0.0;
     for t1 in bounds {
-        let gait = *schedule.gait_at(t0);
-        let fail =
-            |t: f64, state: [f64; STATES], cause: Cause, samples: Vec<Sample>, counts: Counts| {
-                Box::new(Failure {
-                    t,
-                    state,
-                    cause,
-                    partial: samples,
-                    counts,
-                })
-            };
+        let gait = schedule.gait_at(t0).clone();
+        let fail = |t: f64, state: Vec<f64>, cause: Cause, samples: Vec<Sample>, counts: Counts| {
+            Box::new(Failure {
+                t,
+                state,
+                names: names.clone(),
+                cause,
+                partial: samples,
+                counts,
+            })
+        };
         if samples.is_empty() {
-            match sample(model, &gait, t0, y) {
+            match sample(model, &gait, t0, y.clone()) {
                 Ok(s) => samples.push(s),
                 Err(e) => return Err(fail(t0, y, Cause::Dynamics(e), samples, counts)),
             }
@@ -248,10 +280,10 @@ pub fn run(
         let error = RefCell::new(None);
         let segment = Segment {
             model,
-            gait,
+            gait: gait.clone(),
             error: &error,
         };
-        let y0 = State::from_fn(|i, _| y[i]);
+        let y0 = State::from_column_slice(&y);
         // Continuous output: samples on the global grid k*dt come from the
         // solver's dense output, and the segment's last state is the exact
         // end of its last step (plain output would extrapolate it).
@@ -276,7 +308,7 @@ pub fn run(
             let Some(yv) = dense.evaluate(t.min(t1)) else {
                 break;
             };
-            let ya: [f64; STATES] = std::array::from_fn(|i| yv[i]);
+            let ya: Vec<f64> = yv.as_slice().to_vec();
             if !ya.iter().all(|v| v.is_finite()) {
                 break;
             }
@@ -290,15 +322,15 @@ pub fn run(
         }
         match result {
             Err(IntegrationError::StepSizeUnderflow { x }) => {
-                let state = samples.last().map_or(y, |s| s.y);
+                let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::StepSizeTooSmall, samples, counts));
             }
             Err(IntegrationError::MaxNumStepReached { x, .. }) => {
-                let state = samples.last().map_or(y, |s| s.y);
+                let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::MaxStepsReached, samples, counts));
             }
             Err(IntegrationError::StiffnessDetected { x }) => {
-                let state = samples.last().map_or(y, |s| s.y);
+                let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::Stiff, samples, counts));
             }
             Ok(_) => {}
@@ -306,7 +338,7 @@ pub fn run(
         let Some(last) = end_state else {
             return Err(fail(t0, y, Cause::StepSizeTooSmall, samples, counts));
         };
-        y = std::array::from_fn(|i| last[i]);
+        y = last.as_slice().to_vec();
         // The exact end state replaces an interpolated sample at t1, and is
         // appended when t1 is not on the output grid.
         let at_end = samples
@@ -315,7 +347,7 @@ pub fn run(
         if at_end {
             samples.pop();
         }
-        match sample(model, &gait, t1, y) {
+        match sample(model, &gait, t1, y.clone()) {
             Ok(s) => samples.push(s),
             Err(e) => return Err(fail(t1, y, Cause::Dynamics(e), samples, counts)),
         }

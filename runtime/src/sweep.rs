@@ -14,11 +14,17 @@
 //!   included: delete a row to rerun it); a partial last line, as a killed
 //!   process may leave, is dropped first. The file's header must be the one
 //!   this command writes, else the sweep refuses to touch it.
+//! - **Order.** Runs start longest first (expected cost: duration times the
+//!   highest frequency of the run's gaits, since the solver's steps per
+//!   cycle hardly change), each worker taking the next run when it is free,
+//!   so the last runs to finish are short ones and both cores stay busy.
 //! - **Shards.** `shard = (i, n)` runs only the grid points whose index `k`
 //!   (0-based, in grid order) has `k % n == i - 1`, so `n` machines can share
-//!   a sweep. The shard files concatenate into the full table once their
-//!   repeated headers are dropped:
-//!   `cp shard1.csv all.csv; for f in shard2.csv shard3.csv; do tail -n +2 "$f" >> all.csv; done`.
+//!   a sweep. Beside its CSV each run writes `STEM.sweep.toml` (the base
+//!   scenario, the grid and the shard); [`merge`] checks the shards' records
+//!   against each other and joins their rows, each grid point exactly once
+//!   (`boxfish sweep merge`; docs/sweeps.md runs shards as a SLURM job
+//!   array or a Kubernetes Indexed Job).
 //! - **Failures.** A run that fails (an invalid value, a diverging
 //!   simulation, a run too short to measure) gets a `failed` row with its
 //!   one-line message and the sweep goes on.
@@ -36,11 +42,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use rayon::prelude::*;
-
-use crate::cpg::TAIL;
 use crate::metrics::{self, Metrics};
-use crate::scenario::{Scenario, settable_names};
+use crate::scenario::{Scenario, settable_names_of};
 use crate::simulate;
 
 /// Run length for speed sweeps, s **\[choice\]**: from the built-in 0.1 m/s
@@ -295,7 +298,7 @@ fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
     }
     let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let schedule = sc.schedule();
-        let f = schedule.gait_at(sc.settings.duration).f[TAIL];
+        let f = metrics::beat_frequency(schedule.gait_at(sc.settings.duration));
         match simulate::run(&sc.model, &schedule, &sc.initial, &sc.settings, |_| {}) {
             Ok(run) => match metrics::metrics(&run.samples, f) {
                 Ok(m) => Outcome::Ok(m),
@@ -320,7 +323,7 @@ fn row(point: &Point, outcome: &Outcome, wall_s: f64) -> String {
     match outcome {
         Outcome::Ok(m) => {
             cols.push(format!("{:.6}", m.mean_speed));
-            cols.push(format!("{:.6}", m.mean_speed_bl));
+            cols.push(m.mean_speed_bl.map_or(String::new(), |v| format!("{v:.6}")));
             cols.push(format!("{:.4}", m.yaw_p2p.to_degrees()));
             cols.push(format!("{:.6}", m.sway));
             cols.push(
@@ -431,13 +434,13 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
         return Err("a sweep needs at least one grid axis (--grid NAME=VALUES)".into());
     }
     let names: Vec<&str> = args.grid.iter().map(|(n, _)| n.as_str()).collect();
-    let known = settable_names();
+    let known = settable_names_of(&args.base.model);
     for (i, (name, values)) in args.grid.iter().enumerate() {
         if names[..i].contains(&name.as_str()) {
             return Err(format!("the grid names `{name}` twice"));
         }
-        if name != "force_law" && !known.contains(&name.as_str()) {
-            let hint = boxfish_model_spec::nearest(name, known.iter().copied())
+        if !known.iter().any(|k| k == name) {
+            let hint = boxfish_model_spec::nearest(name, known.iter().map(String::as_str))
                 .map_or(String::new(), |n| format!("; did you mean `{n}`?"));
             return Err(format!("the grid sweeps an unknown name `{name}`{hint}"));
         }
@@ -465,7 +468,27 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
         .collect();
     let head = header(&names);
     let (file, done) = prepare_output(&args.out, &head, names.len())?;
-    let pending: Vec<&Point> = mine.iter().filter(|p| !done.contains(*p)).collect();
+    // Same axes but another base, grid values or shard: another sweep.
+    let record = GridRecord::of(args);
+    let record_path = record_path(&args.out);
+    if let Ok(old) = std::fs::read_to_string(&record_path)
+        && old != record.to_toml()
+        && !done.is_empty()
+    {
+        return Err(format!(
+            "{} records another sweep than this one (another base scenario, grid or shard); choose another output or remove both files",
+            record_path.display()
+        ));
+    }
+    crate::output::write_atomically(&record_path, |w| w.write_all(record.to_toml().as_bytes()))
+        .map_err(|e| format!("cannot write {}: {e}", record_path.display()))?;
+    let mut pending: Vec<(f64, &Point)> = mine
+        .iter()
+        .filter(|p| !done.contains(*p))
+        .map(|p| (expected_cost(&args.base, &names, p), p))
+        .collect();
+    // Longest first (a stable sort keeps grid order among equals).
+    pending.sort_by(|a, b| b.0.total_cmp(&a.0));
     let report = SweepReport {
         total: mine.len(),
         skipped: mine.len() - pending.len(),
@@ -511,8 +534,15 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
         error: None,
     });
     let out = args.out.display().to_string();
-    pool.install(|| {
-        pending.par_iter().for_each(|point| {
+    // Each worker takes the next run in cost order when it is free (a
+    // parallel iterator would split the list into halves instead).
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work = || loop {
+        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let Some((_, point)) = pending.get(k) else {
+            return;
+        };
+        {
             if sink.lock().map(|s| s.error.is_some()).unwrap_or(true) {
                 return;
             }
@@ -543,7 +573,12 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
                 bar.set_message(format!("({} failed)", s.report.failed));
             }
             bar.inc(1);
-        });
+        }
+    };
+    pool.scope(|scope| {
+        for _ in 0..jobs.min(pending.len()) {
+            scope.spawn(|_| work());
+        }
     });
     bar.finish_and_clear();
     let sink = sink
@@ -553,6 +588,249 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
         Some(e) => Err(e),
         None => Ok(sink.report),
     }
+}
+
+/// The expected cost of a run, for ordering: duration times the highest
+/// frequency of its gaits (0 for a point whose values are invalid: it
+/// fails at once).
+fn expected_cost(base: &Scenario, names: &[&str], point: &Point) -> f64 {
+    let mut sc = base.clone();
+    for (n, v) in names.iter().zip(point) {
+        if sc.set(n, v).is_err() {
+            return 0.0;
+        }
+    }
+    let f_max = std::iter::once(&sc.gait)
+        .chain(sc.changes.iter().map(|(_, g)| g))
+        .flat_map(|g| g.f.iter().copied())
+        .fold(0.0, f64::max);
+    sc.settings.duration * f_max
+}
+
+/// What a sweep file is the result of: written beside it as
+/// `STEM.sweep.toml`, so that shards can be checked against each other.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridRecord {
+    /// The base scenario, as a scenario file.
+    pub base: String,
+    /// The axes and their values' text.
+    pub grid: Vec<(String, Vec<String>)>,
+    /// `(i, n)`: shard i of n.
+    pub shard: (usize, usize),
+}
+
+impl GridRecord {
+    fn of(args: &SweepArgs) -> GridRecord {
+        GridRecord {
+            base: args.base.to_toml(),
+            grid: args.grid.clone(),
+            shard: args.shard.unwrap_or((1, 1)),
+        }
+    }
+
+    /// The record as TOML.
+    pub fn to_toml(&self) -> String {
+        let mut t = toml::Table::new();
+        t.insert("shard".into(), toml::Value::Integer(self.shard.0 as i64));
+        t.insert("shards".into(), toml::Value::Integer(self.shard.1 as i64));
+        let axes = self
+            .grid
+            .iter()
+            .map(|(n, v)| {
+                let mut a = toml::Table::new();
+                a.insert("name".into(), toml::Value::String(n.clone()));
+                a.insert(
+                    "values".into(),
+                    toml::Value::Array(v.iter().cloned().map(toml::Value::String).collect()),
+                );
+                toml::Value::Table(a)
+            })
+            .collect();
+        t.insert("axis".into(), toml::Value::Array(axes));
+        t.insert(
+            "base_scenario".into(),
+            toml::Value::String(self.base.clone()),
+        );
+        format!(
+            "# The sweep that wrote the CSV beside this file (`boxfish sweep merge` reads it).\n{}",
+            toml::to_string(&t).unwrap_or_default()
+        )
+    }
+
+    /// Read a record written by [`Self::to_toml`].
+    pub fn parse(path: &Path) -> Result<GridRecord, String> {
+        let shown = path.display();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {shown}: {e} (a sweep writes it beside its CSV)"))?;
+        let t: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            format!("{shown}: not a sweep record: {}", e.message())
+        })?;
+        let bad = |what: &str| format!("{shown}: not a sweep record ({what})");
+        let int = |k: &str| {
+            t.get(k)
+                .and_then(toml::Value::as_integer)
+                .and_then(|v| usize::try_from(v).ok())
+                .ok_or_else(|| bad(k))
+        };
+        let shard = (int("shard")?, int("shards")?);
+        let base = t
+            .get("base_scenario")
+            .and_then(toml::Value::as_str)
+            .ok_or_else(|| bad("base_scenario"))?
+            .to_string();
+        let mut grid = Vec::new();
+        for a in t
+            .get("axis")
+            .and_then(toml::Value::as_array)
+            .ok_or_else(|| bad("axis"))?
+        {
+            let name = a
+                .get("name")
+                .and_then(toml::Value::as_str)
+                .ok_or_else(|| bad("axis name"))?;
+            let values = a
+                .get("values")
+                .and_then(toml::Value::as_array)
+                .ok_or_else(|| bad("axis values"))?
+                .iter()
+                .map(|v| {
+                    v.as_str()
+                        .map(String::from)
+                        .ok_or_else(|| bad("axis values"))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            grid.push((name.to_string(), values));
+        }
+        Ok(GridRecord { base, grid, shard })
+    }
+}
+
+/// `STEM.sweep.toml` beside a sweep's CSV.
+pub fn record_path(csv: &Path) -> PathBuf {
+    crate::output::beside(csv, "sweep.toml")
+}
+
+/// What [`merge`] joined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MergeReport {
+    pub shards: usize,
+    pub rows: usize,
+}
+
+/// Join the CSVs of the shards of one sweep into `out`, every grid point
+/// exactly once. Each shard's record (`STEM.sweep.toml`) must name the same
+/// base scenario and grid and a distinct shard of the same count, all
+/// shards must be there, and each shard's rows must be exactly its grid
+/// points: a shard of another grid, a row twice, a missing row or a torn
+/// last line (a shard killed while writing; rerun it to finish) is an
+/// error naming the file and line. `out` is written atomically.
+pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
+    let Some(first) = shards.first() else {
+        return Err("sweep merge needs at least one shard file".into());
+    };
+    let reference = GridRecord::parse(&record_path(first))?;
+    let names: Vec<&str> = reference.grid.iter().map(|(n, _)| n.as_str()).collect();
+    let head = header(&names);
+    let all = points(&reference.grid);
+    let n = reference.shard.1;
+    let mut seen_shards = vec![None::<&PathBuf>; n];
+    let mut rows: Vec<(usize, String)> = Vec::new();
+    let mut owner: std::collections::HashMap<Point, (String, usize)> = Default::default();
+    for path in shards {
+        let shown = path.display().to_string();
+        let rec = GridRecord::parse(&record_path(path))?;
+        if rec.base != reference.base || rec.grid != reference.grid || rec.shard.1 != n {
+            return Err(format!(
+                "{shown} is a shard of another sweep than {} (its base scenario, grid or shard count differs)",
+                first.display()
+            ));
+        }
+        let i = rec.shard.0;
+        if i == 0 || i > n {
+            return Err(format!("{shown}: shard {i} of {n} is out of range"));
+        }
+        if let Some(other) = seen_shards[i - 1] {
+            return Err(format!(
+                "{shown} and {} are both shard {i}/{n}",
+                other.display()
+            ));
+        }
+        seen_shards[i - 1] = Some(path);
+        let text =
+            std::fs::read_to_string(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
+        if !text.is_empty() && !text.ends_with('\n') {
+            let line = text.lines().count();
+            return Err(format!(
+                "{shown}:{line}: the last line is torn (the shard was stopped while writing); rerun the shard to finish it"
+            ));
+        }
+        let mut lines = text.lines();
+        if lines.next().map(|h| format!("{h}\n")) != Some(head.clone()) {
+            return Err(format!("{shown}:1: the header is not that of this grid"));
+        }
+        for (k, line) in lines.enumerate() {
+            let at = k + 2;
+            let fields = split_csv_line(line);
+            if fields.len() != names.len() + METRIC_COLUMNS.len() {
+                return Err(format!(
+                    "{shown}:{at}: expected {} fields, found {}",
+                    names.len() + METRIC_COLUMNS.len(),
+                    fields.len()
+                ));
+            }
+            let point: Point = fields[..names.len()].to_vec();
+            let Some(index) = all.iter().position(|p| *p == point) else {
+                return Err(format!(
+                    "{shown}:{at}: the point {} is not on the grid",
+                    point.join(", ")
+                ));
+            };
+            if index % n != i - 1 {
+                return Err(format!(
+                    "{shown}:{at}: the point {} belongs to shard {} of {n}, not {i}",
+                    point.join(", "),
+                    index % n + 1
+                ));
+            }
+            if let Some((f, l)) = owner.insert(point.clone(), (shown.clone(), at)) {
+                return Err(format!(
+                    "the point {} is in {f}:{l} and again in {shown}:{at}",
+                    point.join(", ")
+                ));
+            }
+            rows.push((index, format!("{line}\n")));
+        }
+    }
+    if let Some(missing) = seen_shards.iter().position(Option::is_none) {
+        return Err(format!("shard {}/{n} is missing", missing + 1));
+    }
+    if let Some(p) = all.iter().find(|p| !owner.contains_key(*p)) {
+        return Err(format!(
+            "the point {} has no row (its shard has not finished: rerun it)",
+            p.join(", ")
+        ));
+    }
+    rows.sort_by_key(|(i, _)| *i);
+    crate::output::write_atomically(out, |w| {
+        w.write_all(head.as_bytes())?;
+        for (_, r) in &rows {
+            w.write_all(r.as_bytes())?;
+        }
+        Ok(())
+    })
+    .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    let record = GridRecord {
+        shard: (1, 1),
+        ..reference
+    };
+    crate::output::write_atomically(&record_path(out), |w| {
+        w.write_all(record.to_toml().as_bytes())
+    })
+    .map_err(|e| format!("cannot write {}: {e}", record_path(out).display()))?;
+    Ok(MergeReport {
+        shards: n,
+        rows: rows.len(),
+    })
 }
 
 #[cfg(test)]

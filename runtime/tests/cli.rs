@@ -570,7 +570,7 @@ fn simulate_help_lists_every_settable_name_and_the_units() {
     for name in boxfish::scenario::settable_names() {
         assert!(
             help.lines()
-                .any(|l| l.split_whitespace().next() == Some(name)),
+                .any(|l| l.split_whitespace().next() == Some(name.as_str())),
             "`{name}` is not listed in `simulate --help`"
         );
     }

@@ -75,7 +75,7 @@ proptest! {
             let b = boundary(&text, (a + del).min(text.len())).max(a);
             text = format!("{}{ins}{}", &text[..a], &text[b..]);
         }
-        if let Ok(s) = Scenario::from_toml("fuzz.toml", &text) {
+        if let Ok(s) = Scenario::from_toml("fuzz.toml", &text, "boxfish") {
             // Whatever was accepted must be runnable input: validated and schedulable.
             prop_assert!(s.validate("fuzz").is_ok());
             let _ = s.schedule();
@@ -84,7 +84,7 @@ proptest! {
 
     #[test]
     fn arbitrary_scenario_text_never_panics(text in "\\PC{0,300}") {
-        let _ = Scenario::from_toml("fuzz.toml", &text);
+        let _ = Scenario::from_toml("fuzz.toml", &text, "boxfish");
     }
 
     #[test]

@@ -350,3 +350,76 @@ mod tests {
         assert_ne!(Rng::new(1).next_u64(), Rng::new(2).next_u64());
     }
 }
+
+/// The boxfish as the tests read it: the runtime's generic model and
+/// samples seen through the generated module's typed items (parameters by
+/// field, the law enum, the `Observed` struct).
+pub mod boxfish_view {
+    use boxfish::cpg::Gait;
+    use boxfish::model::Model;
+    use boxfish::simulate::{Initial, Sample};
+    use boxfish_generated::boxfish::{self as generated, Boxfish, Laws, Observed, Parameters};
+
+    /// Oscillator (and input) indices of the boxfish: `theta_L, theta_R, theta_T`.
+    pub const LEFT: usize = 0;
+    pub const RIGHT: usize = 1;
+    pub const TAIL: usize = 2;
+    /// Generalized coordinates.
+    pub const N: usize = 6;
+
+    /// The concrete boxfish behind a runtime model.
+    pub fn typed(model: &Model) -> &Boxfish {
+        model
+            .equations
+            .as_any()
+            .downcast_ref::<Boxfish>()
+            .expect("a boxfish model")
+    }
+
+    pub fn params(model: &Model) -> Parameters {
+        typed(model).params
+    }
+
+    pub fn laws(model: &Model) -> Laws {
+        typed(model).laws
+    }
+
+    /// The boxfish with its spec's parameters.
+    pub fn model() -> Model {
+        Model::boxfish()
+    }
+
+    /// Straight swimming: only the tail beats (`K_T = k`), all three
+    /// oscillators at `f` Hz.
+    pub fn forward(f: f64, k: f64) -> Gait {
+        Gait::beating(3, f, TAIL, k)
+    }
+
+    /// At rest at the origin.
+    pub fn at_rest() -> Initial {
+        Initial::zero(N)
+    }
+
+    /// `(q, qd)` of a sample.
+    pub fn qv(s: &Sample) -> ([f64; N], [f64; N]) {
+        (
+            std::array::from_fn(|i| s.y[i]),
+            std::array::from_fn(|i| s.y[N + i]),
+        )
+    }
+
+    /// The joint angles and rates of a sample.
+    pub fn inputs(s: &Sample) -> ([f64; 3], [f64; 3]) {
+        (
+            std::array::from_fn(|i| s.signals.theta[i]),
+            std::array::from_fn(|i| s.signals.thetad[i]),
+        )
+    }
+
+    /// The typed observed outputs at a sample, from the generated `observe`.
+    pub fn observed(model: &Model, s: &Sample) -> Observed {
+        let (q, qd) = qv(s);
+        let (u, ud) = inputs(s);
+        generated::observe(&q, &qd, &u, &ud, &params(model), &laws(model))
+    }
+}

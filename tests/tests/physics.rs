@@ -6,14 +6,15 @@
 //!
 //! Measured numbers are printed (`cargo test -p boxfish-tests -- --nocapture`).
 
-use boxfish::cpg::{Gait, LEFT, RIGHT, Schedule, TAIL};
-use boxfish::model::{FinLaw, Laws, Model, N, Parameters, split};
+use boxfish::cpg::{Gait, Schedule};
+use boxfish::model::Model;
 use boxfish::scenario::Scenario;
 use boxfish::simulate::{Initial, Run, Sample, Settings, run};
-use boxfish_generated::boxfish as generated;
+use boxfish_generated::boxfish::{self as generated, FinLaw, Laws, Parameters};
+use boxfish_tests::boxfish_view::{self, LEFT, N, RIGHT, TAIL, at_rest, forward, params, qv};
 use boxfish_tests::{
     Rng, angular_momentum, assert_close, body_rotation, linear_momentum, observed_bodies,
-    observed_numbers, system_cm, total_mass,
+    system_cm, total_mass,
 };
 use nalgebra::Vector3;
 
@@ -38,20 +39,23 @@ fn simulate(model: &Model, gait: Gait, init: &Initial, settings: &Settings) -> R
 
 /// A model with every fluid force off (MODEL.md: rho = 0 switches them off).
 fn dry_model() -> Model {
-    let mut m = Model::default();
-    m.params.rho = 0.0;
+    let mut m = boxfish_view::model();
+    m.set_parameter("rho", 0.0).unwrap();
     m
 }
 
-fn qv(s: &Sample) -> ([f64; N], [f64; N]) {
-    let (q, qd, _) = split(&s.y);
-    (q, qd)
+/// The boxfish under one fin law.
+fn with_law(law: FinLaw) -> Model {
+    let mut m = boxfish_view::model();
+    m.set_selector("fin_law", law.name()).unwrap();
+    m
 }
 
 /// The generated generalized momenta at a sample.
 fn momenta(model: &Model, s: &Sample) -> [f64; N] {
     let (q, qd) = qv(s);
-    generated::momenta(&q, &qd, &s.signals.theta, &s.signals.thetad, &model.params)
+    let (u, ud) = boxfish_view::inputs(s);
+    generated::momenta(&q, &qd, &u, &ud, &params(model))
 }
 
 /// The conserved Z angular momentum about the earth origin, from the
@@ -69,7 +73,8 @@ fn noether_z(model: &Model, s: &Sample) -> f64 {
 /// The four bodies at a sample, as `observe` reports them.
 fn bodies(model: &Model, s: &Sample) -> boxfish_tests::Bodies {
     let (q, _) = qv(s);
-    observed_bodies(&q, &s.signals.theta, &s.observed, &model.params)
+    let (u, _) = boxfish_view::inputs(s);
+    observed_bodies(&q, &u, &boxfish_view::observed(model, s), &params(model))
 }
 
 // ------------------------------------------------------------ conservation
@@ -92,7 +97,7 @@ fn fluid_off_fins_still_conserves_energy_and_momenta() {
     let mut worst = [0.0f64; 4];
     for case in 0..3 {
         let init = Initial {
-            q: [
+            q: vec![
                 rng.sym(0.5),
                 rng.sym(0.5),
                 rng.sym(0.5),
@@ -100,7 +105,7 @@ fn fluid_off_fins_still_conserves_energy_and_momenta() {
                 rng.sym(0.3),
                 rng.sym(3.0),
             ],
-            qd: [
+            qd: vec![
                 rng.sym(0.3),
                 rng.sym(0.3),
                 rng.sym(0.3),
@@ -109,7 +114,7 @@ fn fluid_off_fins_still_conserves_energy_and_momenta() {
                 rng.sym(0.4),
             ],
         };
-        let r = simulate(&model, Gait::default(), &init, &tight(3.0));
+        let r = simulate(&model, Gait::still(3), &init, &tight(3.0));
         assert!(
             r.samples.len() > 290,
             "case {case}: only {} samples",
@@ -199,14 +204,14 @@ fn fluid_off_fins_beating_from_rest_keeps_centre_of_mass_and_momenta_zero() {
     // momentum: with rho = 0 and the fins beating (tail and both pectorals),
     // r_cm stays put, P = 0 and L (about the fixed C.M.) = 0.
     let model = dry_model();
-    let gait = Gait::forward(1.0, 20.0 * DEG)
+    let gait = forward(1.0, 20.0 * DEG)
         .with_amplitude(LEFT, 15.0 * DEG)
         .with_amplitude(RIGHT, 15.0 * DEG);
-    let r = simulate(&model, gait, &Initial::default(), &tight(3.0));
+    let r = simulate(&model, gait, &at_rest(), &tight(3.0));
     let first = &r.samples[0];
     let cm0 = system_cm(&bodies(&model, first));
     let m = total_mass(&bodies(&model, first));
-    let p = &model.params;
+    let p = &params(&model);
     assert_close(m, p.m_b + p.m_L + p.m_R + p.m_T, 1e-15, m, "total mass");
     let (mut cm_drift, mut p_max, mut l_max, mut body_move, mut fin_speed) =
         (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
@@ -221,7 +226,7 @@ fn fluid_off_fins_beating_from_rest_keeps_centre_of_mass_and_momenta_zero() {
         l_max = l_max.max(l.norm()).max(noether_z(&model, s).abs());
         let (q, _) = qv(s);
         body_move = body_move.max(Vector3::new(q[0], q[1], q[2]).norm());
-        fin_speed = fin_speed.max(Vector3::from(s.observed.v_T).norm());
+        fin_speed = fin_speed.max(Vector3::from(boxfish_view::observed(&model, s).v_T).norm());
     }
     eprintln!(
         "internal motion (rho = 0, K_T = 20, K_L = K_R = 15 deg, 3 s): C.M. drift {cm_drift:.2e} m, max |P| {p_max:.2e} kg m/s, max |L| {l_max:.2e} kg m^2/s; body C.M. moved {body_move:.2e} m, tail speed up to {fin_speed:.3} m/s"
@@ -252,23 +257,20 @@ fn mirrored_gait_gives_mirrored_trajectory() {
     // a gait half a period out of phase, not the mirror). With equal
     // frequencies the CPG phases start equal and stay equal, so the coupling
     // term vanishes and a negative K_T has no other effect.
-    let base = Gait::forward(1.0, 20.0 * DEG)
+    let base = forward(1.0, 20.0 * DEG)
         .with_offset(TAIL, 10.0 * DEG)
         .with_amplitude(LEFT, 15.0 * DEG)
         .with_amplitude(RIGHT, 5.0 * DEG);
-    let mirror = Gait::forward(1.0, -20.0 * DEG)
+    let mirror = forward(1.0, -20.0 * DEG)
         .with_offset(TAIL, -10.0 * DEG)
         .with_amplitude(LEFT, 5.0 * DEG)
         .with_amplitude(RIGHT, 15.0 * DEG);
-    let mut init = Initial::default();
+    let mut init = at_rest();
     init.qd[0] = 0.1;
     let settings = tight(3.0);
     let sign = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
     for law in FinLaw::ALL {
-        let model = Model {
-            laws: Laws { fin_law: law },
-            ..Model::default()
-        };
+        let model = with_law(law);
         // The paper's law diverges under any turning gait within about
         // 0.3 s (MODEL.md 9); compare it before that.
         let duration = if law == FinLaw::Paper {
@@ -280,8 +282,8 @@ fn mirrored_gait_gives_mirrored_trajectory() {
             duration,
             ..settings
         };
-        let a = simulate(&model, base, &init, &s);
-        let b = simulate(&model, mirror, &init, &s);
+        let a = simulate(&model, base.clone(), &init, &s);
+        let b = simulate(&model, mirror.clone(), &init, &s);
         assert_eq!(a.samples.len(), b.samples.len());
         let (mut worst, mut turned) = (0.0f64, 0.0f64);
         for (sa, sb) in a.samples.iter().zip(&b.samples) {
@@ -342,16 +344,18 @@ fn late_means(r: &Run, t0: f64, t1: f64) -> (f64, f64) {
         window.len()
     );
     let n = window.len() as f64;
+    let model = boxfish_view::model();
     let u = window
         .iter()
-        .map(|s| s.observed.velocity_body[0])
+        .map(|s| boxfish_view::observed(&model, s).velocity_body[0])
         .sum::<f64>()
         / n;
     let thrust = window
         .iter()
         .map(|s| {
             let (q, _) = qv(s);
-            (body_rotation(&q).transpose() * Vector3::from(s.observed.F_T))[0]
+            let f_t = boxfish_view::observed(&model, s).F_T;
+            (body_rotation(&q).transpose() * Vector3::from(f_t))[0]
         })
         .sum::<f64>()
         / n;
@@ -360,20 +364,20 @@ fn late_means(r: &Run, t0: f64, t1: f64) -> (f64, f64) {
 
 #[test]
 fn beating_tail_gives_forward_thrust_and_more_amplitude_more_speed() {
-    let model = Model::default();
-    let mut init = Initial::default();
+    let model = boxfish_view::model();
+    let mut init = at_rest();
     init.qd[0] = 0.1;
     let settings = Settings {
         duration: 6.0,
         ..Settings::default()
     };
     // f = 1 Hz: [5, 6) s is one whole late tail cycle.
-    let r20 = simulate(&model, Gait::forward(1.0, 20.0 * DEG), &init, &settings);
+    let r20 = simulate(&model, forward(1.0, 20.0 * DEG), &init, &settings);
     let (u20, thrust20) = late_means(&r20, 5.0, 6.0);
-    let r30 = simulate(&model, Gait::forward(1.0, 30.0 * DEG), &init, &settings);
+    let r30 = simulate(&model, forward(1.0, 30.0 * DEG), &init, &settings);
     let (u30, thrust30) = late_means(&r30, 5.0, 6.0);
     // Without a tail beat the robot only coasts down (drag opposes motion).
-    let r0 = simulate(&model, Gait::forward(1.0, 0.0), &init, &settings);
+    let r0 = simulate(&model, forward(1.0, 0.0), &init, &settings);
     let (u0, thrust0) = late_means(&r0, 5.0, 6.0);
     eprintln!(
         "forward gait, cycle [5, 6) s: K_T = 20 deg: mean u = {u20:.4} m/s, mean tail thrust {thrust20:.4} N; K_T = 30 deg: u = {u30:.4} m/s, thrust {thrust30:.4} N; fins still: u = {u0:.4} m/s"
@@ -608,13 +612,13 @@ fn paper_law_turning_fails_cleanly() {
     // MODEL.md 9: under eqs. 6-10 the turning gait's yaw rate blows up; the
     // run must end in an Err(Failure) with a finite state, not in NaN.
     let mut sc = Scenario::builtin("turning").expect("the built-in turning scenario");
-    sc.model.laws.fin_law = FinLaw::Paper;
+    sc.model.set_selector("fin_law", "paper").unwrap();
     sc.settings.duration = 2.0;
     let schedule = sc.schedule();
     let result = run(&sc.model, &schedule, &sc.initial, &sc.settings, |_| {});
     let failure = match result {
         Ok(r) => {
-            let (_, qd, _) = split(&r.samples.last().expect("samples").y);
+            let (_, qd) = qv(r.samples.last().expect("samples"));
             panic!(
                 "the paper-law turning run did not fail within 2 s (final yaw rate {} rad/s)",
                 qd[5]
@@ -649,7 +653,7 @@ fn paper_law_turning_fails_cleanly() {
                 .chain(&s.signals.thetadd);
         assert!(
             all.copied()
-                .chain(observed_numbers(&s.observed))
+                .chain(s.observed.iter().copied())
                 .all(|x| x.is_finite()),
             "non-finite partial sample at t = {}",
             s.t
@@ -657,7 +661,7 @@ fn paper_law_turning_fails_cleanly() {
     }
     // The same gait under the default law runs through.
     let mut ok = sc.clone();
-    ok.model.laws.fin_law = FinLaw::QuasiSteady;
+    ok.model.set_selector("fin_law", "quasi-steady").unwrap();
     assert!(
         run(&ok.model, &ok.schedule(), &ok.initial, &ok.settings, |_| {}).is_ok(),
         "the quasi-steady turning run failed"

@@ -5,15 +5,15 @@
 //! tolerance, and agree with a fixed-step RK4 integration of the same
 //! vector field (`Model::derivative`).
 
-use boxfish::cpg::{Gait, LEFT, RIGHT, Schedule};
+use boxfish::cpg::{Gait, Schedule};
 use boxfish::model::Model;
-use boxfish::model::STATES;
 use boxfish::simulate::{Initial, Run, Settings, initial_state, run};
+use boxfish_tests::boxfish_view::{LEFT, RIGHT, at_rest, forward};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
 fn gait() -> Gait {
-    Gait::forward(1.0, 20.0 * DEG)
+    forward(1.0, 20.0 * DEG)
         .with_amplitude(LEFT, 15.0 * DEG)
         .with_amplitude(RIGHT, 10.0 * DEG)
 }
@@ -28,14 +28,14 @@ fn settings(duration: f64) -> Settings {
 }
 
 fn init() -> Initial {
-    let mut i = Initial::default();
+    let mut i = at_rest();
     i.qd[0] = 0.1;
     i
 }
 
 fn go(schedule: &Schedule, duration: f64) -> Run {
     run(
-        &Model::default(),
+        &Model::boxfish(),
         schedule,
         &init(),
         &settings(duration),
@@ -96,20 +96,26 @@ fn a_switch_to_the_same_gait_does_not_change_the_trajectory() {
 }
 
 /// Classic RK4 of `Model::derivative` under one gait, from `y0` for `steps` steps of `h`.
-fn rk4(model: &Model, g: &Gait, y0: [f64; STATES], h: f64, steps: usize) -> Vec<[f64; STATES]> {
-    let f = |y: &[f64; STATES]| model.derivative(y, g).expect("finite dynamics");
-    let add = |a: &[f64; STATES], b: &[f64; STATES], c: f64| -> [f64; STATES] {
-        std::array::from_fn(|i| a[i] + c * b[i])
+fn rk4(model: &Model, g: &Gait, y0: Vec<f64>, h: f64, steps: usize) -> Vec<Vec<f64>> {
+    let f = |y: &[f64]| {
+        let mut d = vec![0.0; y.len()];
+        model.derivative(y, g, &mut d).expect("finite dynamics");
+        d
     };
-    let mut out = vec![y0];
+    let add = |a: &[f64], b: &[f64], c: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + c * y).collect()
+    };
+    let mut out = vec![y0.clone()];
     let mut y = y0;
     for _ in 0..steps {
         let k1 = f(&y);
         let k2 = f(&add(&y, &k1, 0.5 * h));
         let k3 = f(&add(&y, &k2, 0.5 * h));
         let k4 = f(&add(&y, &k3, h));
-        y = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-        out.push(y);
+        y = (0..y.len())
+            .map(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+            .collect();
+        out.push(y.clone());
     }
     out
 }
@@ -119,9 +125,15 @@ fn samples_before_the_end_match_a_fixed_step_rk4_reference() {
     // The adaptive solver's dense output inside a run is the solution: it
     // matches RK4 with h = 1 ms (global error ~1e-10 here) at every output
     // time before the end of the run (the end is the test above).
-    let model = Model::default();
+    let model = Model::boxfish();
     let h = 1e-3;
-    let reference = rk4(&model, &gait(), initial_state(&init()), h, 2000);
+    let reference = rk4(
+        &model,
+        &gait(),
+        initial_state(&model, &init(), &gait()),
+        h,
+        2000,
+    );
     let r = go(&Schedule::constant(gait()), 2.0);
     let mut compared = 0;
     let mut worst = 0.0f64;

@@ -1,0 +1,97 @@
+//! The helpers the generated code calls, written once for every model.
+
+/// `r v`: a vector in a frame's axes to its parent's.
+#[inline]
+pub fn rotate(r: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+    [
+        r[0][0] * v[0] + r[0][1] * v[1] + r[0][2] * v[2],
+        r[1][0] * v[0] + r[1][1] * v[1] + r[1][2] * v[2],
+        r[2][0] * v[0] + r[2][1] * v[1] + r[2][2] * v[2],
+    ]
+}
+
+/// `r^T v`: a vector in the parent's axes to the frame's.
+#[inline]
+pub fn rotate_back(r: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+    [
+        r[0][0] * v[0] + r[1][0] * v[1] + r[2][0] * v[2],
+        r[0][1] * v[0] + r[1][1] * v[1] + r[2][1] * v[2],
+        r[0][2] * v[0] + r[1][2] * v[1] + r[2][2] * v[2],
+    ]
+}
+
+/// The elementary rotation by `angle` about axis 0 (x), 1 (y) or 2 (z),
+/// right-handed, rotated axes to fixed.
+#[inline]
+pub fn elementary(axis: usize, angle: f64) -> [[f64; 3]; 3] {
+    let (s, c) = angle.sin_cos();
+    match axis {
+        0 => [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
+        1 => [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
+        _ => [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+    }
+}
+
+/// The matrix product `a b`.
+#[inline]
+pub fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j])
+    })
+}
+
+/// The dot product.
+#[inline]
+pub fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// sgn of eq. 10: -1, 0 or 1 (0 also for NaN, so a guard never yields NaN).
+#[inline]
+pub fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The acute-angle atan of `num / den` (eq. 6), guarded: `sgn(num) * pi/2`
+/// where `den = 0`, and 0 where both are 0 (docs/model.md 3b).
+#[inline]
+pub fn atan_folded(num: f64, den: f64) -> f64 {
+    if den != 0.0 {
+        (num / den).atan()
+    } else {
+        sgn(num) * std::f64::consts::FRAC_PI_2
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotate_back_undoes_rotate() {
+        let (s, c) = 0.3f64.sin_cos();
+        let r = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]];
+        let v = [0.2, -1.5, 0.7];
+        let w = rotate_back(&r, &rotate(&r, &v));
+        for k in 0..3 {
+            assert!((w[k] - v[k]).abs() < 1e-15);
+        }
+        assert_eq!(rotate(&r, &[1.0, 0.0, 0.0]), [c, s, 0.0]);
+    }
+
+    #[test]
+    fn guards_never_give_nan() {
+        assert_eq!(sgn(f64::NAN), 0.0);
+        assert_eq!(sgn(-2.0), -1.0);
+        assert_eq!(atan_folded(0.0, 0.0), 0.0);
+        assert_eq!(atan_folded(-1.0, 0.0), -std::f64::consts::FRAC_PI_2);
+        assert!((atan_folded(1.0, 1.0) - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+        assert_eq!(dot(&[1.0, 2.0, 3.0], &[4.0, 5.0, 6.0]), 32.0);
+    }
+}

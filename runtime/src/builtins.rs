@@ -1,0 +1,125 @@
+//! The built-in scenarios of particular robots: the paper's experiments for
+//! the boxfish (docs/model.md 7). This is the one module that knows a
+//! robot by its names; every other model gets the generic built-ins of
+//! [`crate::scenario::Scenario::builtin_of`].
+
+use crate::model::Model;
+use crate::scenario::{Scenario, input_short_names};
+use crate::simulate::{Initial, Settings};
+
+/// Model `m`'s own built-in scenario `name`, if it has one.
+pub fn scenario(m: &Model, name: &str) -> Option<Scenario> {
+    match m.info().name {
+        "boxfish" => boxfish(m, name),
+        "carangiform" => carangiform(m, name),
+        _ => None,
+    }
+}
+
+/// Body length of the boxfish, used for speeds in body lengths per second,
+/// m **\[choice\]**: not in the paper. A box with Table I's frontal and
+/// side areas (S_xy, S_xz) that holds the robot's displaced volume
+/// (m_b / rho, neutral buoyancy) is 0.276 m long, 0.101 m wide and 0.110 m
+/// tall; with the C.M. at its centre the nose is 0.138 m ahead of it, the
+/// tail joint (c = -0.13 m) sits at its rear, and the 0.14 m tail chord ends
+/// 0.27 m behind the C.M.: 0.41 m from nose to tail tip.
+pub const BOXFISH_BODY_LENGTH: f64 = 0.41;
+
+/// The nose-to-tail length of a robot, m, where it is known.
+pub fn body_length(model: &str) -> Option<f64> {
+    match model {
+        "boxfish" => Some(BOXFISH_BODY_LENGTH),
+        _ => None,
+    }
+}
+
+/// The index of the input with gait short name `short` (`T` for `theta_T`).
+fn input(m: &Model, short: &str) -> usize {
+    input_short_names(m)
+        .iter()
+        .position(|s| s == short)
+        .unwrap_or_else(|| panic!("the {} spec has no input `{short}`", m.info().name))
+}
+
+fn boxfish(m: &Model, name: &str) -> Option<Scenario> {
+    let tail = input(m, "T");
+    let mut initial = Initial::zero(m.info().n());
+    let xd = m.info().coordinate("X")?;
+    initial.qd[xd] = 0.1; // [choice] docs/model.md 7: 0.1 m/s along X
+    let beating = |f: f64| {
+        let mut g = m.still_gait();
+        g.f = vec![f; g.len()];
+        g.with_amplitude(tail, 20f64.to_radians())
+    };
+    match name {
+        "forward" => Some(Scenario {
+            name: "forward".into(),
+            description: "Forward gait of Fig. 4: f = 1 Hz, K_T = 20 deg, pectoral fins still"
+                .into(),
+            settings: Settings::default(),
+            gait: beating(1.0),
+            changes: Vec::new(),
+            initial,
+            model: m.clone(),
+        }),
+        "turning" => Some(Scenario {
+            name: "turning".into(),
+            description: "Turning gait of Fig. 5: f = 1.2 Hz, K_T = 20 deg, X_T = 20 deg".into(),
+            settings: Settings {
+                duration: 40.0,
+                ..Settings::default()
+            },
+            gait: beating(1.2).with_offset(tail, 20f64.to_radians()),
+            changes: Vec::new(),
+            initial,
+            model: m.clone(),
+        }),
+        _ => None,
+    }
+}
+
+/// The multi-link fish: a travelling wave down the three tail joints
+/// (amplitude growing towards the caudal fin, each joint trailing the one
+/// before by 60 deg, so the wave spans half a wavelength over the tail), and
+/// the same wave bent by a 10 deg offset at every joint to turn.
+fn carangiform(m: &Model, name: &str) -> Option<Scenario> {
+    let joints = ["1", "2", "3"].map(|j| input(m, j));
+    let mut initial = Initial::zero(m.info().n());
+    initial.qd[m.info().coordinate("X")?] = 0.1; // [choice] as the boxfish: 0.1 m/s along X
+    let mut wave = m.still_gait();
+    for (k, &j) in joints.iter().enumerate() {
+        wave.amplitude[j] = (10.0 * (k + 1) as f64).to_radians();
+        wave.lag[j] = (60.0 * k as f64).to_radians();
+    }
+    let (gait, description, duration) = match name {
+        "forward" => (
+            wave,
+            "Travelling wave: f = 1 Hz, K = 10/20/30 deg, lags 0/60/120 deg",
+            20.0,
+        ),
+        "turning" => {
+            let mut g = wave;
+            for &j in &joints {
+                g.offset[j] = 10f64.to_radians();
+            }
+            (
+                g,
+                "Travelling wave bent to turn: f = 1 Hz, K = 10/20/30 deg, lags 0/60/120 deg, X = 10 deg at every joint",
+                40.0,
+            )
+        }
+        _ => return None,
+    };
+    Some(Scenario {
+        name: name.into(),
+        description: description.into(),
+        settings: Settings {
+            duration,
+            ..Settings::default()
+        },
+        gait,
+        changes: Vec::new(),
+        initial,
+        model: m.clone(),
+    })
+}
