@@ -4,7 +4,9 @@
 use std::fmt;
 use std::ops::Range;
 
-use miette::{Diagnostic, GraphicalReportHandler, GraphicalTheme, NamedSource, SourceSpan};
+use miette::{
+    Diagnostic, GraphicalReportHandler, GraphicalTheme, NamedSource, Severity, SourceSpan,
+};
 
 /// One mistake in a spec file.
 #[derive(Debug, Clone)]
@@ -65,16 +67,18 @@ impl SpecError {
     /// A multi-line report with the source line and a marker under the
     /// offending text (no colours, so it reads the same in a build log).
     pub fn render(&self) -> String {
-        let mut out = String::new();
-        let report = Rendered {
-            err: self,
+        let report = Report {
+            severity: Severity::Error,
+            path: &self.path,
+            line: self.line,
+            column: self.column,
+            field: &self.field,
+            message: &self.message,
+            help: self.help.as_deref(),
+            span: self.span.clone(),
             src: NamedSource::new(self.path.clone(), self.source_text.clone()),
         };
-        let handler = GraphicalReportHandler::new_themed(GraphicalTheme::unicode_nocolor());
-        if handler.render_report(&mut out, &report).is_err() {
-            return self.to_string();
-        }
-        out
+        report.render().unwrap_or_else(|| self.to_string())
     }
 }
 
@@ -107,36 +111,62 @@ impl fmt::Display for SpecError {
 
 impl std::error::Error for SpecError {}
 
-/// miette's view of a [`SpecError`], used only for rendering.
-struct Rendered<'a> {
-    err: &'a SpecError,
-    src: NamedSource<String>,
+/// miette's view of a located message (a [`SpecError`] or a
+/// [`crate::SpecWarning`]), used only for rendering, so that both read alike.
+pub(crate) struct Report<'a> {
+    pub severity: Severity,
+    pub path: &'a str,
+    pub line: usize,
+    pub column: usize,
+    pub field: &'a str,
+    pub message: &'a str,
+    pub help: Option<&'a str>,
+    pub span: Range<usize>,
+    pub src: NamedSource<String>,
 }
 
-impl fmt::Debug for Rendered<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self.err, f)
+impl Report<'_> {
+    /// The graphical report without colours, or `None` if miette fails.
+    pub fn render(&self) -> Option<String> {
+        let mut out = String::new();
+        let handler = GraphicalReportHandler::new_themed(GraphicalTheme::unicode_nocolor());
+        handler.render_report(&mut out, self).ok()?;
+        Some(out)
     }
 }
 
-impl fmt::Display for Rendered<'_> {
+impl fmt::Debug for Report<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Report")
+            .field("severity", &self.severity)
+            .field("path", &self.path)
+            .field("line", &self.line)
+            .field("column", &self.column)
+            .field("field", &self.field)
+            .field("message", &self.message)
+            .finish()
+    }
+}
+
+impl fmt::Display for Report<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
             "{}:{}:{}: in `{}`: {}",
-            self.err.path, self.err.line, self.err.column, self.err.field, self.err.message
+            self.path, self.line, self.column, self.field, self.message
         )
     }
 }
 
-impl std::error::Error for Rendered<'_> {}
+impl std::error::Error for Report<'_> {}
 
-impl Diagnostic for Rendered<'_> {
+impl Diagnostic for Report<'_> {
+    fn severity(&self) -> Option<Severity> {
+        Some(self.severity)
+    }
+
     fn help<'a>(&'a self) -> Option<Box<dyn fmt::Display + 'a>> {
-        self.err
-            .help
-            .as_ref()
-            .map(|h| Box::new(h.clone()) as Box<dyn fmt::Display>)
+        self.help.map(|h| Box::new(h) as Box<dyn fmt::Display + 'a>)
     }
 
     fn source_code(&self) -> Option<&dyn miette::SourceCode> {
@@ -144,10 +174,9 @@ impl Diagnostic for Rendered<'_> {
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
-        let span =
-            SourceSpan::from(self.err.span.start..self.err.span.end.max(self.err.span.start));
+        let span = SourceSpan::from(self.span.start..self.span.end.max(self.span.start));
         Some(Box::new(std::iter::once(
-            miette::LabeledSpan::new_with_span(Some(self.err.field.clone()), span),
+            miette::LabeledSpan::new_with_span(Some(self.field.to_string()), span),
         )))
     }
 }
