@@ -7,6 +7,10 @@
 //! algebra: names, units, the frame tree, masses and inertias. Force-law
 //! expressions stay text here; `boxfish-codegen` parses them with Symbolica.
 //!
+//! What is allowed but suspicious (an inertia no rigid body can have) loads
+//! and is listed in [`Spec::warnings`], each a [`SpecWarning`] that points
+//! into the file like an error does.
+//!
 //! The crate does not depend on Symbolica, so the runtime can read the same
 //! spec for its independent numeric reference.
 
@@ -18,6 +22,7 @@ mod error;
 pub mod expr;
 mod raw;
 pub mod units;
+mod warning;
 
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::ops::Range;
@@ -25,6 +30,7 @@ use std::ops::Range;
 pub use error::{SpecError, line_column, nearest};
 use raw::{RawSpec, S};
 use units::Dimension;
+pub use warning::{SpecWarning, TRIANGLE_TOLERANCE, triangle_violation};
 
 /// The boxfish robot's spec, as shipped.
 pub const BOXFISH_SPEC: &str = include_str!("../specs/boxfish.toml");
@@ -136,7 +142,9 @@ pub struct Frame {
     pub doc: String,
 }
 
-/// A rigid body with diagonal inertia in its frame's axes.
+/// A rigid body with diagonal inertia in its frame's axes. The format has
+/// no products of inertia, so the three entries are the principal moments
+/// and the frame's axes are the principal axes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
     pub name: String,
@@ -205,6 +213,8 @@ pub struct Spec {
     pub selectors: Vec<Selector>,
     pub force_laws: Vec<ForceLaw>,
     pub forces: Vec<Force>,
+    /// What loaded but deserves a look, in the order of the file.
+    pub warnings: Vec<SpecWarning>,
 }
 
 impl Spec {
@@ -301,6 +311,7 @@ impl Loader<'_> {
         };
         let frames = self.frames(&raw, &symbols)?;
         let bodies = self.bodies(&raw, &frames, &symbols)?;
+        let warnings = self.inertia_warnings(&raw, &bodies, &parameters);
         let potential = match &raw.lagrangian.get_ref().potential {
             Some(p) => {
                 // The potential is a function of the coordinates, inputs and parameters.
@@ -342,7 +353,60 @@ impl Loader<'_> {
             selectors,
             force_laws,
             forces,
+            warnings,
         })
+    }
+
+    /// A warning for each body whose principal inertias break a triangle
+    /// inequality. Only the defaults written in the spec are checked.
+    fn inertia_warnings(
+        &self,
+        raw: &RawSpec,
+        bodies: &[Body],
+        parameters: &[Parameter],
+    ) -> Vec<SpecWarning> {
+        let mut out = Vec::new();
+        for (i, (body, r)) in bodies.iter().zip(&raw.body).enumerate() {
+            let value = |name: &str| {
+                parameters
+                    .iter()
+                    .find(|p| p.name == name)
+                    .map_or(f64::NAN, |p| p.value)
+            };
+            let principal = [0, 1, 2].map(|k| value(&body.inertia[k]));
+            let Some(a) = triangle_violation(principal) else {
+                continue;
+            };
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            let (b, c) = (b.min(c), b.max(c));
+            let axes = ["x", "y", "z"];
+            let names = &body.inertia;
+            let message = format!(
+                "body `{}` has principal inertias that no rigid body has: `{}` = {} kg m^2 \
+                 (about {}) exceeds `{}` + `{}` = {} kg m^2",
+                body.name,
+                names[a],
+                warning::short(principal[a]),
+                axes[a],
+                names[b],
+                names[c],
+                warning::short(principal[b] + principal[c]),
+            );
+            let help = "a principal inertia is at most the sum of the other two, and equal \
+                        to it for a thin plate normal to its axis; the spec loads as written, \
+                        but a physics engine such as MuJoCo rejects such a body";
+            out.push(
+                SpecWarning::new(
+                    self.path,
+                    self.text,
+                    r.get_ref().inertia.span(),
+                    format!("body[{i}].inertia"),
+                    message,
+                )
+                .with_help(help),
+            );
+        }
+        out
     }
 
     /// Check one expression; `offset` is where its text starts in the file.
