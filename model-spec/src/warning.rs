@@ -110,6 +110,7 @@ impl fmt::Display for SpecWarning {
 /// `I_a <= I_b + I_c` for every permutation, since `I_b + I_c - I_a` is twice
 /// the body's second moment of mass along axis `a`. Equality is a body with
 /// no extent along `a` (a thin plate); [`TRIANGLE_TOLERANCE`] lets it pass.
+/// See docs/model.md 11.
 pub fn triangle_violation(principal: [f64; 3]) -> Option<usize> {
     (0..3).find(|&a| {
         let others = principal[(a + 1) % 3] + principal[(a + 2) % 3];

@@ -1,5 +1,5 @@
 //! Warnings: a body whose principal inertias break a triangle inequality
-//! still loads, and the loader says where (docs/model.md, "Physically
+//! still loads, and the loader says where (docs/model.md 11, "Physically
 //! possible bodies"). Table I's pectoral fins are such bodies.
 
 use boxfish_model_spec::{BOXFISH_SPEC, BOXFISH_SPEC_PATH, CART_ARM_SPEC, Spec, SpecWarning};
