@@ -55,7 +55,11 @@ fn tail_is_a_chain_of_yawing_links() {
     for (k, name) in ["link1", "link2", "link3"].iter().enumerate() {
         let i = spec.frame_index(name).unwrap();
         let f = &spec.frames[i];
-        assert_eq!(f.parent, Some(parent), "{name} hangs from the previous frame");
+        assert_eq!(
+            f.parent,
+            Some(parent),
+            "{name} hangs from the previous frame"
+        );
         assert_eq!(f.rotations.len(), 1);
         assert_eq!(f.rotations[0].axis, boxfish_model_spec::Axis::Z);
         assert_eq!(f.rotations[0].angle, format!("theta_{}", k + 1));
@@ -90,7 +94,9 @@ fn bodies_are_physically_possible() {
     }
     // A 0.4-0.6 m robot fish of about a kilogram.
     assert!((0.8..1.3).contains(&total), "total mass {total} kg");
-    let length = -value(&spec, "c") + 0.125 + value(&spec, "e_1") + value(&spec, "e_2") + 0.080;
+    // Head 250 mm (joint 1 at its rear end, c = -125 mm), links 1 and 2,
+    // and the caudal link's 80 mm chord (the spec's header).
+    let length = -2.0 * value(&spec, "c") + value(&spec, "e_1") + value(&spec, "e_2") + 0.080;
     assert!((0.4..0.6).contains(&length), "length {length} m");
 }
 
