@@ -29,6 +29,8 @@ pub const BOXFISH_BODY_LENGTH: f64 = 0.41;
 pub fn body_length(model: &str) -> Option<f64> {
     match model {
         "boxfish" => Some(BOXFISH_BODY_LENGTH),
+        // Head 250 mm and links of 70, 60 and 80 mm (its spec's header).
+        "carangiform" => Some(0.46),
         _ => None,
     }
 }
