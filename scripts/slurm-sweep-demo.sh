@@ -54,6 +54,7 @@ dpkg-query -W -f '${Package} ${Version}\n' slurm-wlm slurmctld slurmd slurm-clie
 
 # ------------------------------------------------------------------ munge
 step "munge"
+install -d -o munge -g munge -m 0700 /etc/munge
 if [[ ! -s /etc/munge/munge.key ]]; then
     mungekey --create --keyfile /etc/munge/munge.key
 fi
@@ -118,9 +119,11 @@ install -d -o slurm -g slurm -m 0755 /var/spool/slurmctld /var/log/slurm
 install -d -o root -g root -m 0755 /var/spool/slurmd
 # Restart whatever an earlier run of this script left, so that the
 # configuration just written is the one in force.
-for pidfile in /run/slurmd.pid /run/slurmctld.pid; do
-    if [[ -s $pidfile ]] && kill -0 "$(cat "$pidfile")" 2>/dev/null; then
-        pid=$(cat "$pidfile")
+for daemon in slurmd slurmctld; do
+    pidfile=/run/$daemon.pid
+    pid=$(cat "$pidfile" 2>/dev/null || true)
+    if [[ -n $pid && $(cat "/proc/$pid/comm" 2>/dev/null) == "$daemon" ]]; then
+        echo "stopping the $daemon left running before (pid $pid)"
         kill "$pid"
         for _ in $(seq 40); do kill -0 "$pid" 2>/dev/null || break; sleep 0.25; done
     fi
@@ -270,12 +273,22 @@ if [[ ${KEEP_SLURM:-0} == 1 ]]; then
 else
     step "stop slurmctld and slurmd"
     scontrol shutdown
-    for _ in $(seq 40); do
-        if [[ -s /run/slurmctld.pid ]] && kill -0 "$(cat /run/slurmctld.pid)" 2>/dev/null; then
-            sleep 0.25
+    for pidfile in /run/slurmctld.pid /run/slurmd.pid; do
+        for _ in $(seq 40); do
+            if [[ -s $pidfile ]] && kill -0 "$(cat "$pidfile")" 2>/dev/null; then
+                sleep 0.25
+            else
+                break
+            fi
+        done
+        # The daemons leave their pid files behind, and a stale
+        # /run/slurmctld.pid makes `apt-get remove slurmctld` fail.
+        if [[ -s $pidfile ]] && kill -0 "$(cat "$pidfile")" 2>/dev/null; then
+            echo "$pidfile: still running" >&2
         else
-            break
+            rm -f "$pidfile"
         fi
     done
+    echo "stopped (munged is left running)"
 fi
 step "done: the sweep is in $WORK/sweep.csv"
