@@ -9,7 +9,7 @@ use symbolica::symbol;
 pub type Vec3 = [Atom; 3];
 pub type Mat3 = [[Atom; 3]; 3];
 
-/// The name of a time derivative as MODEL.md writes it: `psi -> psid`,
+/// The name of a time derivative as docs/model.md writes it: `psi -> psid`,
 /// `theta_L -> thetad_L` (the suffix after the first `_` stays last).
 pub fn rate_name(name: &str, order: usize) -> String {
     let d = "d".repeat(order);

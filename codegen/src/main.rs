@@ -139,6 +139,15 @@ fn run_one(spec: &Path, args: &Args, fingerprint: u64) -> Result<(), ExitCode> {
         eprintln!("boxfish-codegen: {stem} is current (stamp {stamp}); skipped");
         return Ok(());
     }
+    // What no rigid body can be (docs/model.md 11) is a warning, not an
+    // error: the paper's own values must still run.
+    if let Ok(spec) = boxfish_model_spec::Spec::parse(&shown, &text) {
+        for w in &spec.warnings {
+            for line in w.render().lines() {
+                eprintln!("boxfish-codegen: {line}");
+            }
+        }
+    }
     let start = Instant::now();
     let g = boxfish_codegen::generate(&shown, &text, &stamp).map_err(|e| {
         eprintln!("error: {e}");

@@ -56,9 +56,7 @@ fn models(c: &mut Criterion) {
         });
         if let Ok(reference) = Reference::new(&spec_of(name)) {
             group.bench_function("reference M and forcing", |b| {
-                b.iter(|| {
-                    reference.dynamics(black_box(x.q), x.qd, x.u, x.ud, x.udd)
-                })
+                b.iter(|| reference.dynamics(black_box(x.q), x.qd, x.u, x.ud, x.udd))
             });
         }
         let mut long = sc.clone();
@@ -66,9 +64,15 @@ fn models(c: &mut Criterion) {
         group.sample_size(10);
         group.bench_function("20 s forward", |b| {
             b.iter(|| {
-                run(&long.model, &long.schedule(), &long.initial, &long.settings, |_| {})
-                    .map(|r| r.counts.evaluations)
-                    .unwrap_or(0)
+                run(
+                    &long.model,
+                    &long.schedule(),
+                    &long.initial,
+                    &long.settings,
+                    |_| {},
+                )
+                .map(|r| r.counts.evaluations)
+                .unwrap_or(0)
             })
         });
         group.finish();

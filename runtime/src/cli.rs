@@ -71,11 +71,11 @@ y_b starboard, z_b down; orientation R = Rz(psi) Ry(theta) Rx(phi) (yaw, pitch, 
 (flags, scenario files) angles are in degrees and initial angular rates in deg/s, frequencies in Hz, \
 everything else SI. Output files are SI with angles in radians.
 
-Fin force laws (`--set force_law=...`, MODEL.md 3):
+Fin force laws (`--set force_law=...`, docs/model.md 3):
   quasi-steady  (default) flat plate in the flow each fin actually sees, four-quadrant angle of attack;
                 agrees with the paper's eqs. 6-9 where the paper's assumptions hold, well-posed everywhere.
   paper         eqs. 6-10 as printed. The robot cannot start from rest under it, and the turning gait
-                diverges within about a second (MODEL.md 9): the run then fails cleanly with status 1.
+                diverges within about a second (docs/model.md 9): the run then fails cleanly with status 1.
 
 Exit status: 0 success; 1 a run failed (numerically or writing a file) or verify found a mismatch; \
 2 bad input (flag, name, value, scenario file, output folder).";

@@ -55,9 +55,9 @@ pub const FIG7_WINDOW: f64 = 3.0;
 /// The three model variants drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variant {
-    /// The default fin law (MODEL.md 3a) with the default parameters.
+    /// The default fin law (docs/model.md 3a) with the default parameters.
     QuasiSteady,
-    /// Eqs. 6-10 as printed (MODEL.md 3b), default parameters.
+    /// Eqs. 6-10 as printed (docs/model.md 3b), default parameters.
     Paper,
     /// Eqs. 6-10 with the body inertia of Table I read as 1e-4 kg m^2
     /// (`I_bx, I_by, I_bz` times 10).
@@ -1390,7 +1390,7 @@ fn sensitivity_rows() -> Vec<SensRow> {
     };
     let mut rows = vec![SensRow {
         group: "baseline",
-        label: "MODEL.md defaults (paper's law: body inertia x10)".into(),
+        label: "docs/model.md defaults (paper's law: body inertia x10)".into(),
         quasi_steady: vec![],
         paper: p10(),
     }];
@@ -1420,7 +1420,7 @@ fn sensitivity_rows() -> Vec<SensRow> {
     let with = |base: Sets, extra: Sets| base.into_iter().chain(extra).collect::<Sets>();
     rows.push(SensRow {
         group: "inertia reading",
-        label: "body inertia as MODEL.md reads it (1e-5 kg m^2)".into(),
+        label: "body inertia as docs/model.md reads it (1e-5 kg m^2)".into(),
         quasi_steady: vec![],
         paper: paper(),
     });
@@ -1436,11 +1436,24 @@ fn sensitivity_rows() -> Vec<SensRow> {
         quasi_steady: scaled(&ALL_INERTIA, 10.0),
         paper: with(paper(), scaled(&ALL_INERTIA, 10.0)),
     });
+    // Table I's pectoral fins break a triangle inequality (docs/model.md
+    // 11): as thin plates in their x-y planes, I_z = I_x + I_y.
+    let plates = vec![
+        ("I_Lz", "8.63e-5".to_string()),
+        ("I_Rz", "8.63e-5".to_string()),
+    ];
+    rows.push(SensRow {
+        group: "inertia reading",
+        label: "I_Lz = I_Rz = 8.63e-5 kg m^2 (pectoral fins as thin plates: I_z = I_x + I_y)"
+            .into(),
+        quasi_steady: plates.clone(),
+        paper: with(p10(), plates),
+    });
     let box_yaw = vec![("I_bz", "0.0223".to_string())];
     rows.push(SensRow {
         group: "inertia reading",
         label:
-            "I_bz = 0.0223 kg m^2 (uniform box of Table I's mass and areas), I_bx, I_by as MODEL.md"
+            "I_bz = 0.0223 kg m^2 (uniform box of Table I's mass and areas), I_bx, I_by as docs/model.md"
                 .into(),
         quasi_steady: box_yaw.clone(),
         paper: with(paper(), box_yaw),

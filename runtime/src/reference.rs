@@ -4,13 +4,13 @@
 //! A bug in that pipeline (a sign in a rotation, a dropped term of the total time
 //! derivative, a misread spec) would be reproduced faithfully by every test that
 //! only runs the generated code. This module therefore rebuilds the same
-//! Lagrangian (MODEL.md section 4) *numerically*, straight from the parsed
+//! Lagrangian (docs/model.md section 4) *numerically*, straight from the parsed
 //! [`Spec`], and takes every derivative by forward-mode automatic differentiation
 //! (`num-dual`). It shares nothing with the generator except the spec itself:
 //! no generated code, no symbolic algebra, no finite differences.
 //!
 //! The fluid forces of the boxfish are written a second time, by hand, from
-//! MODEL.md section 3 ([`Reference::boxfish_forces`]): they double-check the
+//! docs/model.md section 3 ([`Reference::boxfish_forces`]): they double-check the
 //! force-law expressions of the spec, which the generator only parses as text.
 //!
 //! Everything here favours being obviously right over being fast: the
@@ -68,12 +68,12 @@ pub struct Reference {
     bodies: Vec<BodyDef>,
 }
 
-/// Which fin force law of MODEL.md section 3 to evaluate.
+/// Which fin force law of docs/model.md section 3 to evaluate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FinLaw {
-    /// MODEL.md 3a: flat plate in the flow seen by the fin, four-quadrant AoA.
+    /// docs/model.md 3a: flat plate in the flow seen by the fin, four-quadrant AoA.
     QuasiSteady,
-    /// MODEL.md 3b: the paper's eqs. 6-10 as printed.
+    /// docs/model.md 3b: the paper's eqs. 6-10 as printed.
     Paper,
 }
 
@@ -94,7 +94,7 @@ pub struct FinForce {
     pub velocity: [f64; 3],
 }
 
-/// The boxfish's fluid forces, hand-written from MODEL.md section 3.
+/// The boxfish's fluid forces, hand-written from docs/model.md section 3.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BoxfishForces {
     /// Generalized forces `Q_k = sum_j F_j . d r_j / d q_k` (fins and body drag).
@@ -160,7 +160,7 @@ fn mat_mul<T: DualNum<Primitive = f64>>(a: &M3<T>, b: &M3<T>) -> M3<T> {
 }
 
 /// The elementary rotations of the spec (frame coordinates to parent
-/// coordinates), as MODEL.md and the spec's header define them.
+/// coordinates), as docs/model.md and the spec's header define them.
 fn elementary<T: DualNum<Primitive = f64>>(axis: Axis, angle: &T) -> M3<T> {
     let (s, c) = angle.sin_cos();
     let (o, z) = (T::one, T::zero);
@@ -225,7 +225,7 @@ impl Reference {
     /// The reference for `spec` with the spec's default parameter values.
     ///
     /// Fails if the potential is not `"0"` (this reference only knows the
-    /// kinetic-energy Lagrangian of MODEL.md 4), if a symbol does not resolve,
+    /// kinetic-energy Lagrangian of docs/model.md 4), if a symbol does not resolve,
     /// or if the frames are not stored parents first.
     pub fn new(spec: &Spec) -> Result<Reference, String> {
         if spec.potential.trim() != "0" {
@@ -502,7 +502,7 @@ impl Reference {
         out
     }
 
-    /// `L = sum_bodies 1/2 m v_cm.v_cm + 1/2 omega.(I omega)` (MODEL.md 4),
+    /// `L = sum_bodies 1/2 m v_cm.v_cm + 1/2 omega.(I omega)` (docs/model.md 4),
     /// generic so that one function gives values and every derivative.
     fn lagrangian_of<T: DualNum<Primitive = f64>>(&self, x: &Args<T>) -> T {
         let states = self.frame_states(x);
@@ -578,7 +578,7 @@ impl Reference {
 
     /// The right-hand side without generalized forces,
     /// `dL/dq - (d2L/dqd dq) qd - (d2L/dqd du) ud - (d2L/dqd dud) udd`,
-    /// so that `M qdd = forcing + Q` (MODEL.md 4, the total time derivative of
+    /// so that `M qdd = forcing + Q` (docs/model.md 4, the total time derivative of
     /// `dL/dqd` expanded with `u` prescribed).
     pub fn forcing(
         &self,
@@ -748,7 +748,7 @@ impl Reference {
 
     // ------------------------------------------------------- boxfish forces
 
-    /// The boxfish's fluid forces, written by hand from MODEL.md sections 2
+    /// The boxfish's fluid forces, written by hand from docs/model.md sections 2
     /// and 3 without the spec's frame tree or force-law text (the tree is only
     /// used for `d r / d q` in the generalized forces). `q = [X, Y, Z, phi,
     /// theta, psi]`, `u = [theta_L, theta_R, theta_T]`.
@@ -773,7 +773,7 @@ impl Reference {
         let (rho, c_l, c_d) = (p("rho"), p("C_Lmax"), p("C_Dmax"));
         let (a, b, c, d) = (p("a"), p("b"), p("c"), p("d"));
 
-        // MODEL.md 1: R = Rz(psi) Ry(theta) Rx(phi), omega_b from eq. 3.
+        // docs/model.md 1: R = Rz(psi) Ry(theta) Rx(phi), omega_b from eq. 3.
         let (phi, theta, psi) = (q[3], q[4], q[5]);
         let (phid, thetad, psid) = (qd[3], qd[4], qd[5]);
         let rot = rz(psi) * ry(theta) * rx(phi);
@@ -785,7 +785,7 @@ impl Reference {
         let r_b = Vector3::new(q[0], q[1], q[2]);
         let v_b = Vector3::new(qd[0], qd[1], qd[2]);
 
-        // MODEL.md 2: joint origins, joint axes, fin parameters.
+        // docs/model.md 2: joint origins, joint axes, fin parameters.
         struct Fin {
             frame: &'static str,
             axis: Vector3<f64>,
@@ -856,7 +856,7 @@ impl Reference {
                         let normal = fin.axis.cross(&plate);
                         let mut alpha = (-c_in.dot(&normal)).atan2(c_in.dot(&plate));
                         if alpha == -std::f64::consts::PI {
-                            alpha = std::f64::consts::PI; // MODEL.md: in (-pi, pi]
+                            alpha = std::f64::consts::PI; // docs/model.md: in (-pi, pi]
                         }
                         let f_fin = 0.5
                             * rho
@@ -900,7 +900,7 @@ impl Reference {
             };
         }
 
-        // MODEL.md 3c: quadratic drag against each body-axis velocity component.
+        // docs/model.md 3c: quadratic drag against each body-axis velocity component.
         let vb_body = rot.transpose() * v_b;
         let coefficients = [
             p("C_Dxy") * p("S_xy"),
@@ -1130,7 +1130,7 @@ mod tests {
     }
 
     /// The spec's force points and frames are the C.P.s `boxfish_forces`
-    /// hand-writes (MODEL.md 2: `[-l_i, 0, 0]` in the fin frame).
+    /// hand-writes (docs/model.md 2: `[-l_i, 0, 0]` in the fin frame).
     #[test]
     fn spec_force_points_are_the_hand_written_ones() {
         let r = boxfish();
@@ -1332,7 +1332,7 @@ mod tests {
     }
 
     /// The hand-written kinematics of `boxfish_forces` against the spec's
-    /// frame tree, and the Lagrangian against MODEL.md 4 written out.
+    /// frame tree, and the Lagrangian against docs/model.md 4 written out.
     #[test]
     fn boxfish_hand_kinematics_match_frame_tree() {
         let r = boxfish();
@@ -1355,7 +1355,7 @@ mod tests {
                 let vel = r.point_velocity(frames[i], cp, &q, &qd, &u, &ud);
                 assert_close(&f.fins[i].position, &pos, 1e-14, "fin C.P. position");
                 assert_close(&f.fins[i].velocity, &vel, 1e-13, "fin C.P. velocity");
-                // MODEL.md 2: omega_i^i = H_i^T (omega_b + w_i).
+                // docs/model.md 2: omega_i^i = H_i^T (omega_b + w_i).
                 let mut w = Vector3::from(wb);
                 let h = if i == 2 {
                     w.z += ud[i];
@@ -1381,7 +1381,7 @@ mod tests {
         }
     }
 
-    /// MODEL.md 3a, last point: in the paper's regime (body not rotating,
+    /// docs/model.md 3a, last point: in the paper's regime (body not rotating,
     /// moving forward, `v_bf + beta l thetad sin(theta) > 0`, sgn(alpha) =
     /// sgn(thetad)) the two laws give the same AoA, and the same force once
     /// both use the speed of the same velocity triangle.

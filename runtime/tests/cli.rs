@@ -483,7 +483,7 @@ fn numerical_failure_keeps_partial_samples_and_exits_1() {
     let err = stderr(&o);
     assert_eq!(status(&o), 1, "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    // "the simulation failed at t = 0.26 s: ..." (MODEL.md 9: within the first second).
+    // "the simulation failed at t = 0.26 s: ..." (docs/model.md 9: within the first second).
     let after = err
         .split("failed at t = ")
         .nth(1)

@@ -1,7 +1,7 @@
 //! Shared helpers of the derivation and physics tests (`tests/tests/*.rs`).
 //!
 //! Nothing here calls the code under test to produce an expected value:
-//! the kinematics below are written by hand from MODEL.md sections 1-2, so
+//! the kinematics below are written by hand from docs/model.md sections 1-2, so
 //! that a test can hold the generated functions against them.
 
 use boxfish_generated::boxfish::{Observed, Parameters};
@@ -70,12 +70,12 @@ pub fn rot_z(a: f64) -> Matrix3<f64> {
     Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
-/// `R = Rz(psi) Ry(theta) Rx(phi)`, body to earth (MODEL.md 1, eq. 2).
+/// `R = Rz(psi) Ry(theta) Rx(phi)`, body to earth (docs/model.md 1, eq. 2).
 pub fn body_rotation(q: &[f64; 6]) -> Matrix3<f64> {
     rot_z(q[5]) * rot_y(q[4]) * rot_x(q[3])
 }
 
-/// Body angular velocity in body coordinates from the Euler rates (MODEL.md 1, eq. 3).
+/// Body angular velocity in body coordinates from the Euler rates (docs/model.md 1, eq. 3).
 pub fn body_omega(q: &[f64; 6], qd: &[f64; 6]) -> Vector3<f64> {
     let (phi, theta) = (q[3], q[4]);
     let (phid, thetad, psid) = (qd[3], qd[4], qd[5]);
@@ -121,12 +121,12 @@ pub fn mass_properties(p: &Parameters) -> [(f64, Vector3<f64>); 4] {
     ]
 }
 
-/// Fin joint rotations H_L = Ry, H_R = Ry, H_T = Rz (MODEL.md 2).
+/// Fin joint rotations H_L = Ry, H_R = Ry, H_T = Rz (docs/model.md 2).
 pub fn fin_rotations(u: &[f64; 3]) -> [Matrix3<f64>; 3] {
     [rot_y(u[0]), rot_y(u[1]), rot_z(u[2])]
 }
 
-/// The four bodies' motion, written by hand from MODEL.md 2:
+/// The four bodies' motion, written by hand from docs/model.md 2:
 /// `r_i = R (H_i r_i^i + b_i) + r_b`,
 /// `v_i = v_b + R (omega_b x rho_i + w_i x H_i r_i^i)`,
 /// `omega_i^i = H_i^T (omega_b + w_i)`.
@@ -183,7 +183,7 @@ pub fn hand_kinematics(
 
 /// The four bodies' motion as the generated `observe` reports it (centres of
 /// mass, their velocities, the frames' angular velocities), with the frame
-/// rotations written by hand. The fins' C.M. is their force point (MODEL.md 2),
+/// rotations written by hand. The fins' C.M. is their force point (docs/model.md 2),
 /// so `v_L`, `v_R`, `v_T` are the C.M. velocities; the body's is `v_body`.
 pub fn observed_bodies(q: &[f64; 6], u: &[f64; 3], o: &Observed, p: &Parameters) -> Bodies {
     let r = body_rotation(q);
@@ -207,7 +207,7 @@ pub fn observed_bodies(q: &[f64; 6], u: &[f64; 3], o: &Observed, p: &Parameters)
     ]
 }
 
-/// Total kinetic energy `sum 1/2 m v.v + 1/2 omega.(I omega)` (MODEL.md 4).
+/// Total kinetic energy `sum 1/2 m v.v + 1/2 omega.(I omega)` (docs/model.md 4).
 pub fn kinetic_energy(bodies: &Bodies) -> f64 {
     bodies
         .iter()

@@ -3,7 +3,7 @@
 //!
 //! - The boxfish mass matrix is symmetric positive definite away from
 //!   pitch = +-90 deg, and its translational block is the total mass.
-//! - The boxfish Lagrangian and `observe`'s kinematics equal MODEL.md 2
+//! - The boxfish Lagrangian and `observe`'s kinematics equal docs/model.md 2
 //!   written out by hand.
 //! - The second robot, `cart_arm`, has a closed form (derived by hand in
 //!   [`cart_arm_closed_form`]); every generated function must match it, also
@@ -93,7 +93,7 @@ fn boxfish_mass_matrix_is_symmetric_positive_definite() {
 #[test]
 fn boxfish_mass_matrix_degenerates_towards_vertical_pitch() {
     // Away from +-90 deg M is well conditioned; towards it the yaw and roll
-    // columns become dependent (Euler singularity, MODEL.md 4), so the
+    // columns become dependent (Euler singularity, docs/model.md 4), so the
     // smallest eigenvalue must shrink. This keeps the test above honest: it
     // would not notice a matrix that is positive definite for a wrong reason.
     let p = Parameters::default();
@@ -114,7 +114,7 @@ fn boxfish_mass_matrix_degenerates_towards_vertical_pitch() {
 
 #[test]
 fn boxfish_lagrangian_and_observed_kinematics_match_hand_kinematics() {
-    // L = T (constant potential), T from MODEL.md 2 and 4 written by hand.
+    // L = T (constant potential), T from docs/model.md 2 and 4 written by hand.
     let mut rng = Rng::new(2);
     let mut p = Parameters::default();
     for case in 0..100 {

@@ -1,4 +1,4 @@
-//! Physics tests (MODEL.md 8, 3a, 9): the simulator (`boxfish::simulate::run`)
+//! Physics tests (docs/model.md 8, 3a, 9): the simulator (`boxfish::simulate::run`)
 //! with the generated equations must obey the conservation laws and
 //! symmetries of the model, swim the right way, and fail cleanly where the
 //! paper's law diverges. Every expected value is a law of mechanics or a
@@ -37,7 +37,7 @@ fn simulate(model: &Model, gait: Gait, init: &Initial, settings: &Settings) -> R
     }
 }
 
-/// A model with every fluid force off (MODEL.md: rho = 0 switches them off).
+/// A model with every fluid force off (docs/model.md: rho = 0 switches them off).
 fn dry_model() -> Model {
     let mut m = boxfish_view::model();
     m.set_parameter("rho", 0.0).unwrap();
@@ -272,7 +272,7 @@ fn mirrored_gait_gives_mirrored_trajectory() {
     for law in FinLaw::ALL {
         let model = with_law(law);
         // The paper's law diverges under any turning gait within about
-        // 0.3 s (MODEL.md 9); compare it before that.
+        // 0.3 s (docs/model.md 9); compare it before that.
         let duration = if law == FinLaw::Paper {
             0.2
         } else {
@@ -422,7 +422,7 @@ struct Triangle {
 
 /// For a body translating at U along its own x axis without rotating, the
 /// fin C.P. moves at `[U + beta l thd sin th, 0 or lateral, beta l thd cos th]`
-/// relative to the body axes (MODEL.md 3a, with H_i r_i^i = l [-cos th, .., ..]).
+/// relative to the body axes (docs/model.md 3a, with H_i r_i^i = l [-cos th, .., ..]).
 fn triangle(u_body: f64, l: f64, beta: f64, th: f64, thd: f64) -> Triangle {
     let num = beta * l * thd * th.cos();
     let den = u_body + beta * l * thd * th.sin();
@@ -436,7 +436,7 @@ fn triangle(u_body: f64, l: f64, beta: f64, th: f64, thd: f64) -> Triangle {
         speed_paper: full(1.0),
         // For |theta| < 90 deg the sign condition already excludes den < 0
         // (it needs thd*sin(th) < 0, which makes alpha's sign that of -thd);
-        // `den > 0` stays to state the regime as MODEL.md does. The margins
+        // `den > 0` stays to state the regime as docs/model.md does. The margins
         // keep rounding from deciding a sign.
         in_regime: den > 0.0
             && thd.abs() > 1e-3
@@ -447,7 +447,7 @@ fn triangle(u_body: f64, l: f64, beta: f64, th: f64, thd: f64) -> Triangle {
 
 #[test]
 fn fin_laws_agree_in_the_papers_regime() {
-    // MODEL.md 3a, last point: with the body not rotating, moving forward
+    // docs/model.md 3a, last point: with the body not rotating, moving forward
     // along x_b, and sgn(alpha) = sgn(thetad), the quasi-steady law and the
     // paper's eqs. 6-9 give the same AoA and the same force direction.
     //
@@ -609,7 +609,7 @@ fn fin_laws_differ_outside_the_papers_regime() {
 
 #[test]
 fn paper_law_turning_fails_cleanly() {
-    // MODEL.md 9: under eqs. 6-10 the turning gait's yaw rate blows up; the
+    // docs/model.md 9: under eqs. 6-10 the turning gait's yaw rate blows up; the
     // run must end in an Err(Failure) with a finite state, not in NaN.
     let mut sc = Scenario::builtin("turning").expect("the built-in turning scenario");
     sc.model.set_selector("fin_law", "paper").unwrap();
