@@ -1356,7 +1356,9 @@ fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
         }
         let run = simulate_scenario(&sc);
         if let Some((t, why)) = &run.failed {
-            return Err(format!("the carangiform `{name}` run failed at {t} s: {why}"));
+            return Err(format!(
+                "the carangiform `{name}` run failed at {t} s: {why}"
+            ));
         }
         Ok((sc, run))
     };
@@ -1374,11 +1376,13 @@ fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
             sc.description,
             m.mean_speed,
             m.mean_speed_bl.map_or("-".into(), |v| format!("{v:.3}")),
-            m.turning_radius.map_or("none".into(), |r| format!("{r:.3} m")),
+            m.turning_radius
+                .map_or("none".into(), |r| format!("{r:.3} m")),
             m.yaw_p2p.to_degrees(),
             m.aoa_range.0.to_degrees(),
             m.aoa_range.1.to_degrees(),
-            m.steady_from.map_or("never".into(), |t| format!("{t:.1} s"))
+            m.steady_from
+                .map_or("never".into(), |t| format!("{t:.1} s"))
         );
         let label = match m.turning_radius {
             Some(r) => format!("{name}: R = {r:.2} m"),
@@ -1402,15 +1406,19 @@ fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
             "  f = {f} Hz: {:.4} m/s ({} BL/s){}",
             m.mean_speed,
             m.mean_speed_bl.map_or("-".into(), |v| format!("{v:.3}")),
-            if m.steady_from.is_none() { ", not settled" } else { "" }
+            if m.steady_from.is_none() {
+                ", not settled"
+            } else {
+                ""
+            }
         );
         speeds.push((f, m.mean_speed));
     }
     let mut panels = Vec::new();
-    for (series, title) in paths
-        .into_iter()
-        .zip(["(a) path of the head, forward wave", "(b) path of the head, turning wave"])
-    {
+    for (series, title) in paths.into_iter().zip([
+        "(a) path of the head, forward wave",
+        "(b) path of the head, turning wave",
+    ]) {
         let mut p = Panel::new(title, "X (m)", "Y (m)", vec![series])
             .legend(SeriesLabelPosition::UpperLeft);
         p.equal_aspect = true;
@@ -1420,8 +1428,10 @@ fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
         "(c) steady speed of the forward wave",
         "f (Hz)",
         "speed (m/s)",
-        vec![Series::line("K = 10/20/30 deg, lags 0/60/120 deg", speeds, BLUE_)
-            .with(Line::Solid, Marker::Dot)],
+        vec![
+            Series::line("K = 10/20/30 deg, lags 0/60/120 deg", speeds, BLUE_)
+                .with(Line::Solid, Marker::Dot),
+        ],
     )
     .legend(SeriesLabelPosition::UpperLeft);
     Ok(Figure {

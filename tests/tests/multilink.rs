@@ -1,0 +1,227 @@
+//! The physics checks of docs/model.md 8 for the third robot, the
+//! multi-link carangiform fish, through the runtime's generic model
+//! interface only (no typed access: what any new spec gets). Every expected
+//! value is a law of mechanics, never an output of the code under test.
+
+use boxfish::cpg::{Gait, Schedule};
+use boxfish::model::Model;
+use boxfish::simulate::{Initial, Run, Sample, Settings, run};
+use boxfish_model::Point;
+use boxfish_model_spec::Spec;
+use boxfish_tests::Rng;
+
+const MODEL: &str = "carangiform";
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+fn model() -> Model {
+    Model::new(MODEL).expect("the carangiform spec is shipped")
+}
+
+/// With rho = 0 every fluid force of this robot (plates and body drag) is off.
+fn dry() -> Model {
+    let mut m = model();
+    m.set_parameter("rho", 0.0).unwrap();
+    m
+}
+
+fn tight(duration: f64) -> Settings {
+    Settings {
+        duration,
+        rtol: 1e-10,
+        atol: 1e-12,
+        output_interval: 0.01,
+    }
+}
+
+fn go(model: &Model, gait: Gait, init: &Initial, settings: &Settings) -> Run {
+    run(model, &Schedule::constant(gait), init, settings, |_| {})
+        .unwrap_or_else(|f| panic!("the run failed: {f}"))
+}
+
+fn index(model: &Model, name: &str) -> usize {
+    model.info().coordinate(name).expect("a floating head")
+}
+
+/// The generalized momenta dL/dqd at a sample, from the generated code.
+fn momenta(model: &Model, s: &Sample) -> Vec<f64> {
+    let n = model.info().n();
+    let x = Point {
+        q: &s.y[..n],
+        qd: &s.y[n..2 * n],
+        u: &s.signals.theta,
+        ud: &s.signals.thetad,
+        udd: &s.signals.thetadd,
+    };
+    let mut p = vec![0.0; n];
+    model.equations.momenta(&x, &mut p);
+    p
+}
+
+/// The system's centre of mass from the observed centres of mass of the
+/// bodies, each weighted by the mass parameter its spec names.
+fn system_cm(model: &Model, spec: &Spec, s: &Sample) -> [f64; 3] {
+    let info = model.info();
+    let (mut total, mut cm) = (0.0, [0.0; 3]);
+    for b in &spec.bodies {
+        let m = model
+            .parameter(b.mass.trim())
+            .expect("a body's mass is a parameter");
+        let at = info
+            .observed_offset(&format!("cm_{}", b.name))
+            .expect("observed centre of mass");
+        for (k, c) in cm.iter_mut().enumerate() {
+            *c += m * s.observed[at + k];
+        }
+        total += m;
+    }
+    cm.map(|c| c / total)
+}
+
+fn spec() -> Spec {
+    let text = include_str!("../../model-spec/specs/carangiform.toml");
+    Spec::parse("model-spec/specs/carangiform.toml", text).expect("the shipped spec parses")
+}
+
+#[test]
+fn fluid_off_joints_still_conserve_energy_and_momenta() {
+    // A free rigid chain: kinetic energy, the linear momenta p_X, p_Y, p_Z
+    // and the Noether momentum of a rotation about earth Z through the
+    // origin, -Y p_X + X p_Y + p_psi, are constants of the motion.
+    let m = dry();
+    let (x, y, psi) = (index(&m, "X"), index(&m, "Y"), index(&m, "psi"));
+    let n = m.info().n();
+    let mut rng = Rng::new(5);
+    let mut worst = [0.0f64; 3];
+    for case in 0..3 {
+        let init = Initial {
+            q: (0..n)
+                .map(|i| if i >= 3 { rng.sym(0.3) } else { rng.sym(0.5) })
+                .collect(),
+            qd: (0..n).map(|_| rng.sym(0.3)).collect(),
+        };
+        let r = go(&m, m.still_gait(), &init, &tight(3.0));
+        let energy = |s: &Sample| m.energy(&s.y[..n], &s.y[n..2 * n], &s.signals);
+        let noether = |s: &Sample| {
+            let p = momenta(&m, s);
+            -s.y[y] * p[x] + s.y[x] * p[y] + p[psi]
+        };
+        let first = &r.samples[0];
+        let (e0, p0, j0) = (energy(first), momenta(&m, first), noether(first));
+        assert!(e0 > 1e-3, "case {case}: a trivial initial state");
+        for s in &r.samples {
+            let p = momenta(&m, s);
+            worst[0] = worst[0].max((energy(s) - e0).abs() / e0);
+            for k in [x, y, index(&m, "Z")] {
+                worst[1] = worst[1].max((p[k] - p0[k]).abs());
+            }
+            worst[2] = worst[2].max((noether(s) - j0).abs());
+        }
+    }
+    eprintln!(
+        "carangiform, fluid off, joints still (3 x 3 s): energy drift {:.1e} (relative), linear momentum {:.1e} kg m/s, Z angular momentum {:.1e} kg m^2/s",
+        worst[0], worst[1], worst[2]
+    );
+    assert!(worst[0] < 1e-8, "energy drifted by {:e}", worst[0]);
+    assert!(worst[1] < 1e-9, "linear momentum changed by {:e}", worst[1]);
+    assert!(
+        worst[2] < 1e-9,
+        "angular momentum changed by {:e}",
+        worst[2]
+    );
+}
+
+#[test]
+fn fluid_off_wave_from_rest_keeps_momenta_zero_and_the_centre_of_mass_still() {
+    // Internal motion alone cannot give the system momentum or move its
+    // centre of mass: the tail's travelling wave in vacuum only makes the
+    // head recoil.
+    let m = dry();
+    let spec = spec();
+    let mut wave = m.still_gait();
+    for i in 0..wave.len() {
+        wave.amplitude[i] = (10.0 * (i + 1) as f64) * DEG;
+        wave.lag[i] = 60.0 * i as f64 * DEG;
+    }
+    let n = m.info().n();
+    let r = go(&m, wave, &Initial::zero(n), &tight(3.0));
+    let cm0 = system_cm(&m, &spec, &r.samples[0]);
+    let (mut p_max, mut cm_drift, mut head_move) = (0.0f64, 0.0f64, 0.0f64);
+    for s in &r.samples {
+        let p = momenta(&m, s);
+        p_max = p_max.max(p[..3].iter().fold(0.0, |a, v| a.max(v.abs())));
+        let cm = system_cm(&m, &spec, s);
+        cm_drift = cm_drift.max((0..3).map(|k| (cm[k] - cm0[k]).powi(2)).sum::<f64>().sqrt());
+        head_move = head_move.max(s.y[index(&m, "Y")].abs());
+    }
+    eprintln!(
+        "carangiform, fluid off, wave from rest (3 s): max |p_XYZ| {p_max:.1e} kg m/s, C.M. drift {cm_drift:.1e} m, head recoil up to {head_move:.2e} m"
+    );
+    assert!(
+        head_move > 1e-4,
+        "the head did not recoil: the test would be vacuous"
+    );
+    assert!(p_max < 1e-9, "the linear momentum reached {p_max:e}");
+    assert!(
+        cm_drift < 1e-8,
+        "the centre of mass moved by {cm_drift:e} m"
+    );
+}
+
+#[test]
+fn mirrored_wave_gives_the_mirrored_path() {
+    // The robot is symmetric about its x-z plane and every joint yaws about
+    // z: the earth reflection Y -> -Y maps (X, Y, Z, phi, theta, psi) to
+    // (X, -Y, Z, -phi, theta, -psi) and every joint angle to its negative,
+    // so the mirrored gait flips the amplitudes and offsets.
+    let m = model();
+    let sc = boxfish::scenario::Scenario::builtin_of(MODEL, "turning")
+        .unwrap()
+        .unwrap();
+    let base = sc.gait.clone();
+    let mut mirror = base.clone();
+    for i in 0..mirror.len() {
+        mirror.amplitude[i] = -base.amplitude[i];
+        mirror.offset[i] = -base.offset[i];
+    }
+    let a = go(&m, base, &sc.initial, &tight(4.0));
+    let b = go(&m, mirror, &sc.initial, &tight(4.0));
+    let sign = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
+    let n = m.info().n();
+    let (mut worst, mut turned) = (0.0f64, 0.0f64);
+    for (sa, sb) in a.samples.iter().zip(&b.samples) {
+        assert_eq!(sa.t, sb.t);
+        for k in 0..2 * n {
+            let d = (sa.y[k] - sign[k % n] * sb.y[k]).abs();
+            worst = worst.max(d);
+        }
+        turned = turned.max(sa.y[index(&m, "psi")].abs());
+    }
+    eprintln!(
+        "carangiform mirror (turning wave, 4 s): max difference {worst:.1e}, heading turned {:.1} deg",
+        turned / DEG
+    );
+    assert!(
+        turned > 10.0 * DEG,
+        "the gait hardly turned: the test would be vacuous"
+    );
+    assert!(worst < 1e-6, "mirrored runs differ by {worst:e}");
+}
+
+#[test]
+fn the_wave_swims_forward_and_an_offset_turns() {
+    // The CLI's built-ins for this robot: forward swims (faster with a
+    // faster wave), the bent wave turns.
+    let speed = |f: f64| {
+        let mut sc = boxfish::scenario::Scenario::builtin_of(MODEL, "forward")
+            .unwrap()
+            .unwrap();
+        sc.set("f", &f.to_string()).unwrap();
+        sc.settings.duration = 30.0;
+        let r = run(&sc.model, &sc.schedule(), &sc.initial, &sc.settings, |_| {}).unwrap();
+        boxfish::metrics::metrics(&r.samples, f).unwrap().mean_speed
+    };
+    let (v1, v2) = (speed(1.0), speed(2.0));
+    eprintln!("carangiform forward wave: {v1:.4} m/s at 1 Hz, {v2:.4} m/s at 2 Hz");
+    assert!(v1 > 0.1, "{v1}");
+    assert!(v2 > 1.5 * v1, "{v1} {v2}");
+}
