@@ -19,6 +19,8 @@ pub struct GeneratedTexts {
     pub name: &'static str,
     /// The spec, relative to the workspace root.
     pub spec_path: &'static str,
+    /// The spec's text, as the build read it.
+    pub spec: &'static str,
     /// The Rust module.
     pub rust: &'static str,
     /// The equations in Markdown with LaTeX math.
