@@ -18,6 +18,8 @@
 //! and with dual numbers for derivatives, so there is a single code path to
 //! review.
 
+pub mod expr;
+
 use boxfish_model_spec::{Axis, Spec, Term};
 use nalgebra::{DMatrix, DVector, Matrix3, U3, Vector3};
 use num_dual::{Dual2DVec64, DualDVec64, DualNum, hessian, jacobian};
