@@ -9,9 +9,15 @@
 //! (`num-dual`). It shares nothing with the generator except the spec itself:
 //! no generated code, no symbolic algebra, no finite differences.
 //!
-//! The fluid forces of the boxfish are written a second time, by hand, from
-//! docs/model.md section 3 ([`Reference::boxfish_forces`]): they double-check the
-//! force-law expressions of the spec, which the generator only parses as text.
+//! The applied forces of any spec are evaluated from the spec's force laws
+//! ([`Reference::applied_forces`]): the reference parses each law's
+//! expressions into a tree of its own ([`expr`], a numeric evaluator, no
+//! algebra), binds the kinematic built-ins from its own kinematics, and takes
+//! `Q_k = F . d r / d q_k` with its own point Jacobians. That checks how the
+//! generator binds, simplifies and projects a law, not the law itself; the
+//! fluid forces of the boxfish are therefore also written a second time, by
+//! hand, from docs/model.md section 3 ([`Reference::boxfish_forces`]): they
+//! double-check the force-law text of the boxfish spec.
 //!
 //! Everything here favours being obviously right over being fast: the
 //! kinematics are one generic function evaluated with plain `f64` for values
@@ -20,7 +26,7 @@
 
 pub mod expr;
 
-use boxfish_model_spec::{Axis, Spec, Term};
+use boxfish_model_spec::{Axis, KINEMATIC_BUILTINS, Spec, Term};
 use nalgebra::{DMatrix, DVector, Matrix3, U3, Vector3};
 use num_dual::{Dual2DVec64, DualDVec64, DualNum, hessian, jacobian};
 
@@ -68,6 +74,134 @@ pub struct Reference {
     values: Vec<f64>,
     frames: Vec<FrameDef>,
     bodies: Vec<BodyDef>,
+    laws: Vec<LawProgram>,
+    forces: Vec<ForceDef>,
+}
+
+/// Where a law reads a kinematic built-in: `v`, `vj`, `vp` (three
+/// components each, the application frame's axes), the joint angle, the
+/// joint rate. Slot `i` of a law's value table holds built-in `BUILTINS[i]`.
+const BUILTINS: [&str; 11] = [
+    "v_x",
+    "v_y",
+    "v_z",
+    "vj_x",
+    "vj_y",
+    "vj_z",
+    "vp_x",
+    "vp_y",
+    "vp_z",
+    "joint_angle",
+    "joint_rate",
+];
+
+/// Slots of `joint_angle` and `joint_rate`.
+const JOINT_SLOTS: [usize; 2] = [9, 10];
+
+/// A force law parsed for evaluation. Its value table holds, in this order:
+/// the built-ins ([`BUILTINS`]), the arguments, the model parameters, and
+/// one slot per definition, filled in the order of the definitions.
+#[derive(Debug, Clone)]
+struct LawProgram {
+    name: String,
+    n_arguments: usize,
+    definitions: Vec<expr::Expr>,
+    /// Slot of each observed name.
+    observed: Vec<(String, usize)>,
+    /// Slots of `F_x`, `F_y`, `F_z`.
+    force: [usize; 3],
+    /// Whether the law reads `joint_angle` or `joint_rate`.
+    uses_joint: bool,
+}
+
+/// The value an applied force gives a law argument.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Argument {
+    Number(f64),
+    Parameter(usize),
+}
+
+/// A resolved [`boxfish_model_spec::Force`].
+#[derive(Debug, Clone)]
+struct ForceDef {
+    name: String,
+    frame: usize,
+    point: [Scaled; 3],
+    /// Index into the spec's selectors, when a selector picks the law.
+    selector: Option<usize>,
+    /// Indices into `Reference::laws`: one law, or the selector's options.
+    laws: Vec<usize>,
+    /// In the order of the law's arguments (the options share them).
+    arguments: Vec<Argument>,
+}
+
+/// The kinematics a force law reads, at a force's point, in its frame's axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Builtins {
+    /// Velocity of the point relative to still water.
+    pub v: [f64; 3],
+    /// The part of `v` due to the frame's own joint angles: `sum_j (d r /
+    /// d a_j) da_j/dt` over the distinct angles of the frame's rotations.
+    pub vj: [f64; 3],
+    /// Velocity of the parent frame's origin (zero for a child of the earth).
+    pub vp: [f64; 3],
+    /// The frame's joint angle and rate, when it has exactly one rotation.
+    pub joint: Option<(f64, f64)>,
+}
+
+impl Builtins {
+    /// The value table's first slots, in the order of [`BUILTINS`] (NaN for
+    /// a joint the frame does not have).
+    fn slots(&self) -> [f64; 11] {
+        let (a, r) = self.joint.unwrap_or((f64::NAN, f64::NAN));
+        [
+            self.v[0], self.v[1], self.v[2], self.vj[0], self.vj[1], self.vj[2], self.vp[0],
+            self.vp[1], self.vp[2], a, r,
+        ]
+    }
+}
+
+/// One applied force of the spec, evaluated from its law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AppliedForce {
+    /// The force's name (`L`, `body`, ...).
+    pub name: String,
+    /// The law that gave it (the chosen option of its selector).
+    pub law: String,
+    /// The force in its frame's axes (`F_x, F_y, F_z` of the law).
+    pub force_local: [f64; 3],
+    /// The force in earth coordinates.
+    pub force: [f64; 3],
+    /// Point of application, earth coordinates.
+    pub position: [f64; 3],
+    /// Velocity of that point, earth coordinates.
+    pub velocity: [f64; 3],
+    /// The law's observed names with their values.
+    pub observed: Vec<(String, f64)>,
+    /// What the law read.
+    pub builtins: Builtins,
+}
+
+/// Every applied force of the spec and their generalized forces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AppliedForces {
+    /// `Q_k = sum_forces F . d r / d q_k`.
+    pub q_forces: DVector<f64>,
+    /// In the spec's order.
+    pub forces: Vec<AppliedForce>,
+}
+
+/// A frame's pose and motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameMotion {
+    /// Frame coordinates to earth coordinates.
+    pub rotation: Matrix3<f64>,
+    /// Origin, earth coordinates.
+    pub origin: [f64; 3],
+    /// Velocity of the origin in the frame's own axes.
+    pub velocity_local: [f64; 3],
+    /// Angular velocity in the frame's own axes.
+    pub omega: [f64; 3],
 }
 
 /// Which fin force law of docs/model.md section 3 to evaluate.
@@ -223,6 +357,62 @@ fn f64_slice<T: DualNum<Primitive = f64>>(x: &[f64]) -> Vec<T> {
     x.iter().map(|&v| T::from(v)).collect()
 }
 
+/// Parse a force law's definitions, each name resolved to its slot (see
+/// [`LawProgram`]): a definition sees the built-ins, the arguments, the
+/// parameters and the definitions above it.
+fn compile_law(spec: &Spec, law: &boxfish_model_spec::ForceLaw) -> Result<LawProgram, String> {
+    let n_arguments = law.arguments.len();
+    let first_parameter = BUILTINS.len() + n_arguments;
+    let first_definition = first_parameter + spec.parameters.len();
+    let mut definitions = Vec::new();
+    for (k, d) in law.definitions.iter().enumerate() {
+        let resolve = |name: &str| -> Option<usize> {
+            if let Some(i) = BUILTINS.iter().position(|b| *b == name) {
+                Some(i)
+            } else if let Some(i) = law.arguments.iter().position(|a| a == name) {
+                Some(BUILTINS.len() + i)
+            } else if let Some(i) = spec.parameters.iter().position(|p| p.name == name) {
+                Some(first_parameter + i)
+            } else {
+                law.definitions[..k]
+                    .iter()
+                    .rposition(|e| e.name == name)
+                    .map(|i| first_definition + i)
+            }
+        };
+        let e = expr::parse(&d.expression, &resolve)
+            .map_err(|e| format!("law `{}`, `{} = {}`: {e}", law.name, d.name, d.expression))?;
+        definitions.push(e);
+    }
+    let slot = |name: &str| -> Result<usize, String> {
+        if let Some(i) = law.definitions.iter().rposition(|d| d.name == name) {
+            Ok(first_definition + i)
+        } else if let Some(i) = law.arguments.iter().position(|a| a == name) {
+            Ok(BUILTINS.len() + i)
+        } else {
+            Err(format!("law `{}` does not define `{name}`", law.name))
+        }
+    };
+    let observed = law
+        .observed
+        .iter()
+        .map(|o| Ok((o.clone(), slot(o)?)))
+        .collect::<Result<Vec<_>, String>>()?;
+    let force = [slot("F_x")?, slot("F_y")?, slot("F_z")?];
+    let mut read = Vec::new();
+    for d in &definitions {
+        d.slots(&mut read);
+    }
+    Ok(LawProgram {
+        name: law.name.clone(),
+        n_arguments,
+        definitions,
+        observed,
+        force,
+        uses_joint: read.iter().any(|s| JOINT_SLOTS.contains(s)),
+    })
+}
+
 impl Reference {
     /// The reference for `spec` with the spec's default parameter values.
     ///
@@ -295,11 +485,72 @@ impl Reference {
                 center_of_mass: vector(&b.center_of_mass)?,
             });
         }
+        if let Some(b) = KINEMATIC_BUILTINS.iter().find(|b| !BUILTINS.contains(b)) {
+            return Err(format!("the reference does not know the built-in `{b}`"));
+        }
+        let laws = spec
+            .force_laws
+            .iter()
+            .map(|law| compile_law(spec, law))
+            .collect::<Result<Vec<_>, String>>()?;
+        let mut forces = Vec::new();
+        for f in &spec.forces {
+            let first = &spec.force_laws[f.laws[0]];
+            let arguments = first
+                .arguments
+                .iter()
+                .map(|a| {
+                    let text = f.arguments.get(a).ok_or_else(|| {
+                        format!("force `{}` does not give the argument `{a}`", f.name)
+                    })?;
+                    match text.trim().parse::<f64>() {
+                        Ok(x) => Ok(Argument::Number(x)),
+                        Err(_) => parameter(text.trim()).map(Argument::Parameter),
+                    }
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            for &l in &f.laws {
+                if spec.force_laws[l].arguments != first.arguments {
+                    return Err(format!(
+                        "force `{}`: the options of its selector take different arguments",
+                        f.name
+                    ));
+                }
+                if laws[l].uses_joint && spec.frames[f.frame].rotations.len() != 1 {
+                    return Err(format!(
+                        "force `{}`: law `{}` reads the joint angle or rate, but frame `{}` has {} rotations (exactly 1 needed)",
+                        f.name,
+                        laws[l].name,
+                        spec.frames[f.frame].name,
+                        spec.frames[f.frame].rotations.len()
+                    ));
+                }
+            }
+            let selector = match &f.selector {
+                None => None,
+                Some(s) => Some(
+                    spec.selectors
+                        .iter()
+                        .position(|x| &x.name == s)
+                        .ok_or_else(|| format!("force `{}`: unknown selector `{s}`", f.name))?,
+                ),
+            };
+            forces.push(ForceDef {
+                name: f.name.clone(),
+                frame: f.frame,
+                point: vector(&f.point)?,
+                selector,
+                laws: f.laws.clone(),
+                arguments,
+            });
+        }
         Ok(Reference {
             spec: spec.clone(),
             values: spec.parameters.iter().map(|p| p.value).collect(),
             frames,
             bodies,
+            laws,
+            forces,
         })
     }
 
@@ -748,6 +999,208 @@ impl Reference {
         self.point_jacobian(frame, point, q, u).transpose() * Vector3::from(force_earth)
     }
 
+    // ------------------------------------------------- the spec's own forces
+
+    /// Every frame's pose and motion at one state.
+    pub fn frame_motions(&self, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64]) -> Vec<FrameMotion> {
+        self.check_sizes(q, Some(qd), u, Some(ud));
+        self.frame_states(&Args { q, qd, u, ud })
+            .iter()
+            .map(|s| FrameMotion {
+                rotation: Matrix3::from_fn(|i, j| s.rot[i][j]),
+                origin: s.origin,
+                velocity_local: mat_t_vec(&s.rot, &s.velocity),
+                omega: s.omega,
+            })
+            .collect()
+    }
+
+    /// Every body's centre of mass, earth coordinates, in the spec's order.
+    pub fn centers_of_mass(&self, q: &[f64], u: &[f64]) -> Vec<[f64; 3]> {
+        let poses = self.poses(q, u);
+        let x = Args {
+            q,
+            qd: &vec![0.0; self.n()],
+            u,
+            ud: &vec![0.0; self.m()],
+        };
+        self.bodies
+            .iter()
+            .map(|b| {
+                let p: V3<f64> = std::array::from_fn(|i| self.value(&b.center_of_mass[i], &x));
+                poses[b.frame].point_position(&p)
+            })
+            .collect()
+    }
+
+    /// The generalized momenta `dL/dqd`, by forward-mode AD.
+    pub fn momenta(&self, q: &[f64], qd: &[f64], u: &[f64], ud: &[f64]) -> DVector<f64> {
+        self.check_sizes(q, Some(qd), u, Some(ud));
+        num_dual::gradient(
+            |qd: DVector<DualDVec64>| {
+                let q = f64_slice::<DualDVec64>(q);
+                let u = f64_slice::<DualDVec64>(u);
+                let ud = f64_slice::<DualDVec64>(ud);
+                self.lagrangian_of(&Args {
+                    q: &q,
+                    qd: qd.as_slice(),
+                    u: &u,
+                    ud: &ud,
+                })
+            },
+            &DVector::from_column_slice(qd),
+        )
+        .1
+    }
+
+    /// Names of the applied forces, in the spec's order.
+    pub fn force_names(&self) -> Vec<&str> {
+        self.forces.iter().map(|f| f.name.as_str()).collect()
+    }
+
+    /// Evaluate law option `option` of applied force `force` with the
+    /// built-ins `builtins` (in the order `v_x, v_y, v_z, vj_x, vj_y, vj_z,
+    /// vp_x, vp_y, vp_z, joint_angle, joint_rate`), for any dual number: the
+    /// force in the frame's axes and the observed values, in the order of
+    /// the law's `observed`.
+    pub fn law_force<T: DualNum<Primitive = f64>>(
+        &self,
+        force: usize,
+        option: usize,
+        builtins: &[T; 11],
+    ) -> ([T; 3], Vec<T>) {
+        let f = &self.forces[force];
+        let law = &self.laws[f.laws[option]];
+        let mut table: Vec<T> = builtins.to_vec();
+        table.extend(f.arguments.iter().map(|a| match *a {
+            Argument::Number(x) => T::from(x),
+            Argument::Parameter(i) => T::from(self.values[i]),
+        }));
+        debug_assert_eq!(table.len(), BUILTINS.len() + law.n_arguments);
+        table.extend(self.values.iter().map(|&v| T::from(v)));
+        for d in &law.definitions {
+            let value = d.eval(&table);
+            table.push(value);
+        }
+        (
+            law.force.map(|s| table[s].clone()),
+            law.observed
+                .iter()
+                .map(|(_, s)| table[*s].clone())
+                .collect(),
+        )
+    }
+
+    /// The kinematic built-ins at applied force `force`, from the reference's
+    /// own kinematics: `v` from the angular velocities walked down the frame
+    /// tree, `vj` from the AD Jacobian of the point's position with respect
+    /// to the frame's own angles, `vp` the parent origin's velocity; all
+    /// rotated into the frame's axes.
+    fn builtins_at(
+        &self,
+        force: usize,
+        states: &[FrameState<f64>],
+        jac: &DMatrix<f64>,
+        x: &Args<f64>,
+    ) -> Builtins {
+        let f = &self.forces[force];
+        let fs = &states[f.frame];
+        let p: V3<f64> = std::array::from_fn(|i| self.value(&f.point[i], x));
+        let v = fs.point_velocity(&p, &[0.0; 3]);
+        let n = self.n();
+        let mut angles: Vec<Symbol> = Vec::new();
+        for &(_, a) in &self.frames[f.frame].rotations {
+            if !angles.contains(&a) {
+                angles.push(a);
+            }
+        }
+        let mut vj = [0.0; 3];
+        for a in angles {
+            let (column, rate) = match a {
+                Symbol::Coordinate(i) => (i, x.qd[i]),
+                Symbol::Input(i) => (n + i, x.ud[i]),
+                Symbol::Parameter(_) => continue,
+            };
+            for (k, vjk) in vj.iter_mut().enumerate() {
+                *vjk += jac[(k, column)] * rate;
+            }
+        }
+        let vp = self.frames[f.frame]
+            .parent
+            .map_or([0.0; 3], |pi| states[pi].velocity);
+        let rotations = &self.frames[f.frame].rotations;
+        let joint = (rotations.len() == 1).then(|| {
+            let a = rotations[0].1;
+            (self.symbol_value(a, x), self.symbol_rate(a, x))
+        });
+        Builtins {
+            v: mat_t_vec(&fs.rot, &v),
+            vj: mat_t_vec(&fs.rot, &vj),
+            vp: mat_t_vec(&fs.rot, &vp),
+            joint,
+        }
+    }
+
+    /// Every applied force of the spec evaluated from its law, with
+    /// `options[s]` the chosen option of selector `s` (in the spec's order of
+    /// selectors, each an index into its options), and the generalized forces
+    /// `Q_k = sum F . d r / d q_k`.
+    ///
+    /// # Panics
+    /// If a slice or `options` has the wrong length, or an option is out of range.
+    pub fn applied_forces(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        u: &[f64],
+        ud: &[f64],
+        options: &[usize],
+    ) -> AppliedForces {
+        self.check_sizes(q, Some(qd), u, Some(ud));
+        assert_eq!(
+            options.len(),
+            self.spec.selectors.len(),
+            "one option per selector"
+        );
+        let x = Args { q, qd, u, ud };
+        let states = self.frame_states(&x);
+        let n = self.n();
+        let mut q_forces = DVector::zeros(n);
+        let mut forces = Vec::new();
+        for (k, f) in self.forces.iter().enumerate() {
+            let option = f.selector.map_or(0, |s| options[s]);
+            assert!(
+                option < f.laws.len(),
+                "option {option} of the selector of force `{}` is out of range",
+                f.name
+            );
+            let p: V3<f64> = std::array::from_fn(|i| self.value(&f.point[i], &x));
+            let jac = self.position_jacobian(f.frame, p, q, u);
+            let builtins = self.builtins_at(k, &states, &jac, &x);
+            let (local, observed) = self.law_force::<f64>(k, option, &builtins.slots());
+            let fs = &states[f.frame];
+            let earth = mat_vec(&fs.rot, &local);
+            q_forces += jac.columns(0, n).transpose() * Vector3::from(earth);
+            let law = &self.laws[f.laws[option]];
+            forces.push(AppliedForce {
+                name: f.name.clone(),
+                law: law.name.clone(),
+                force_local: local,
+                force: earth,
+                position: fs.point_position(&p),
+                velocity: fs.point_velocity(&p, &[0.0; 3]),
+                observed: law
+                    .observed
+                    .iter()
+                    .map(|(name, _)| name.clone())
+                    .zip(observed)
+                    .collect(),
+                builtins,
+            });
+        }
+        AppliedForces { q_forces, forces }
+    }
+
     // ------------------------------------------------------- boxfish forces
 
     /// The boxfish's fluid forces, written by hand from docs/model.md sections 2
@@ -962,6 +1415,7 @@ fn atan_folded(num: f64, den: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::{PI, TAU};
 
     /// SplitMix64: a deterministic generator so failures reproduce.
     struct Rng(u64);
@@ -1577,5 +2031,113 @@ mod tests {
             );
         }
         assert!(f.q_forces.iter().all(|x| x.is_finite()));
+    }
+
+    /// The spec's force laws evaluated by the reference give the boxfish's
+    /// fluid forces written by hand, under both fin laws (the zero-default
+    /// heave drag and tail offset switched on, so that every line counts).
+    #[test]
+    fn spec_laws_give_the_hand_written_boxfish_forces() {
+        let mut r = boxfish();
+        for (name, value) in [("S_z", 0.012), ("C_Dz", 0.4), ("d", 0.01)] {
+            r.set_parameter(name, value).unwrap();
+        }
+        let mut rng = Rng(12);
+        for _ in 0..20 {
+            let (q, qd, u, ud) = boxfish_state(&mut rng);
+            for (option, law) in [(0, FinLaw::QuasiSteady), (1, FinLaw::Paper)] {
+                let spec = r.applied_forces(&q, &qd, &u, &ud, &[option]);
+                let hand = r.boxfish_forces(&q, &qd, &u, &ud, law);
+                let what = format!("{law:?}");
+                assert_close(
+                    spec.q_forces.as_slice(),
+                    hand.q_forces.as_slice(),
+                    1e-13,
+                    &what,
+                );
+                assert_eq!(r.force_names(), ["L", "R", "T", "body"]);
+                for (i, fin) in hand.fins.iter().enumerate() {
+                    let f = &spec.forces[i];
+                    assert_eq!(f.law, ["quasi-steady", "paper"][option]);
+                    assert_close(&f.force, &fin.force, 1e-13, &what);
+                    assert_close(&f.position, &fin.position, 1e-14, &what);
+                    assert_close(&f.velocity, &fin.velocity, 1e-14, &what);
+                    let value = |o: &str| f.observed.iter().find(|x| x.0 == o).unwrap().1;
+                    let d = (value("alpha") - fin.alpha + PI).rem_euclid(TAU) - PI;
+                    assert!(
+                        d.abs() < 1e-13,
+                        "{what} alpha {} vs {}",
+                        value("alpha"),
+                        fin.alpha
+                    );
+                    assert!((value("speed") - fin.speed).abs() < 1e-14 * fin.speed.max(1.0));
+                }
+                assert_close(&spec.forces[3].force, &hand.body_drag, 1e-14, &what);
+                assert!(hand.body_drag[2] != 0.0, "heave drag switched on");
+            }
+        }
+    }
+
+    /// The kinematic built-ins against the hand-written kinematics of the
+    /// tail (docs/model.md 2): `vj = H^T (w x H cp)`, `vp` the body C.M.'s velocity,
+    /// all in the tail's axes; the body's drag point is its origin, so its own
+    /// rotation moves it not at all (`vj = 0`), and its parent is the earth.
+    #[test]
+    fn builtins_are_the_hand_written_kinematics() {
+        let r = boxfish();
+        let mut rng = Rng(13);
+        for _ in 0..20 {
+            let (q, qd, u, ud) = boxfish_state(&mut rng);
+            let f = r.applied_forces(&q, &qd, &u, &ud, &[0]);
+            let rot = rz(q[5]) * ry(q[4]) * rx(q[3]);
+            let h = rz(u[2]);
+            let cp = Vector3::new(-r.parameter("l_T").unwrap(), 0.0, 0.0);
+            let w = Vector3::z() * ud[2];
+            let vj = h.transpose() * w.cross(&(h * cp));
+            let v_b = Vector3::new(qd[0], qd[1], qd[2]);
+            let vp = (rot * h).transpose() * v_b;
+            let v = (rot * h).transpose() * Vector3::from(f.forces[2].velocity);
+            let b = f.forces[2].builtins;
+            assert_close(&b.vj, vj.as_slice(), 1e-14, "vj");
+            assert_close(&b.vp, vp.as_slice(), 1e-14, "vp");
+            assert_close(&b.v, v.as_slice(), 1e-14, "v");
+            assert_eq!(b.joint, Some((u[2], ud[2])));
+            let body = f.forces[3].builtins;
+            assert_eq!((body.vj, body.vp, body.joint), ([0.0; 3], [0.0; 3], None));
+            assert_close(&body.v, (rot.transpose() * v_b).as_slice(), 1e-14, "v body");
+        }
+    }
+
+    /// A law evaluates over dual numbers too: the derivative of the quadratic
+    /// surge drag `-1/2 rho C S v |v|` with respect to `v` is `-rho C S |v|`.
+    #[test]
+    fn law_force_is_generic_over_duals() {
+        let r = boxfish();
+        let body = r.force_names().iter().position(|n| *n == "body").unwrap();
+        let p = |n: &str| r.parameter(n).unwrap();
+        for v in [-0.7, 0.3] {
+            let mut b: [num_dual::Dual64; 11] = std::array::from_fn(|_| 0.1.into());
+            b[0] = num_dual::Dual64::from(v).derivative();
+            let (f, observed) = r.law_force(body, 0, &b);
+            assert!(observed.is_empty());
+            let k = p("rho") * p("C_Dxy") * p("S_xy");
+            assert!((f[0].re + 0.5 * k * v * v.abs()).abs() < 1e-15);
+            assert!((f[0].eps + k * v.abs()).abs() < 1e-14, "{}", f[0].eps);
+            assert_eq!((f[1].eps, f[2].eps), (0.0, 0.0));
+        }
+    }
+
+    /// Like the generator, the reference refuses a law that reads the joint
+    /// of a frame that has none (the body has three rotations).
+    #[test]
+    fn a_joint_law_needs_a_frame_with_one_rotation() {
+        let text = boxfish_model_spec::BOXFISH_SPEC.replace(
+            "\"F_x = -1/2*rho*C_Dxy*S_xy*v_x*abs(v_x)\"",
+            "\"F_x = -1/2*rho*C_Dxy*S_xy*v_x*abs(v_x)*sign(joint_rate)\"",
+        );
+        assert_ne!(text, boxfish_model_spec::BOXFISH_SPEC);
+        let spec = Spec::parse("wrong.toml", &text).unwrap();
+        let e = Reference::new(&spec).unwrap_err();
+        assert!(e.contains("exactly 1 needed"), "{e}");
     }
 }
