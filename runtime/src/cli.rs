@@ -703,7 +703,7 @@ fn verify_command(a: &VerifyArgs) -> Result<(), CliError> {
     if a.samples == 0 {
         return Err(CliError::Input("--samples must be at least 1".into()));
     }
-    let report = verify::verify(a.samples, a.seed)
+    let report = verify::verify(a.samples, a.seed, &[])
         .map_err(|e| CliError::Failed(format!("verify could not run: {e}")))?;
     print_out(&report.table())?;
     if report.passed() {

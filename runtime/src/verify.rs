@@ -1,11 +1,20 @@
-//! `boxfish verify`: the generated equations against the independent
-//! numeric reference ([`crate::reference::Reference`], automatic
-//! differentiation of the same Lagrangian and the fluid forces written a
-//! second time by hand) at random states.
+//! `boxfish verify`: the generated equations of every model against the
+//! independent numeric reference ([`crate::reference::Reference`]) at random
+//! states with randomly scaled parameters.
 //!
-//! Per term (mass matrix, forcing, generalized forces under each fin law,
-//! each fin's angle of attack and earth-frame force, ...) the report gives
-//! the largest relative error over all entries and samples, with
+//! For each model, through the [`boxfish_model::Model`] trait only, it
+//! compares with the reference evaluated from the model's spec: the
+//! Lagrangian and the momenta, the mass matrix `M`, the right-hand side
+//! `forcing + Q` and the generalized forces `Q` under every option of every
+//! selector, and per applied force its earth-frame force and the scalars its
+//! law observes (the reference evaluates the spec's force laws itself), the
+//! points the forces act at, the frames' motions and the bodies' centres of
+//! mass: every observed output of the model. For the boxfish it also
+//! compares the fluid forces with those written a second time by hand from
+//! MODEL.md section 3, which check the spec's own force-law text.
+//!
+//! Per term the report gives the largest relative error over all entries
+//! and samples, with
 //!
 //! ```text
 //! relative error = |generated - reference| / max(|reference|, scale)
@@ -13,12 +22,15 @@
 //! ```
 //!
 //! so that entries which happen to vanish are judged against the size of
-//! the whole quantity. Angles are compared modulo 2 pi.
+//! the whole quantity. The hand-written angles of attack are compared
+//! modulo 2 pi (that law folds them into (-pi, pi]).
 
+use std::collections::HashMap;
 use std::fmt::Write as _;
 
-use boxfish_generated::{boxfish as gen_boxfish, cart_arm as gen_cart};
+use boxfish_model::{Model, ModelInfo, Point};
 use boxfish_model_spec::Spec;
+use nalgebra::DMatrix;
 
 use crate::reference::{self, Reference};
 
@@ -34,7 +46,7 @@ pub const PARAMETER_FACTOR: (f64, f64) = (0.8, 1.2);
 /// One compared quantity.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TermReport {
-    /// `boxfish` or `cart_arm`.
+    /// The model's name.
     pub model: &'static str,
     pub term: String,
     /// Entries per sample.
@@ -54,11 +66,26 @@ impl TermReport {
     }
 }
 
+/// The worst term of one model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSummary {
+    pub model: &'static str,
+    /// Number of terms compared.
+    pub terms: usize,
+    /// Number of them beyond [`TOLERANCE`].
+    pub failed: usize,
+    /// The largest relative error of any of its terms, and that term.
+    pub worst_relative_error: f64,
+    pub worst_term: String,
+}
+
 /// Everything `verify` compared.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
     pub samples: usize,
     pub seed: u64,
+    /// The models compared, in order.
+    pub models: Vec<&'static str>,
     pub terms: Vec<TermReport>,
 }
 
@@ -68,23 +95,56 @@ impl Report {
         self.terms.iter().all(TermReport::passed)
     }
 
+    /// The terms of one model.
+    pub fn model_terms<'a>(&'a self, model: &'a str) -> impl Iterator<Item = &'a TermReport> {
+        self.terms.iter().filter(move |t| t.model == model)
+    }
+
+    /// Per model: how many terms, how many failed, the worst.
+    pub fn summaries(&self) -> Vec<ModelSummary> {
+        self.models
+            .iter()
+            .map(|&model| {
+                let mut s = ModelSummary {
+                    model,
+                    terms: 0,
+                    failed: 0,
+                    worst_relative_error: 0.0,
+                    worst_term: "-".into(),
+                };
+                for t in self.model_terms(model) {
+                    s.terms += 1;
+                    s.failed += usize::from(!t.passed());
+                    if t.max_relative_error > s.worst_relative_error || s.worst_term == "-" {
+                        s.worst_relative_error = t.max_relative_error;
+                        s.worst_term = t.term.clone();
+                    }
+                }
+                s
+            })
+            .collect()
+    }
+
     /// The table `boxfish verify` prints.
     pub fn table(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "Generated equations vs the numeric Euler-Lagrange reference (automatic differentiation, forces by hand)."
+            "Generated equations vs the numeric Euler-Lagrange reference (automatic differentiation of the spec's Lagrangian,\n\
+             applied forces from the spec's force laws evaluated by the reference; the boxfish's fluid forces also written by hand)."
         );
         let _ = writeln!(
             s,
-            "{} random states (seed {}): |pitch| < 80 deg, other angles in [-180, 180] deg, positions, rates and joint angles in [-1, 1],\n\
-             joint rates in [-2, 2], joint accelerations in [-5, 5] (SI, rad); every model parameter scaled by a random factor in [{}, {}].",
+            "{} random states per model (seed {}): |pitch| < 80 deg (the middle of three root rotations), other angles in [-180, 180] deg,\n\
+             positions, rates and joint angles in [-1, 1], joint rates in [-2, 2], joint accelerations in [-5, 5] (SI, rad);\n\
+             every model parameter scaled by a random factor in [{}, {}] (one whose default is 0: the median size of the spec's other\n\
+             parameters of its dimension, so that no term is switched off); every option of every selector.",
             self.samples, self.seed, PARAMETER_FACTOR.0, PARAMETER_FACTOR.1
         );
         let _ = writeln!(
             s,
             "relative error = |generated - reference| / max(|reference|, scale), scale = the largest |reference| of the term over all samples\n\
-             (for the parameter values: of each parameter); angles compared modulo 2 pi. Tolerance {TOLERANCE:e}.\n"
+             (for the parameter values: of each parameter); hand-written angles compared modulo 2 pi. Tolerance {TOLERANCE:e}.\n"
         );
         let name_w = self
             .terms
@@ -93,15 +153,22 @@ impl Report {
             .max()
             .unwrap_or(4)
             .max(4);
+        let model_w = self
+            .models
+            .iter()
+            .map(|m| m.len())
+            .max()
+            .unwrap_or(5)
+            .max(5);
         let _ = writeln!(
             s,
-            "{:<9} {:<name_w$} {:>7} {:>10} {:>14}  {:<6} worst at",
+            "{:<model_w$} {:<name_w$} {:>7} {:>10} {:>14}  {:<6} worst at",
             "model", "term", "entries", "scale", "max rel. error", "result"
         );
         for t in &self.terms {
             let _ = writeln!(
                 s,
-                "{:<9} {:<name_w$} {:>7} {:>10.3e} {:>14.3e}  {:<6} {}",
+                "{:<model_w$} {:<name_w$} {:>7} {:>10.3e} {:>14.3e}  {:<6} {}",
                 t.model,
                 t.term,
                 t.entries,
@@ -115,12 +182,30 @@ impl Report {
                 }
             );
         }
+        let _ = writeln!(
+            s,
+            "\n{:<model_w$} {:>5} {:>6} {:>16}  {:<6} worst term",
+            "model", "terms", "failed", "worst rel. error", "result"
+        );
+        for m in self.summaries() {
+            let _ = writeln!(
+                s,
+                "{:<model_w$} {:>5} {:>6} {:>16.3e}  {:<6} {}",
+                m.model,
+                m.terms,
+                m.failed,
+                m.worst_relative_error,
+                if m.failed == 0 { "ok" } else { "FAIL" },
+                m.worst_term
+            );
+        }
         let failed = self.terms.iter().filter(|t| !t.passed()).count();
         if failed == 0 {
             let _ = writeln!(
                 s,
-                "\nall {} terms within {TOLERANCE:e}: PASS",
-                self.terms.len()
+                "\nall {} terms of {} model(s) within {TOLERANCE:e}: PASS",
+                self.terms.len(),
+                self.models.len()
             );
         } else {
             let _ = writeln!(
@@ -153,10 +238,6 @@ impl Rng {
     /// Uniform in `[lo, hi)`.
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn array<const K: usize>(&mut self, lo: f64, hi: f64) -> [f64; K] {
-        std::array::from_fn(|_| self.uniform(lo, hi))
     }
 }
 
@@ -266,9 +347,12 @@ impl Term {
     }
 }
 
-fn names(prefix: &str, parts: &[&str]) -> Vec<String> {
-    parts.iter().map(|p| format!("{prefix}{p}")).collect()
+fn vector_names(prefix: &str, axes: [&str; 3]) -> Vec<String> {
+    axes.iter().map(|a| format!("{prefix}_{a}")).collect()
 }
+
+const EARTH_AXES: [&str; 3] = ["X", "Y", "Z"];
+const OWN_AXES: [&str; 3] = ["x", "y", "z"];
 
 fn matrix_names(prefix: &str, rows: &[&str]) -> Vec<String> {
     let mut v = Vec::new();
@@ -280,12 +364,8 @@ fn matrix_names(prefix: &str, rows: &[&str]) -> Vec<String> {
     v
 }
 
-fn flatten<const K: usize>(m: &[[f64; K]; K]) -> Vec<f64> {
-    m.iter().flat_map(|r| r.iter().copied()).collect()
-}
-
 /// Row-major entries of a reference matrix.
-fn flatten_ref(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+fn flatten_ref(m: &DMatrix<f64>) -> Vec<f64> {
     let mut v = Vec::with_capacity(m.len());
     for i in 0..m.nrows() {
         for j in 0..m.ncols() {
@@ -295,255 +375,664 @@ fn flatten_ref(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
     v
 }
 
-/// Compare at `samples` random states drawn from `seed`.
-pub fn verify(samples: usize, seed: u64) -> Result<Report, String> {
+/// The terms of one model, by name, in the order of the table.
+struct Terms {
+    list: Vec<Term>,
+    index: HashMap<String, usize>,
+}
+
+impl Terms {
+    fn add(&mut self, term: Term) {
+        self.index.insert(term.name.clone(), self.list.len());
+        self.list.push(term);
+    }
+
+    fn push(&mut self, name: &str, generated: &[f64], reference: &[f64]) -> Result<(), String> {
+        let i = *self
+            .index
+            .get(name)
+            .ok_or_else(|| format!("verify has no term `{name}`"))?;
+        self.list[i].push(generated, reference)
+    }
+}
+
+/// One choice of every selector's option.
+struct Config {
+    /// `fin_law = paper`, empty for a model without selectors.
+    label: String,
+    options: Vec<usize>,
+    /// The selector this configuration moves off its default, if any.
+    varied: Option<usize>,
+}
+
+impl Config {
+    fn name(&self, base: &str) -> String {
+        if self.label.is_empty() {
+            base.to_string()
+        } else {
+            format!("{base} ({})", self.label)
+        }
+    }
+}
+
+/// The spec a generated model was built from, parsed.
+pub fn model_spec(name: &str) -> Result<Spec, String> {
+    let texts = boxfish_generated::TEXTS
+        .iter()
+        .find(|t| t.name == name)
+        .ok_or_else(|| {
+            format!(
+                "no generated model `{name}` (models: {})",
+                boxfish_generated::MODEL_NAMES.join(", ")
+            )
+        })?;
+    Spec::parse(texts.spec_path, texts.spec).map_err(|e| e.to_string())
+}
+
+/// Compare the generated models `models` (every model when empty) with the
+/// reference at `samples` random states drawn from `seed`. Each model draws
+/// its states from `seed` afresh, so one model's figures do not depend on
+/// which others run.
+pub fn verify(samples: usize, seed: u64, models: &[&str]) -> Result<Report, String> {
+    let names: Vec<&str> = if models.is_empty() {
+        boxfish_generated::MODEL_NAMES.to_vec()
+    } else {
+        models.to_vec()
+    };
+    let mut report = Report {
+        samples,
+        seed,
+        models: Vec::new(),
+        terms: Vec::new(),
+    };
+    for name in names {
+        let model = boxfish_generated::new_model(name).ok_or_else(|| {
+            format!(
+                "unknown model `{name}` (models: {})",
+                boxfish_generated::MODEL_NAMES.join(", ")
+            )
+        })?;
+        let spec = model_spec(name)?;
+        let r = verify_against(model.as_ref(), &spec, samples, seed)?;
+        report.models.extend(r.models);
+        report.terms.extend(r.terms);
+    }
+    Ok(report)
+}
+
+/// Compare one generated model with the reference built from `spec`: its
+/// own spec normally, a deliberately wrong one in the tests that show a
+/// wrong law fails.
+pub fn verify_against(
+    model: &dyn Model,
+    spec: &Spec,
+    samples: usize,
+    seed: u64,
+) -> Result<Report, String> {
     if samples == 0 {
         return Err("`--samples` must be at least 1".into());
     }
+    let info = model.info();
+    let base = Reference::new(spec).map_err(|e| format!("{}: {e}", info.name))?;
+    check_same_model(model, spec)?;
+    let (n, m) = (info.n(), info.m());
     let mut rng = Rng::new(seed);
-    let mut terms = boxfish_terms(samples, &mut rng)?;
-    terms.extend(cart_arm_terms(samples, &mut rng)?);
+    let sizes = typical_sizes(spec);
+
+    // Every option of every selector: the defaults, then each selector moved
+    // to each of its other options in turn (a force's law depends on its own
+    // selector only, so this reaches every law of every force).
+    let defaults = vec![0; info.selectors.len()];
+    let mut configs = vec![Config {
+        label: info
+            .selectors
+            .iter()
+            .map(|s| format!("{} = {}", s.name, s.options[0]))
+            .collect::<Vec<_>>()
+            .join(", "),
+        options: defaults.clone(),
+        varied: None,
+    }];
+    for (si, s) in info.selectors.iter().enumerate() {
+        for (oi, o) in s.options.iter().enumerate().skip(1) {
+            let mut options = defaults.clone();
+            options[si] = oi;
+            configs.push(Config {
+                label: format!("{} = {o}", s.name),
+                options,
+                varied: Some(si),
+            });
+        }
+    }
+    let force_selector: Vec<Option<usize>> = spec
+        .forces
+        .iter()
+        .map(|f| {
+            f.selector
+                .as_ref()
+                .and_then(|s| spec.selectors.iter().position(|x| &x.name == s))
+        })
+        .collect();
+    let hand = HandTerms::new(model, spec)?;
+
+    // The terms, in the order of the table.
+    let mut terms = Terms {
+        list: Vec::new(),
+        index: HashMap::new(),
+    };
+    let name = info.name;
+    let new = |t: &str, entries: Vec<String>| Term::new(name, t, entries);
+    let coords = info.coordinates;
+    terms.add(
+        new(
+            "parameter defaults",
+            info.parameters.iter().map(|p| p.name.to_string()).collect(),
+        )
+        .per_entry(),
+    );
+    terms.add(new("L (Lagrangian)", vec!["L".into()]));
+    terms.add(new(
+        "p = dL/dqd (momenta)",
+        coords.iter().map(|c| format!("p_{c}")).collect(),
+    ));
+    terms.add(new("M (mass matrix)", matrix_names("M", coords)));
+    for c in &configs {
+        terms.add(new(
+            &c.name("rhs = forcing + Q"),
+            coords.iter().map(|c| format!("rhs_{c}")).collect(),
+        ));
+        terms.add(new(
+            &c.name("Q"),
+            coords.iter().map(|c| format!("Q_{c}")).collect(),
+        ));
+    }
+    let mut observed_names: Vec<String> = vec!["Q".into()];
+    for f in &spec.forces {
+        let fname = &f.name;
+        for &l in &f.laws {
+            let law = &spec.force_laws[l];
+            terms.add(new(
+                &format!("F_{fname} {}", law.name),
+                vector_names(&format!("F_{fname}"), EARTH_AXES),
+            ));
+            for o in &law.observed {
+                terms.add(new(
+                    &format!("{o}_{fname} {}", law.name),
+                    vec![format!("{o}_{fname}")],
+                ));
+            }
+        }
+        observed_names.push(format!("F_{fname}"));
+        observed_names.push(format!("r_{fname}"));
+        observed_names.push(format!("v_{fname}"));
+        for o in &spec.force_laws[f.laws[0]].observed {
+            observed_names.push(format!("{o}_{fname}"));
+        }
+    }
+    let per_force = |prefix: &str| -> Vec<String> {
+        spec.forces
+            .iter()
+            .flat_map(|f| vector_names(&format!("{prefix}_{}", f.name), EARTH_AXES))
+            .collect()
+    };
+    let has_forces = !spec.forces.is_empty();
+    if has_forces {
+        terms.add(new("force points r (earth)", per_force("r")));
+        terms.add(new("force points v (earth)", per_force("v")));
+    }
+    let per_frame = |prefix: &str| -> Vec<String> {
+        spec.frames
+            .iter()
+            .flat_map(|f| vector_names(&format!("{prefix}_{}", f.name), OWN_AXES))
+            .collect()
+    };
+    terms.add(new("frame velocities (own axes)", per_frame("velocity")));
+    terms.add(new(
+        "frame angular velocities (own axes)",
+        per_frame("omega"),
+    ));
+    terms.add(new(
+        "body centres of mass (earth)",
+        spec.bodies
+            .iter()
+            .flat_map(|b| vector_names(&format!("cm_{}", b.name), EARTH_AXES))
+            .collect(),
+    ));
+    for f in &spec.frames {
+        observed_names.push(format!("velocity_{}", f.name));
+        observed_names.push(format!("omega_{}", f.name));
+    }
+    for b in &spec.bodies {
+        observed_names.push(format!("cm_{}", b.name));
+    }
+    // Every observed output is compared, and nothing else is looked for.
+    for o in info.observed {
+        if !observed_names.iter().any(|x| x == o.name) {
+            return Err(format!(
+                "{name}: the observed output `{}` has no reference to compare with",
+                o.name
+            ));
+        }
+    }
+    for o in &observed_names {
+        if info.observed_offset(o).is_none() {
+            return Err(format!("{name}: the generated model observes no `{o}`"));
+        }
+    }
+    if let Some(h) = &hand {
+        h.add_terms(&mut terms, name);
+    }
+
+    let defaults_ref: Vec<f64> = info
+        .parameters
+        .iter()
+        .map(|p| base.parameter(p.name).unwrap_or(f64::NAN))
+        .collect();
+    let defaults_gen: Vec<f64> = info.parameters.iter().map(|p| p.default).collect();
+    terms.push("parameter defaults", &defaults_gen, &defaults_ref)?;
+
+    let pitch = (info.root_rotations.len() == 3).then(|| info.root_rotations[1].1);
+    for _ in 0..samples {
+        // Parameters: each scaled by its own random factor.
+        let mut generated = model.boxed();
+        let mut r = base.clone();
+        for (i, p) in info.parameters.iter().enumerate() {
+            let size = if p.default != 0.0 {
+                p.default
+            } else {
+                sizes[i]
+            };
+            let x = size * rng.uniform(PARAMETER_FACTOR.0, PARAMETER_FACTOR.1);
+            generated.set_parameter(i, x);
+            r.set_parameter(p.name, x)?;
+        }
+        let q: Vec<f64> = (0..n)
+            .map(|i| {
+                if Some(i) == pitch {
+                    rng.uniform(-MAX_PITCH, MAX_PITCH)
+                } else if info.coordinate_units[i] == "rad" {
+                    rng.uniform(-std::f64::consts::PI, std::f64::consts::PI)
+                } else {
+                    rng.uniform(-1.0, 1.0)
+                }
+            })
+            .collect();
+        let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let u: Vec<f64> = (0..m).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let ud: Vec<f64> = (0..m).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let udd: Vec<f64> = (0..m).map(|_| rng.uniform(-5.0, 5.0)).collect();
+        let point = Point {
+            q: &q,
+            qd: &qd,
+            u: &u,
+            ud: &ud,
+            udd: &udd,
+        };
+
+        let (m_ref, f_ref) = r.dynamics(&q, &qd, &u, &ud, &udd);
+        terms.push(
+            "L (Lagrangian)",
+            &[generated.lagrangian(&point)],
+            &[r.lagrangian(&q, &qd, &u, &ud)],
+        )?;
+        let mut momenta = vec![0.0; n];
+        generated.momenta(&point, &mut momenta);
+        terms.push(
+            "p = dL/dqd (momenta)",
+            &momenta,
+            r.momenta(&q, &qd, &u, &ud).as_slice(),
+        )?;
+
+        for (ci, c) in configs.iter().enumerate() {
+            for (s, &o) in c.options.iter().enumerate() {
+                generated.set_selector(s, o);
+            }
+            let mut mass = vec![0.0; n * n];
+            let mut rhs = vec![0.0; n];
+            generated.equations_of_motion(&point, &mut mass, &mut rhs);
+            let mut out = vec![0.0; info.observed_len()];
+            generated.observe(&point, &mut out);
+            let observed = |o: &str| observed_slice(info, &out, o);
+            let forces = r.applied_forces(&q, &qd, &u, &ud, &c.options);
+            if ci == 0 {
+                terms.push("M (mass matrix)", &mass, &flatten_ref(&m_ref))?;
+            }
+            let rhs_ref = &f_ref + &forces.q_forces;
+            terms.push(&c.name("rhs = forcing + Q"), &rhs, rhs_ref.as_slice())?;
+            terms.push(&c.name("Q"), observed("Q"), forces.q_forces.as_slice())?;
+            for (fi, f) in forces.forces.iter().enumerate() {
+                if ci != 0 && force_selector[fi] != c.varied {
+                    continue;
+                }
+                let fname = &f.name;
+                terms.push(
+                    &format!("F_{fname} {}", f.law),
+                    observed(&format!("F_{fname}")),
+                    &f.force,
+                )?;
+                for (o, value) in &f.observed {
+                    terms.push(
+                        &format!("{o}_{fname} {}", f.law),
+                        observed(&format!("{o}_{fname}")),
+                        &[*value],
+                    )?;
+                }
+            }
+            if ci == 0 {
+                if has_forces {
+                    let gen_r: Vec<f64> = spec
+                        .forces
+                        .iter()
+                        .flat_map(|f| observed(&format!("r_{}", f.name)).to_vec())
+                        .collect();
+                    let gen_v: Vec<f64> = spec
+                        .forces
+                        .iter()
+                        .flat_map(|f| observed(&format!("v_{}", f.name)).to_vec())
+                        .collect();
+                    let ref_r: Vec<f64> = forces.forces.iter().flat_map(|f| f.position).collect();
+                    let ref_v: Vec<f64> = forces.forces.iter().flat_map(|f| f.velocity).collect();
+                    terms.push("force points r (earth)", &gen_r, &ref_r)?;
+                    terms.push("force points v (earth)", &gen_v, &ref_v)?;
+                }
+                let motions = r.frame_motions(&q, &qd, &u, &ud);
+                let collect = |prefix: &str| -> Vec<f64> {
+                    spec.frames
+                        .iter()
+                        .flat_map(|f| observed(&format!("{prefix}_{}", f.name)).to_vec())
+                        .collect()
+                };
+                terms.push(
+                    "frame velocities (own axes)",
+                    &collect("velocity"),
+                    &motions
+                        .iter()
+                        .flat_map(|x| x.velocity_local)
+                        .collect::<Vec<_>>(),
+                )?;
+                terms.push(
+                    "frame angular velocities (own axes)",
+                    &collect("omega"),
+                    &motions.iter().flat_map(|x| x.omega).collect::<Vec<_>>(),
+                )?;
+                let gen_cm: Vec<f64> = spec
+                    .bodies
+                    .iter()
+                    .flat_map(|b| observed(&format!("cm_{}", b.name)).to_vec())
+                    .collect();
+                let ref_cm: Vec<f64> = r.centers_of_mass(&q, &u).into_iter().flatten().collect();
+                terms.push("body centres of mass (earth)", &gen_cm, &ref_cm)?;
+            }
+            if let Some(h) = &hand {
+                h.compare(&mut terms, &r, &point, c, info, &out)?;
+            }
+        }
+    }
     Ok(Report {
         samples,
         seed,
-        terms: terms.iter().map(Term::report).collect(),
+        models: vec![name],
+        terms: terms.list.iter().map(Term::report).collect(),
     })
 }
 
-fn boxfish_terms(samples: usize, rng: &mut Rng) -> Result<Vec<Term>, String> {
-    const MODEL: &str = "boxfish";
-    let base = Reference::new(&Spec::boxfish())?;
-    if base.n() != gen_boxfish::N_COORDINATES || base.m() != gen_boxfish::N_INPUTS {
-        return Err(format!(
-            "the reference has {} coordinates and {} inputs, the generated code {} and {}",
-            base.n(),
-            base.m(),
-            gen_boxfish::N_COORDINATES,
-            gen_boxfish::N_INPUTS
-        ));
+/// The observed output `name` in what [`Model::observe`] wrote (empty when
+/// the model has no such output: the term then reports the length mismatch).
+fn observed_slice<'a>(info: &ModelInfo, out: &'a [f64], name: &str) -> &'a [f64] {
+    match (
+        info.observed_offset(name),
+        info.observed.iter().find(|x| x.name == name),
+    ) {
+        (Some(at), Some(o)) => &out[at..at + o.len],
+        _ => &[],
     }
-    let coords = gen_boxfish::COORDINATES;
-    let fins = ["L", "R", "T"];
-    let xyz = ["X", "Y", "Z"];
-    let laws = [
-        (
-            gen_boxfish::FinLaw::QuasiSteady,
-            reference::FinLaw::QuasiSteady,
-        ),
-        (gen_boxfish::FinLaw::Paper, reference::FinLaw::Paper),
-    ];
+}
 
-    let param_names: Vec<String> = gen_boxfish::PARAMETER_NAMES
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let mut t_params = Term::new(MODEL, "parameter defaults", param_names).per_entry();
-    let mut t_mass = Term::new(MODEL, "M (mass matrix)", matrix_names("M", &coords));
-    let mut t_forcing = Term::new(MODEL, "forcing", names("f_", &coords));
-    let mut t_pos = Term::new(
-        MODEL,
-        "fin C.P. positions",
-        fin_vector_names("r", &fins, &xyz),
-    );
-    let mut t_vel = Term::new(
-        MODEL,
-        "fin C.P. velocities",
-        fin_vector_names("v", &fins, &xyz),
-    );
-    let mut per_law: Vec<Vec<Term>> = Vec::new();
-    for (law, _) in &laws {
-        let l = law.name();
-        let mut v = vec![Term::new(MODEL, format!("Q {l}"), names("Q_", &coords))];
-        for f in fins {
-            v.push(Term::new(MODEL, format!("alpha_{f} {l}"), vec![format!("alpha_{f}")]).angle());
+/// The generated model and the spec name the same things in the same order.
+fn check_same_model(model: &dyn Model, spec: &Spec) -> Result<(), String> {
+    let info = model.info();
+    let differ = |what: &str, generated: Vec<&str>, from_spec: Vec<&str>| {
+        if generated == from_spec {
+            Ok(())
+        } else {
+            Err(format!(
+                "{}: the generated model's {what} are {generated:?}, the spec's {from_spec:?}",
+                info.name
+            ))
         }
-        for f in fins {
-            v.push(Term::new(
-                MODEL,
-                format!("F_{f} {l}"),
-                names(&format!("F_{f}_"), &xyz),
-            ));
-        }
-        v.push(Term::new(
-            MODEL,
-            format!("fin speeds {l}"),
-            names("speed_", &fins),
-        ));
-        v.push(Term::new(
-            MODEL,
-            format!("F_body {l}"),
-            names("F_body_", &xyz),
-        ));
-        per_law.push(v);
+    };
+    differ(
+        "coordinates",
+        info.coordinates.to_vec(),
+        spec.coordinates.iter().map(|v| v.name.as_str()).collect(),
+    )?;
+    differ(
+        "inputs",
+        info.inputs.to_vec(),
+        spec.inputs.iter().map(|v| v.name.as_str()).collect(),
+    )?;
+    differ(
+        "parameters",
+        info.parameters.iter().map(|p| p.name).collect(),
+        spec.parameters.iter().map(|p| p.name.as_str()).collect(),
+    )?;
+    differ(
+        "frames",
+        info.frames.to_vec(),
+        spec.frames.iter().map(|f| f.name.as_str()).collect(),
+    )?;
+    differ(
+        "bodies",
+        info.bodies.to_vec(),
+        spec.bodies.iter().map(|b| b.name.as_str()).collect(),
+    )?;
+    differ(
+        "selectors",
+        info.selectors.iter().map(|s| s.name).collect(),
+        spec.selectors.iter().map(|s| s.name.as_str()).collect(),
+    )?;
+    for (g, s) in info.selectors.iter().zip(&spec.selectors) {
+        differ(
+            &format!("options of `{}`", s.name),
+            g.options.to_vec(),
+            s.options.iter().map(String::as_str).collect(),
+        )?;
     }
+    Ok(())
+}
 
-    let defaults = gen_boxfish::Parameters::default();
-    let ref_defaults: Vec<f64> = gen_boxfish::PARAMETER_NAMES
+/// What each parameter is scaled from: its default, or, for a default of
+/// 0 (a term switched off, such as the boxfish's heave drag), the median size
+/// of the spec's nonzero parameters of the same dimension (0 when there is
+/// none), so that the term the parameter switches off is compared too.
+fn typical_sizes(spec: &Spec) -> Vec<f64> {
+    spec.parameters
         .iter()
-        .map(|n| {
-            base.parameter(n)
-                .ok_or_else(|| format!("the boxfish spec has no parameter `{n}`"))
+        .map(|p| {
+            if p.value != 0.0 {
+                return p.value;
+            }
+            let mut same: Vec<f64> = spec
+                .parameters
+                .iter()
+                .filter(|o| o.dimension == p.dimension && o.value != 0.0)
+                .map(|o| o.value.abs())
+                .collect();
+            same.sort_by(f64::total_cmp);
+            same.get(same.len() / 2).copied().unwrap_or(0.0)
         })
-        .collect::<Result<_, _>>()?;
-    t_params.push(&defaults.values(), &ref_defaults)?;
-
-    for _ in 0..samples {
-        // Parameters: each scaled by its own random factor.
-        let mut p = defaults;
-        let mut r = base.clone();
-        for (name, v) in gen_boxfish::PARAMETER_NAMES.iter().zip(defaults.values()) {
-            let x = v * rng.uniform(PARAMETER_FACTOR.0, PARAMETER_FACTOR.1);
-            p.set(name, x)?;
-            r.set_parameter(name, x)?;
-        }
-        let mut q: [f64; 6] = rng.array(-1.0, 1.0);
-        q[3] = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
-        q[4] = rng.uniform(-MAX_PITCH, MAX_PITCH);
-        q[5] = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
-        let qd: [f64; 6] = rng.array(-1.0, 1.0);
-        let u: [f64; 3] = rng.array(-1.0, 1.0);
-        let ud: [f64; 3] = rng.array(-2.0, 2.0);
-        let udd: [f64; 3] = rng.array(-5.0, 5.0);
-
-        let (m_ref, f_ref) = r.dynamics(&q, &qd, &u, &ud, &udd);
-        t_mass.push(
-            &flatten(&gen_boxfish::mass_matrix(&q, &u, &p)),
-            &flatten_ref(&m_ref),
-        )?;
-        t_forcing.push(
-            &gen_boxfish::forcing(&q, &qd, &u, &ud, &udd, &p),
-            f_ref.as_slice(),
-        )?;
-
-        for ((law, ref_law), t) in laws.iter().zip(per_law.iter_mut()) {
-            let laws = gen_boxfish::Laws { fin_law: *law };
-            let g = gen_boxfish::generalized_forces(&q, &qd, &u, &ud, &p, &laws);
-            let o = gen_boxfish::observe(&q, &qd, &u, &ud, &p, &laws);
-            let f = r.boxfish_forces(&q, &qd, &u, &ud, *ref_law);
-            t[0].push(&g, f.q_forces.as_slice())?;
-            let alphas = [o.alpha_L, o.alpha_R, o.alpha_T];
-            let forces = [o.F_L, o.F_R, o.F_T];
-            for i in 0..3 {
-                t[1 + i].push(&[alphas[i]], &[f.fins[i].alpha])?;
-                t[4 + i].push(&forces[i], &f.fins[i].force)?;
-            }
-            t[7].push(&[o.speed_L, o.speed_R, o.speed_T], &f.fins.map(|x| x.speed))?;
-            t[8].push(&o.F_body, &f.body_drag)?;
-            if *law == gen_boxfish::FinLaw::QuasiSteady {
-                let gp: Vec<f64> = [o.r_L, o.r_R, o.r_T].concat();
-                let rp: Vec<f64> = f.fins.iter().flat_map(|x| x.position).collect();
-                t_pos.push(&gp, &rp)?;
-                let gv: Vec<f64> = [o.v_L, o.v_R, o.v_T].concat();
-                let rv: Vec<f64> = f.fins.iter().flat_map(|x| x.velocity).collect();
-                t_vel.push(&gv, &rv)?;
-            }
-        }
-    }
-    let mut out = vec![t_params, t_mass, t_forcing, t_pos, t_vel];
-    for v in per_law {
-        out.extend(v);
-    }
-    Ok(out)
+        .collect()
 }
 
-fn fin_vector_names(prefix: &str, fins: &[&str], axes: &[&str]) -> Vec<String> {
-    let mut v = Vec::new();
-    for f in fins {
-        for a in axes {
-            v.push(format!("{prefix}_{f}_{a}"));
-        }
-    }
-    v
+/// The boxfish's fluid forces written by hand ([`Reference::boxfish_forces`])
+/// against the generated ones, under each fin law.
+struct HandTerms {
+    /// Index of the `fin_law` selector.
+    selector: usize,
+    /// Option index of each law.
+    laws: Vec<(usize, reference::FinLaw)>,
 }
 
-/// The cart-arm: M, forcing, and Q of its linear damping `F = -k_d v` at each
-/// force's point (in the cart's coordinates; an isotropic damping gives the
-/// same `-k_d v` in earth coordinates).
-fn cart_arm_terms(samples: usize, rng: &mut Rng) -> Result<Vec<Term>, String> {
-    const MODEL: &str = "cart_arm";
-    let spec = Spec::cart_arm();
-    let base = Reference::new(&spec)?;
-    if base.n() != gen_cart::N_COORDINATES || base.m() != gen_cart::N_INPUTS {
-        return Err(
-            "the cart-arm reference and generated code disagree on the number of coordinates"
-                .into(),
-        );
+const FINS: [&str; 3] = ["L", "R", "T"];
+
+impl HandTerms {
+    /// For the boxfish: its spec must have what the hand-written forces read.
+    fn new(model: &dyn Model, spec: &Spec) -> Result<Option<HandTerms>, String> {
+        let info = model.info();
+        if info.name != "boxfish" {
+            return Ok(None);
+        }
+        let forces: Vec<&str> = spec.forces.iter().map(|f| f.name.as_str()).collect();
+        let selector = info.selector("fin_law");
+        let (Some(selector), true, true) = (
+            selector,
+            forces == ["L", "R", "T", "body"],
+            (info.n(), info.m()) == (6, 3),
+        ) else {
+            return Err(
+                "boxfish: the hand-written fluid forces need 6 coordinates, 3 inputs, the forces L, R, T, body and the selector fin_law"
+                    .into(),
+            );
+        };
+        let mut laws = Vec::new();
+        for (i, o) in info.selectors[selector].options.iter().enumerate() {
+            match *o {
+                "quasi-steady" => laws.push((i, reference::FinLaw::QuasiSteady)),
+                "paper" => laws.push((i, reference::FinLaw::Paper)),
+                other => {
+                    return Err(format!(
+                        "boxfish: no hand-written fin law `{other}` to compare with"
+                    ));
+                }
+            }
+        }
+        Ok(Some(HandTerms { selector, laws }))
     }
-    let mut points = Vec::new();
-    for force in &spec.forces {
-        let law = force
-            .laws
-            .first()
-            .and_then(|&i| spec.force_laws.get(i))
-            .map(|l| l.name.as_str());
-        if law != Some("linear-damping") || force.laws.len() != 1 {
-            return Err(format!(
-                "the cart-arm force `{}` does not use the one law this check knows (linear-damping)",
-                force.name
+
+    fn law_name(law: reference::FinLaw) -> &'static str {
+        match law {
+            reference::FinLaw::QuasiSteady => "quasi-steady",
+            reference::FinLaw::Paper => "paper",
+        }
+    }
+
+    fn add_terms(&self, terms: &mut Terms, model: &'static str) {
+        let coords = ["X", "Y", "Z", "phi", "theta", "psi"];
+        let fin_vectors = |prefix: &str| -> Vec<String> {
+            FINS.iter()
+                .flat_map(|f| vector_names(&format!("{prefix}_{f}"), EARTH_AXES))
+                .collect()
+        };
+        terms.add(Term::new(
+            model,
+            "hand: fin C.P. positions",
+            fin_vectors("r"),
+        ));
+        terms.add(Term::new(
+            model,
+            "hand: fin C.P. velocities",
+            fin_vectors("v"),
+        ));
+        for &(_, law) in &self.laws {
+            let l = Self::law_name(law);
+            terms.add(Term::new(
+                model,
+                format!("hand: Q {l}"),
+                coords.iter().map(|c| format!("Q_{c}")).collect(),
+            ));
+            for f in FINS {
+                terms.add(
+                    Term::new(
+                        model,
+                        format!("hand: alpha_{f} {l}"),
+                        vec![format!("alpha_{f}")],
+                    )
+                    .angle(),
+                );
+            }
+            for f in FINS {
+                terms.add(Term::new(
+                    model,
+                    format!("hand: F_{f} {l}"),
+                    vector_names(&format!("F_{f}"), EARTH_AXES),
+                ));
+            }
+            terms.add(Term::new(
+                model,
+                format!("hand: fin speeds {l}"),
+                FINS.iter().map(|f| format!("speed_{f}")).collect(),
+            ));
+            terms.add(Term::new(
+                model,
+                format!("hand: F_body {l}"),
+                vector_names("F_body", EARTH_AXES),
             ));
         }
-        points.push((force.frame, force.point.clone()));
     }
-    let coords = gen_cart::COORDINATES;
-    let mut t_params = Term::new(
-        MODEL,
-        "parameter defaults",
-        gen_cart::PARAMETER_NAMES
+
+    fn compare(
+        &self,
+        terms: &mut Terms,
+        r: &Reference,
+        x: &Point,
+        config: &Config,
+        info: &ModelInfo,
+        out: &[f64],
+    ) -> Result<(), String> {
+        let observed = |o: &str| observed_slice(info, out, o);
+        let option = config.options[self.selector];
+        let Some(&(_, law)) = self.laws.iter().find(|(i, _)| *i == option) else {
+            return Ok(());
+        };
+        let l = Self::law_name(law);
+        let hand = r.boxfish_forces(x.q, x.qd, x.u, x.ud, law);
+        terms.push(
+            &format!("hand: Q {l}"),
+            observed("Q"),
+            hand.q_forces.as_slice(),
+        )?;
+        for (i, f) in FINS.iter().enumerate() {
+            terms.push(
+                &format!("hand: alpha_{f} {l}"),
+                observed(&format!("alpha_{f}")),
+                &[hand.fins[i].alpha],
+            )?;
+            terms.push(
+                &format!("hand: F_{f} {l}"),
+                observed(&format!("F_{f}")),
+                &hand.fins[i].force,
+            )?;
+        }
+        let speeds: Vec<f64> = FINS
             .iter()
-            .map(|s| s.to_string())
-            .collect(),
-    )
-    .per_entry();
-    let mut t_mass = Term::new(MODEL, "M (mass matrix)", matrix_names("M", &coords));
-    let mut t_forcing = Term::new(MODEL, "forcing", names("f_", &coords));
-    let mut t_q = Term::new(MODEL, "Q linear-damping", names("Q_", &coords));
-
-    let defaults = gen_cart::Parameters::default();
-    let ref_defaults: Vec<f64> = gen_cart::PARAMETER_NAMES
-        .iter()
-        .map(|n| {
-            base.parameter(n)
-                .ok_or_else(|| format!("the cart-arm spec has no parameter `{n}`"))
-        })
-        .collect::<Result<_, _>>()?;
-    t_params.push(&defaults.values(), &ref_defaults)?;
-
-    for _ in 0..samples {
-        let mut p = defaults;
-        let mut r = base.clone();
-        for (name, v) in gen_cart::PARAMETER_NAMES.iter().zip(defaults.values()) {
-            let x = v * rng.uniform(PARAMETER_FACTOR.0, PARAMETER_FACTOR.1);
-            p.set(name, x)?;
-            r.set_parameter(name, x)?;
-        }
-        let mut q: [f64; 3] = rng.array(-1.0, 1.0);
-        q[2] = rng.uniform(-std::f64::consts::PI, std::f64::consts::PI);
-        let qd: [f64; 3] = rng.array(-1.0, 1.0);
-        let u: [f64; 1] = [rng.uniform(-std::f64::consts::PI, std::f64::consts::PI)];
-        let ud: [f64; 1] = rng.array(-2.0, 2.0);
-        let udd: [f64; 1] = rng.array(-5.0, 5.0);
-
-        let (m_ref, f_ref) = r.dynamics(&q, &qd, &u, &ud, &udd);
-        t_mass.push(
-            &flatten(&gen_cart::mass_matrix(&q, &u, &p)),
-            &flatten_ref(&m_ref),
+            .flat_map(|f| observed(&format!("speed_{f}")).to_vec())
+            .collect();
+        terms.push(
+            &format!("hand: fin speeds {l}"),
+            &speeds,
+            &hand.fins.map(|f| f.speed),
         )?;
-        t_forcing.push(
-            &gen_cart::forcing(&q, &qd, &u, &ud, &udd, &p),
-            f_ref.as_slice(),
+        terms.push(
+            &format!("hand: F_body {l}"),
+            observed("F_body"),
+            &hand.body_drag,
         )?;
-
-        let k_d = r.parameter("k_d").ok_or("the cart-arm spec has no `k_d`")?;
-        let mut q_ref = nalgebra::DVector::<f64>::zeros(3);
-        for (frame, point) in &points {
-            let point = r.resolve_point(point)?;
-            let v = r.point_velocity(*frame, point, &q, &qd, &u, &ud);
-            q_ref += r.generalized_force_of(*frame, point, v.map(|x| -k_d * x), &q, &u);
+        if law == reference::FinLaw::QuasiSteady {
+            let gen_r: Vec<f64> = FINS
+                .iter()
+                .flat_map(|f| observed(&format!("r_{f}")).to_vec())
+                .collect();
+            let gen_v: Vec<f64> = FINS
+                .iter()
+                .flat_map(|f| observed(&format!("v_{f}")).to_vec())
+                .collect();
+            let ref_r: Vec<f64> = hand.fins.iter().flat_map(|f| f.position).collect();
+            let ref_v: Vec<f64> = hand.fins.iter().flat_map(|f| f.velocity).collect();
+            terms.push("hand: fin C.P. positions", &gen_r, &ref_r)?;
+            terms.push("hand: fin C.P. velocities", &gen_v, &ref_v)?;
         }
-        let g = gen_cart::generalized_forces(&q, &qd, &u, &ud, &p, &gen_cart::Laws::default());
-        t_q.push(&g, q_ref.as_slice())?;
+        Ok(())
     }
-    Ok(vec![t_params, t_mass, t_forcing, t_q])
 }
 
 #[cfg(test)]
@@ -572,12 +1061,15 @@ mod tests {
     }
 
     /// Every term compares something: a term whose reference is zero at
-    /// every sample (a check that cannot fail) would show a zero scale.
+    /// every sample (a check that cannot fail) would show a zero scale. The
+    /// test suite runs every model (`runtime/tests/verify.rs`); this is the
+    /// small one.
     #[test]
     fn a_few_samples_pass_and_exercise_every_term() {
-        let report = verify(3, 11).unwrap();
+        let report = verify(3, 11, &["cart_arm"]).unwrap();
         assert!(report.passed(), "{}", report.table());
-        assert!(report.terms.len() >= 20);
+        assert_eq!(report.models, ["cart_arm"]);
+        assert!(report.terms.len() >= 10, "{}", report.table());
         for t in &report.terms {
             assert!(
                 t.scale > 0.0,
@@ -586,7 +1078,11 @@ mod tests {
                 t.term
             );
         }
-        assert!(verify(0, 1).is_err());
+        let summary = &report.summaries()[0];
+        assert_eq!((summary.terms, summary.failed), (report.terms.len(), 0));
+        assert!(verify(0, 1, &["cart_arm"]).is_err());
+        let e = verify(1, 1, &["no_such_model"]).unwrap_err();
+        assert!(e.contains("unknown model"), "{e}");
     }
 
     #[test]

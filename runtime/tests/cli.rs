@@ -527,10 +527,14 @@ fn verify_passes() {
     for term in [
         "M (mass matrix)",
         "forcing",
-        "Q quasi-steady",
-        "Q paper",
+        "rhs = forcing + Q (fin_law = quasi-steady)",
+        "Q (fin_law = paper)",
         "alpha_T paper",
         "F_T quasi-steady",
+        "hand: Q quasi-steady",
+        "hand: alpha_T paper",
+        "F_link3 quasi-steady",
+        "F_cart linear-damping",
     ] {
         assert!(
             out.contains(term),
