@@ -61,8 +61,8 @@ const LONG_ABOUT: &str = "\
 Simulate the CPG-driven ostraciiform robot fish of \"Dynamic Modeling of an Ostraciiform Robotic Fish \
 Based on Angle of Attack Theory\": a rigid body with two pectoral fins and a tail, whose joint angles \
 follow a central pattern generator (eq. 1). The equations of motion M(q, u) qdd = f + Q are derived \
-symbolically at build time from model-spec/specs/boxfish.toml; `boxfish verify` checks them against an \
-independent numeric Euler-Lagrange reference.
+symbolically at build time from model-spec/specs/boxfish.toml; `boxfish verify` checks them, and those \
+of every other spec, against an independent numeric Euler-Lagrange reference.
 
 Without a subcommand, `boxfish` runs `boxfish simulate forward` and prints a summary.
 
@@ -137,6 +137,9 @@ pub struct VerifyArgs {
     /// Seed of the random states (the same seed gives the same states).
     #[arg(long, default_value_t = 1, value_name = "S")]
     pub seed: u64,
+    /// Check only this model (a spec of model-spec/specs); default: every model.
+    #[arg(long, value_name = "NAME")]
+    pub model: Option<String>,
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -703,7 +706,15 @@ fn verify_command(a: &VerifyArgs) -> Result<(), CliError> {
     if a.samples == 0 {
         return Err(CliError::Input("--samples must be at least 1".into()));
     }
-    let report = verify::verify(a.samples, a.seed, &[])
+    let models: Vec<&str> = match &a.model {
+        Some(name) => {
+            // An unknown name is bad input, with the same hint as elsewhere.
+            Model::new(name).map_err(CliError::Input)?;
+            vec![name.as_str()]
+        }
+        None => Vec::new(),
+    };
+    let report = verify::verify(a.samples, a.seed, &models)
         .map_err(|e| CliError::Failed(format!("verify could not run: {e}")))?;
     print_out(&report.table())?;
     if report.passed() {

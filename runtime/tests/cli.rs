@@ -526,7 +526,6 @@ fn verify_passes() {
     assert_eq!(status(&o), 0, "{out}\n{}", stderr(&o));
     for term in [
         "M (mass matrix)",
-        "forcing",
         "rhs = forcing + Q (fin_law = quasi-steady)",
         "Q (fin_law = paper)",
         "alpha_T paper",
@@ -541,8 +540,38 @@ fn verify_passes() {
             "`{term}` missing from the table:\n{out}"
         );
     }
-    assert!(out.contains("cart_arm"), "{out}");
+    // The per-model summary names every model.
+    for model in boxfish_generated::MODEL_NAMES {
+        assert!(
+            out.lines()
+                .any(|l| l.starts_with(model) && l.contains(" ok ")),
+            "{model}: {out}"
+        );
+    }
     assert!(out.contains("PASS") && !out.contains("FAIL"), "{out}");
+}
+
+#[test]
+fn verify_one_model() {
+    let d = tmp();
+    let o = boxfish(
+        &["verify", "--samples", "3", "--model", "cart_arm"],
+        d.path(),
+    );
+    let out = stdout(&o);
+    assert_eq!(status(&o), 0, "{out}\n{}", stderr(&o));
+    assert!(out.contains("F_cart linear-damping"), "{out}");
+    assert!(
+        !out.lines()
+            .any(|l| l.starts_with("boxfish") || l.starts_with("carangiform")),
+        "{out}"
+    );
+    assert!(out.contains("of 1 model(s)"), "{out}");
+    let err = assert_input_error(&boxfish(
+        &["verify", "--samples", "3", "--model", "cart_armm"],
+        d.path(),
+    ));
+    assert!(err.contains("did you mean `cart_arm`"), "{err}");
 }
 
 #[test]
