@@ -53,7 +53,12 @@ fn against_wrong_spec(model: &str, from: &str, to: &str) -> Report {
     );
     let spec = Spec::parse("wrong.toml", &texts.spec.replace(from, to)).unwrap();
     let generated = boxfish_generated::new_model(model).unwrap();
-    verify::verify_against(generated.as_ref(), &spec, 4, 2).unwrap()
+    let report = verify::verify_against(generated.as_ref(), &spec, 4, 2).unwrap();
+    println!("{model} with `{to}`:");
+    for t in report.terms.iter().filter(|t| !t.passed()) {
+        println!("  {:<45} {:.3e}", t.term, t.max_relative_error);
+    }
+    report
 }
 
 fn failed(report: &Report) -> Vec<&str> {
