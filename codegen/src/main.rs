@@ -142,6 +142,14 @@ fn run_one(spec: &Path, args: &Args, fingerprint: u64) -> Result<(), ExitCode> {
     // What no rigid body can be (docs/model.md 11) is a warning, not an
     // error: the paper's own values must still run.
     if let Ok(spec) = boxfish_model_spec::Spec::parse(&shown, &text) {
+        // The file's name is the model's name everywhere (module, --model).
+        if spec.name != stem {
+            eprintln!(
+                "error: {shown}: the spec's `[model] name` is `{}`, but the file is `{stem}.toml`; a model is named by its file: set `name = \"{stem}\"`",
+                spec.name
+            );
+            return Err(ExitCode::from(2));
+        }
         for w in &spec.warnings {
             for line in w.render().lines() {
                 eprintln!("boxfish-codegen: {line}");

@@ -11,7 +11,7 @@
 //! points the forces act at, the frames' motions and the bodies' centres of
 //! mass: every observed output of the model. For the boxfish it also
 //! compares the fluid forces with those written a second time by hand from
-//! MODEL.md section 3, which check the spec's own force-law text.
+//! docs/model.md section 3, which check the spec's own force-law text.
 //!
 //! Per term the report gives the largest relative error over all entries
 //! and samples, with
