@@ -693,7 +693,8 @@ fn simulate_help() -> String {
     s.push_str(
         "\nThe summary (--summary) holds t_final, final_state (q, qd and the CPG states), final_qdd, the solver's \
          steps, rejected_steps and evaluations, wall_time_s, metrics over the last 5 s (mean forward speed, yaw \
-         peak-to-peak, tail angle of attack range) and the scenario file text.\n\n\
+         peak-to-peak, tail angle of attack range), `steady` (the sweep's measures: settled cycle-mean speed along the path, \
+         yaw, sway, turning radius, thrust) and the scenario file text.\n\n\
          Files are written to a temporary file and renamed into place when complete. A run that fails \
          numerically writes the samples up to the failure to STEM.partial.csv, no summary, and exits with status 1.\n",
     );

@@ -555,6 +555,49 @@ pub fn metrics(samples: &[Sample]) -> Option<Metrics> {
     })
 }
 
+/// What [`crate::metrics::metrics`] measures (the sweep's columns), for
+/// the summary: the speed along the path once settled, over whole cycles.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Steady {
+    /// Cycle-mean horizontal speed of the body, m/s.
+    pub mean_speed: f64,
+    /// The same in body lengths per second, where the body length is known.
+    pub mean_speed_bl: Option<f64>,
+    /// Detrended peak-to-peak yaw, rad.
+    pub yaw_p2p: f64,
+    /// Peak-to-peak lateral displacement, m.
+    pub sway: f64,
+    /// Radius of the fitted circle, m, when the path is one.
+    pub turning_radius: Option<f64>,
+    /// Caudal fin angle of attack range, rad.
+    pub aoa_min: f64,
+    pub aoa_max: f64,
+    /// Cycle-mean thrust of the fins along the body x axis, N.
+    pub mean_thrust: f64,
+    /// Cycle-mean yaw rate, rad/s.
+    pub mean_yaw_rate: f64,
+    /// When the speed settled, s; absent if it never did in the run.
+    pub steady_from: Option<f64>,
+}
+
+impl Steady {
+    fn of(samples: &[Sample], f: f64) -> Option<Steady> {
+        let m = crate::metrics::metrics(samples, f).ok()?;
+        Some(Steady {
+            mean_speed: m.mean_speed,
+            mean_speed_bl: m.mean_speed_bl,
+            yaw_p2p: m.yaw_p2p,
+            sway: m.sway,
+            turning_radius: m.turning_radius,
+            aoa_min: m.aoa_range.0,
+            aoa_max: m.aoa_range.1,
+            mean_thrust: m.mean_thrust,
+            mean_yaw_rate: m.mean_yaw_rate,
+            steady_from: m.steady_from,
+        })
+    }
+}
+
 /// The summary file of a finished run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -575,6 +618,9 @@ pub struct Summary {
     pub evaluations: u64,
     pub wall_time_s: f64,
     pub metrics: Option<Metrics>,
+    /// The sweep's measures of the same run ([`crate::metrics`]: settled
+    /// cycle means), absent for a run shorter than one beat cycle.
+    pub steady: Option<Steady>,
     /// The scenario file that reproduces this run (`boxfish simulate FILE`).
     pub scenario_toml: String,
 }
@@ -627,6 +673,7 @@ impl Summary {
             evaluations: counts.evaluations,
             wall_time_s,
             metrics: metrics(samples),
+            steady: Steady::of(samples, crate::metrics::beat_frequency(&scenario.gait)),
             scenario_toml: scenario.to_toml(),
         })
     }
@@ -645,6 +692,15 @@ impl Summary {
                 ("yaw_peak_to_peak".into(), m.yaw_peak_to_peak),
                 ("mean_yaw_rate".into(), m.mean_yaw_rate),
                 ("path_length".into(), m.path_length),
+            ]);
+        }
+        if let Some(m) = &self.steady {
+            values.extend([
+                ("steady.mean_speed".into(), m.mean_speed),
+                ("steady.yaw_p2p".into(), m.yaw_p2p),
+                ("steady.sway".into(), m.sway),
+                ("steady.mean_thrust".into(), m.mean_thrust),
+                ("steady.mean_yaw_rate".into(), m.mean_yaw_rate),
             ]);
         }
         values
