@@ -31,7 +31,7 @@ fn real_main() -> Result<(), String> {
     if argv.get(1).map(String::as_str) == Some("--figures") {
         let dir = PathBuf::from(argv.get(2).ok_or("--figures needs a folder")?);
         let start = Instant::now();
-        let files = boxfish::figures::write_figures(&dir, true)?;
+        let files = boxfish::figures::write_figures(&dir, &boxfish::Silent)?;
         for f in &files {
             println!("{}", f.display());
         }
@@ -92,10 +92,9 @@ fn real_main() -> Result<(), String> {
         out,
         jobs,
         shard,
-        progress: true,
     };
     let start = Instant::now();
-    let report = run_sweep(&args)?;
+    let report = run_sweep(&args, &boxfish::Silent)?;
     let wall = start.elapsed().as_secs_f64();
     println!(
         "{} runs: {} ran ({} failed, {} not settled), {} already done; {wall:.3} s with {} jobs -> {}",

@@ -344,6 +344,54 @@ fn progress_bar(enabled: bool, duration: f64, what: &str) -> ProgressBar {
     pb
 }
 
+/// The library's [`boxfish::Progress`] drawn as a bar on standard error,
+/// only when it is a terminal (a log or a pipe gets nothing).
+struct TerminalProgress {
+    bar: std::sync::Mutex<ProgressBar>,
+    enabled: bool,
+}
+
+impl TerminalProgress {
+    fn new() -> Self {
+        TerminalProgress {
+            bar: std::sync::Mutex::new(ProgressBar::hidden()),
+            enabled: io::stderr().is_terminal(),
+        }
+    }
+}
+
+impl boxfish::Progress for TerminalProgress {
+    fn start(&self, what: &str, total: u64) {
+        if !self.enabled {
+            return;
+        }
+        let b = ProgressBar::with_draw_target(Some(total), indicatif::ProgressDrawTarget::stderr());
+        if let Ok(style) = ProgressStyle::with_template(&format!(
+            "{what} {{bar:40}} {{pos}}/{{len}}, {{elapsed}} elapsed, ETA {{eta}} {{msg}}"
+        )) {
+            b.set_style(style);
+        }
+        if let Ok(mut bar) = self.bar.lock() {
+            *bar = b;
+        }
+    }
+    fn advance(&self, n: u64) {
+        if let Ok(bar) = self.bar.lock() {
+            bar.inc(n);
+        }
+    }
+    fn note(&self, message: &str) {
+        if let Ok(bar) = self.bar.lock() {
+            bar.set_message(message.to_string());
+        }
+    }
+    fn finish(&self) {
+        if let Ok(bar) = self.bar.lock() {
+            bar.finish_and_clear();
+        }
+    }
+}
+
 // ----------------------------------------------------------------- simulate
 
 /// The human summary of a run.
@@ -834,9 +882,8 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         out,
         jobs,
         shard,
-        progress: io::stderr().is_terminal(),
     };
-    let report = sweep::run_sweep(&args).map_err(CliError::Failed)?;
+    let report = sweep::run_sweep(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;
     print_out(&format!(
         "sweep: {} grid points, {} ran, {} skipped (already in {}), {} failed, {} not settled\n",
         report.total,
@@ -858,7 +905,7 @@ fn figures_command(a: &FiguresArgs) -> Result<(), CliError> {
     std::fs::create_dir_all(&a.out).map_err(|e| {
         CliError::Failed(format!("cannot create the folder {}: {e}", a.out.display()))
     })?;
-    let files = boxfish::figures::write_figures(&a.out, io::stderr().is_terminal())
+    let files = boxfish::figures::write_figures(&a.out, &TerminalProgress::new())
         .map_err(CliError::Failed)?;
     let mut text = String::new();
     for f in files {

@@ -1,20 +1,20 @@
-//! boxfish: simulate the CPG-driven ostraciiform robot with the equations of
-//! motion generated from its spec, and check them.
+//! boxfish: simulate swimming robots with the equations of motion generated
+//! from their specs, and check them.
 //!
-//! Modules follow the pipeline after code generation: [`model`] (the
-//! generated equations solved for the accelerations), [`cpg`] (the joint
-//! inputs), [`simulate`] (integration), [`reference`] (the independent
-//! numeric Euler-Lagrange check), [`analysis`] (what a run measures).
+//! The layers are crates, each in its own folder under `runtime/`:
+//!
+//! - `boxfish-sim` (`runtime/sim`): [`cpg`], [`model`], [`simulate`] — a
+//!   generated model driven and integrated;
+//! - `boxfish-reference` (`runtime/reference`): [`reference`], [`verify`] —
+//!   the independent numeric check, from the spec alone;
+//! - `boxfish-studies` (`runtime/studies`): [`scenario`], [`builtins`],
+//!   [`metrics`], [`analysis`], [`output`], [`sweep`], [`figures`];
+//! - this crate: the `boxfish` command (`src/cli.rs`, which alone owns the
+//!   argument parsing and the progress bars), and these re-exports so a user
+//!   of the library finds every layer in one place.
 
-pub mod analysis;
-pub mod builtins;
-pub mod cpg;
-pub mod figures;
-pub mod metrics;
-pub mod model;
-pub mod output;
-pub mod reference;
-pub mod scenario;
-pub mod simulate;
-pub mod sweep;
-pub mod verify;
+pub use boxfish_reference::{reference, verify};
+pub use boxfish_sim::{cpg, model, simulate};
+pub use boxfish_studies::{
+    Progress, Silent, analysis, builtins, figures, metrics, output, scenario, sweep,
+};

@@ -36,7 +36,6 @@ fn args(base: Scenario, grid: &[&str], out: &Path) -> SweepArgs {
         out: out.to_path_buf(),
         jobs: 2,
         shard: None,
-        progress: false,
     }
 }
 
@@ -129,7 +128,7 @@ fn small_sweep_writes_every_row_and_a_rerun_skips_them() {
     let dir = scratch("rerun");
     let out = dir.join("nested/s.csv");
     let a = args(base("forward"), &["f=1,2", "K_T=10,20"], &out);
-    let r = run_sweep(&a).unwrap();
+    let r = run_sweep(&a, &boxfish::Silent).unwrap();
     assert_eq!(
         r,
         SweepReport {
@@ -162,7 +161,7 @@ fn small_sweep_writes_every_row_and_a_rerun_skips_them() {
     assert!(speed("2", "20") > speed("2", "10"));
     let before = std::fs::read(&out).unwrap();
 
-    let r = run_sweep(&a).unwrap();
+    let r = run_sweep(&a, &boxfish::Silent).unwrap();
     assert_eq!((r.total, r.skipped, r.ran), (4, 4, 0));
     assert_eq!(
         std::fs::read(&out).unwrap(),
@@ -176,7 +175,7 @@ fn a_torn_last_line_is_dropped_and_its_run_redone() {
     let dir = scratch("torn");
     let out = dir.join("s.csv");
     let a = args(base("forward"), &["f=1,2", "K_T=10,20"], &out);
-    run_sweep(&a).unwrap();
+    run_sweep(&a, &boxfish::Silent).unwrap();
     let text = std::fs::read_to_string(&out).unwrap();
     // Cut the last row in half, as a SIGKILL during its write could.
     let last_start = text[..text.len() - 1].rfind('\n').unwrap() + 1;
@@ -184,7 +183,7 @@ fn a_torn_last_line_is_dropped_and_its_run_redone() {
     let cut = last_start + (text.len() - last_start) / 2;
     std::fs::write(&out, &text[..cut]).unwrap();
 
-    let r = run_sweep(&a).unwrap();
+    let r = run_sweep(&a, &boxfish::Silent).unwrap();
     assert_eq!((r.skipped, r.ran, r.failed), (3, 1, 0));
     let got = rows(&out, 2);
     assert_eq!(got.len(), 4);
@@ -195,7 +194,7 @@ fn a_torn_last_line_is_dropped_and_its_run_redone() {
     let mut text = std::fs::read_to_string(&out).unwrap();
     text.push_str("2,2");
     std::fs::write(&out, &text).unwrap();
-    let r = run_sweep(&a).unwrap();
+    let r = run_sweep(&a, &boxfish::Silent).unwrap();
     assert_eq!((r.skipped, r.ran), (4, 0));
     assert_eq!(rows(&out, 2).len(), 4);
 
@@ -207,7 +206,7 @@ fn a_torn_last_line_is_dropped_and_its_run_redone() {
         .unwrap()
         .to_string();
     std::fs::write(&out, &header[..10]).unwrap();
-    let r = run_sweep(&a).unwrap();
+    let r = run_sweep(&a, &boxfish::Silent).unwrap();
     assert_eq!((r.skipped, r.ran), (0, 4));
     assert_eq!(rows(&out, 2).len(), 4);
 }
@@ -216,16 +215,24 @@ fn a_torn_last_line_is_dropped_and_its_run_redone() {
 fn another_header_is_refused_and_the_file_kept() {
     let dir = scratch("header");
     let out = dir.join("s.csv");
-    run_sweep(&args(base("forward"), &["f=1", "K_T=10"], &out)).unwrap();
+    run_sweep(
+        &args(base("forward"), &["f=1", "K_T=10"], &out),
+        &boxfish::Silent,
+    )
+    .unwrap();
     let before = std::fs::read(&out).unwrap();
     // Same names, other order: another table.
-    let e = run_sweep(&args(base("forward"), &["K_T=10", "f=1"], &out)).unwrap_err();
+    let e = run_sweep(
+        &args(base("forward"), &["K_T=10", "f=1"], &out),
+        &boxfish::Silent,
+    )
+    .unwrap_err();
     assert!(e.contains("another header"), "{e}");
     assert_eq!(std::fs::read(&out).unwrap(), before);
     // Not a sweep file at all.
     let other = dir.join("notes.txt");
     std::fs::write(&other, "some notes").unwrap();
-    assert!(run_sweep(&args(base("forward"), &["f=1"], &other)).is_err());
+    assert!(run_sweep(&args(base("forward"), &["f=1"], &other), &boxfish::Silent).is_err());
     assert_eq!(std::fs::read_to_string(&other).unwrap(), "some notes");
 }
 
@@ -234,13 +241,13 @@ fn shards_are_disjoint_and_together_cover_the_grid() {
     let dir = scratch("shards");
     let grid = ["f=1:3:1", "K_T=10,20"];
     let full = dir.join("full.csv");
-    run_sweep(&args(base("forward"), &grid, &full)).unwrap();
+    run_sweep(&args(base("forward"), &grid, &full), &boxfish::Silent).unwrap();
     let mut parts = Vec::new();
     for i in 1..=2 {
         let out = dir.join(format!("shard{i}.csv"));
         let mut a = args(base("forward"), &grid, &out);
         a.shard = Some((i, 2));
-        let r = run_sweep(&a).unwrap();
+        let r = run_sweep(&a, &boxfish::Silent).unwrap();
         assert_eq!((r.total, r.ran), (3, 3));
         parts.push(out);
     }
@@ -273,7 +280,7 @@ fn shards_are_disjoint_and_together_cover_the_grid() {
     for bad in [(0, 2), (3, 2), (1, 0)] {
         let mut a = args(base("forward"), &grid, &dir.join("bad.csv"));
         a.shard = Some(bad);
-        assert!(run_sweep(&a).is_err(), "shard {bad:?}");
+        assert!(run_sweep(&a, &boxfish::Silent).is_err(), "shard {bad:?}");
     }
 }
 
@@ -282,11 +289,10 @@ fn failing_runs_are_recorded_and_the_others_still_run() {
     let dir = scratch("failing");
     let out = dir.join("s.csv");
     // The paper's law blows up on the turning gait within the first second.
-    let r = run_sweep(&args(
-        base("turning"),
-        &["force_law=quasi-steady,paper"],
-        &out,
-    ))
+    let r = run_sweep(
+        &args(base("turning"), &["force_law=quasi-steady,paper"], &out),
+        &boxfish::Silent,
+    )
     .unwrap();
     assert_eq!((r.ran, r.failed), (2, 1));
     let got = rows(&out, 1);
@@ -310,7 +316,7 @@ fn failing_runs_are_recorded_and_the_others_still_run() {
 
     // An invalid value is a failed run too, not a failed sweep.
     let out = dir.join("f0.csv");
-    let r = run_sweep(&args(base("forward"), &["f=0,1"], &out)).unwrap();
+    let r = run_sweep(&args(base("forward"), &["f=0,1"], &out), &boxfish::Silent).unwrap();
     assert_eq!((r.ran, r.failed), (2, 1));
     let got = rows(&out, 1);
     let zero = got.iter().find(|r| r[0] == "0").unwrap();
@@ -325,11 +331,21 @@ fn failing_runs_are_recorded_and_the_others_still_run() {
 fn unknown_or_repeated_names_stop_the_sweep_before_it_runs() {
     let dir = scratch("names");
     let out = dir.join("s.csv");
-    let e = run_sweep(&args(base("forward"), &["K_t=10,20"], &out)).unwrap_err();
+    let e = run_sweep(
+        &args(base("forward"), &["K_t=10,20"], &out),
+        &boxfish::Silent,
+    )
+    .unwrap_err();
     assert!(e.contains("K_t") && e.contains("K_T"), "{e}");
-    assert!(run_sweep(&args(base("forward"), &["f=1", "f=2"], &out)).is_err());
+    assert!(
+        run_sweep(
+            &args(base("forward"), &["f=1", "f=2"], &out),
+            &boxfish::Silent
+        )
+        .is_err()
+    );
     let mut a = args(base("forward"), &["f=1"], &out);
     a.grid.clear();
-    assert!(run_sweep(&a).is_err());
+    assert!(run_sweep(&a, &boxfish::Silent).is_err());
     assert!(!out.exists(), "nothing was written");
 }

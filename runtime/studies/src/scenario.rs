@@ -12,9 +12,9 @@
 
 use std::fmt;
 
-use crate::cpg::{Gait, Schedule};
-use crate::model::Model;
-use crate::simulate::{Initial, Settings};
+use boxfish_sim::cpg::{Gait, Schedule};
+use boxfish_sim::model::Model;
+use boxfish_sim::simulate::{Initial, Settings};
 
 /// The model a scenario runs when it names none.
 pub const DEFAULT_MODEL: &str = "boxfish";
@@ -386,8 +386,8 @@ impl Scenario {
             "eta" => self.model.gains.eta = x,
             "mu" => {
                 let m = info.m();
-                self.model.gains = crate::cpg::Gains {
-                    mu: crate::cpg::Gains::with_coupling(m, x).mu,
+                self.model.gains = boxfish_sim::cpg::Gains {
+                    mu: boxfish_sim::cpg::Gains::with_coupling(m, x).mu,
                     ..self.model.gains.clone()
                 };
             }

@@ -37,14 +37,14 @@
 
 use std::collections::HashSet;
 use std::fs::{File, OpenOptions};
-use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
+use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::metrics::{self, Metrics};
 use crate::scenario::{Scenario, settable_names_of};
-use crate::simulate;
+use boxfish_sim::simulate;
 
 /// Run length for speed sweeps, s **\[choice\]**: from the built-in 0.1 m/s
 /// start the speed approaches its final value slowly when that value is
@@ -69,8 +69,6 @@ pub struct SweepArgs {
     pub jobs: usize,
     /// `Some((i, n))`: run only the i-th (1-based) of n disjoint parts.
     pub shard: Option<(usize, usize)>,
-    /// Show a progress bar (only on a terminal).
-    pub progress: bool,
 }
 
 /// Counts of a finished sweep.
@@ -429,7 +427,8 @@ fn prepare_output(
 }
 
 /// Run a sweep.
-pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
+/// Progress goes to `progress`, one step per run.
+pub fn run_sweep(args: &SweepArgs, progress: &dyn crate::Progress) -> Result<SweepReport, String> {
     if args.grid.is_empty() {
         return Err("a sweep needs at least one grid axis (--grid NAME=VALUES)".into());
     }
@@ -498,21 +497,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
         return Ok(report);
     }
 
-    let bar = if args.progress && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::with_draw_target(
-            Some(pending.len() as u64),
-            indicatif::ProgressDrawTarget::stderr(),
-        );
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "sweep {bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta} {msg}",
-        ) {
-            b.set_style(style);
-        }
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-
+    progress.start("sweep", pending.len() as u64);
     let jobs = if args.jobs == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
@@ -570,9 +555,9 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
                 Outcome::Ok(_) => {}
             }
             if s.report.failed > 0 {
-                bar.set_message(format!("({} failed)", s.report.failed));
+                progress.note(&format!("({} failed)", s.report.failed));
             }
-            bar.inc(1);
+            progress.advance(1);
         }
     };
     pool.scope(|scope| {
@@ -580,7 +565,7 @@ pub fn run_sweep(args: &SweepArgs) -> Result<SweepReport, String> {
             scope.spawn(|_| work());
         }
     });
-    bar.finish_and_clear();
+    progress.finish();
     let sink = sink
         .into_inner()
         .map_err(|_| "a sweep worker panicked while writing".to_string())?;

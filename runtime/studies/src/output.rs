@@ -16,11 +16,11 @@ use serde::ser::{SerializeMap, Serializer};
 use boxfish_model::ModelInfo;
 
 use crate::analysis;
-use crate::cpg::{FIELD_NAMES, state_index};
 use crate::metrics;
-use crate::model::Model;
 use crate::scenario::{Scenario, input_short_names};
-use crate::simulate::{Counts, Sample};
+use boxfish_sim::cpg::{FIELD_NAMES, state_index};
+use boxfish_sim::model::Model;
+use boxfish_sim::simulate::{Counts, Sample};
 
 /// The columns every boxfish CSV starts with, in this order (every model's
 /// CSV starts with the same kinds of column, named by its spec).
@@ -34,7 +34,7 @@ pub const REQUIRED_COLUMNS: [&str; 28] = [
 /// per input short name `I` (`k_L, ..., zeta_T` for the boxfish).
 pub fn cpg_state_names(model: &Model) -> Vec<String> {
     let short = input_short_names(model);
-    let mut names = vec![String::new(); crate::cpg::states(short.len())];
+    let mut names = vec![String::new(); boxfish_sim::cpg::states(short.len())];
     for (osc, input) in short.iter().enumerate() {
         for (field, f) in FIELD_NAMES.iter().enumerate() {
             names[state_index(osc, field)] = format!("{f}_{input}");

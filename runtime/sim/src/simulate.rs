@@ -68,7 +68,7 @@ pub struct Sample {
     /// The observed outputs, flattened in the order of the model's `observed`.
     pub observed: Vec<f64>,
     /// The model's names and sizes, so a sample can be read by name
-    /// (see [`crate::metrics`]).
+    /// (see `boxfish_studies::metrics`).
     pub info: &'static ModelInfo,
 }
 

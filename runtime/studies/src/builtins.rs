@@ -3,9 +3,9 @@
 //! robot by its names; every other model gets the generic built-ins of
 //! [`crate::scenario::Scenario::builtin_of`].
 
-use crate::model::Model;
 use crate::scenario::{Scenario, input_short_names};
-use crate::simulate::{Initial, Settings};
+use boxfish_sim::model::Model;
+use boxfish_sim::simulate::{Initial, Settings};
 
 /// Model `m`'s own built-in scenario `name`, if it has one.
 pub fn scenario(m: &Model, name: &str) -> Option<Scenario> {

@@ -32,7 +32,7 @@
 use boxfish_model::ModelInfo;
 
 use crate::analysis::{self, Circle};
-use crate::simulate::Sample;
+use boxfish_sim::simulate::Sample;
 
 /// Relative tolerance on cycle-mean speeds for the steady state.
 pub const SETTLE_REL_TOL: f64 = 0.01;
@@ -225,7 +225,7 @@ pub fn caudal_alpha(s: &Sample) -> f64 {
 
 /// The frequency a run's cycles are measured by: that of the oscillator
 /// with the largest commanded amplitude (the last of equals), Hz.
-pub fn beat_frequency(gait: &crate::cpg::Gait) -> f64 {
+pub fn beat_frequency(gait: &boxfish_sim::cpg::Gait) -> f64 {
     let mut best = 0;
     for i in 0..gait.len() {
         if gait.amplitude[i].abs() >= gait.amplitude[best].abs() {
@@ -360,8 +360,8 @@ pub fn turning_circle(samples: &[Sample], from: f64) -> Option<Circle> {
 mod tests {
     use super::*;
     use crate::builtins::BOXFISH_BODY_LENGTH as BODY_LENGTH;
-    use crate::cpg::Signals;
     use boxfish_generated::boxfish::INFO;
+    use boxfish_sim::cpg::Signals;
     use std::f64::consts::TAU;
 
     /// A boxfish sample at time t with pose q, rates qd, tail AoA alpha and

@@ -22,7 +22,6 @@
 //! All text uses DejaVu Sans embedded in the binary (crate `dejavu`), so the
 //! figures render the same on a machine without fonts.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
@@ -31,12 +30,13 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rayon::prelude::*;
 
+use crate::Progress;
 use crate::analysis;
 use crate::builtins::BOXFISH_BODY_LENGTH as BODY_LENGTH;
 use crate::metrics;
 use crate::scenario::Scenario;
-use crate::simulate::{self, Sample};
 use crate::sweep::SWEEP_DURATION;
+use boxfish_sim::simulate::{self, Sample};
 
 /// Frequencies of Fig. 6, Hz.
 pub const FIG6_FREQUENCIES: [f64; 11] =
@@ -176,7 +176,7 @@ fn speed_point(variant: Variant, k: f64, f: f64) -> SpeedPoint {
 }
 
 /// Every point of Fig. 6, computed in parallel on rayon's current pool.
-pub fn fig6_points(progress: bool) -> Vec<SpeedPoint> {
+pub fn fig6_points(progress: &dyn Progress) -> Vec<SpeedPoint> {
     let jobs: Vec<(Variant, f64, f64)> = Variant::ALL
         .iter()
         .flat_map(|&v| {
@@ -198,20 +198,21 @@ pub fn fig6_points(progress: bool) -> Vec<SpeedPoint> {
     out
 }
 
-fn progress_bar(progress: bool, len: u64, what: &str) -> indicatif::ProgressBar {
-    if !(progress && std::io::stderr().is_terminal()) {
-        return indicatif::ProgressBar::hidden();
+/// A stage of a long job on the caller's [`Progress`].
+struct Stage<'a>(&'a dyn Progress);
+
+fn progress_bar<'a>(progress: &'a dyn Progress, len: u64, what: &str) -> Stage<'a> {
+    progress.start(what, len);
+    Stage(progress)
+}
+
+impl Stage<'_> {
+    fn inc(&self, n: u64) {
+        self.0.advance(n);
     }
-    let b = indicatif::ProgressBar::with_draw_target(
-        Some(len),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
-        "{what} {{bar:40}} {{pos}}/{{len}}, ETA {{eta}}"
-    )) {
-        b.set_style(style);
+    fn finish_and_clear(&self) {
+        self.0.finish();
     }
-    b
 }
 
 // ------------------------------------------------------------- drawing
@@ -1453,7 +1454,7 @@ type Sets = Vec<(&'static str, String)>;
 
 /// `names` of the default parameters times `factor`, as `--set` pairs.
 fn scaled(names: &[&'static str], factor: f64) -> Sets {
-    let p = crate::model::Model::boxfish();
+    let p = boxfish_sim::model::Model::boxfish();
     names
         .iter()
         .map(|n| {
@@ -1615,7 +1616,7 @@ fn radius_cell(sets: &Sets) -> Cell {
 }
 
 /// The turning-radius sensitivity table (Markdown) and its CSV.
-fn sensitivity(progress: bool, summary: &mut String, csv: &mut String) {
+fn sensitivity(progress: &dyn Progress, summary: &mut String, csv: &mut String) {
     use std::fmt::Write;
     let rows = sensitivity_rows();
     let bar = progress_bar(progress, 2 * rows.len() as u64, "sensitivity runs");
@@ -1678,7 +1679,7 @@ fn sensitivity(progress: bool, summary: &mut String, csv: &mut String) {
 /// `docs/paper-comparison.md`, with the turning-radius sensitivity table),
 /// `fig6_speed.csv` (the data of Fig. 6) and `sensitivity.csv`.
 /// The runs are spread over rayon's current thread pool.
-pub fn write_figures(out_dir: &Path, progress: bool) -> Result<Vec<PathBuf>, String> {
+pub fn write_figures(out_dir: &Path, progress: &dyn Progress) -> Result<Vec<PathBuf>, String> {
     register_font();
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
