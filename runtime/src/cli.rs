@@ -404,21 +404,42 @@ pub fn human_summary(s: &Summary) -> String {
             .find(|(n, _)| n == name)
             .map_or(f64::NAN, |(_, v)| *v)
     };
+    let law = if s.force_law == "none" {
+        String::new()
+    } else {
+        format!(" ({} fin law)", s.force_law)
+    };
     out.push_str(&format!(
-        "boxfish simulate {} ({} fin law): {}\n",
-        s.scenario, s.force_law, s.description
+        "boxfish simulate {}{law}: {}\n",
+        s.scenario, s.description
     ));
     out.push_str(&format!(
         "  final time           {:.3} s ({} samples)\n",
         s.t_final, s.samples
     ));
-    out.push_str(&format!(
-        "  final position       X = {:.4} m, Y = {:.4} m, Z = {:.4} m, yaw {:.2} deg\n",
-        state("X"),
-        state("Y"),
-        state("Z"),
-        state("psi").to_degrees()
-    ));
+    let has = |name: &str| s.final_state.0.iter().any(|(n, _)| n == name);
+    if ["X", "Y", "Z", "psi"].iter().all(|n| has(n)) {
+        out.push_str(&format!(
+            "  final position       X = {:.4} m, Y = {:.4} m, Z = {:.4} m, yaw {:.2} deg\n",
+            state("X"),
+            state("Y"),
+            state("Z"),
+            state("psi").to_degrees()
+        ));
+    } else {
+        // A model of other coordinates: each by its name, in SI and rad.
+        let coordinates: Vec<String> = s
+            .final_state
+            .0
+            .iter()
+            .take(s.coordinates)
+            .map(|(n, v)| format!("{n} = {v:.4}"))
+            .collect();
+        out.push_str(&format!(
+            "  final coordinates    {} (SI, rad)\n",
+            coordinates.join(", ")
+        ));
+    }
     if let Some(m) = &s.metrics {
         out.push_str(&format!(
             "  distance             {:.4} m from the start, path {:.4} m\n",

@@ -611,6 +611,9 @@ pub struct Summary {
     pub rtol: f64,
     pub atol: f64,
     pub samples: usize,
+    /// How many of `final_state`'s first entries are coordinates.
+    #[serde(skip)]
+    pub coordinates: usize,
     pub final_state: Ordered,
     pub final_qdd: Ordered,
     pub steps: u64,
@@ -666,6 +669,7 @@ impl Summary {
             rtol: st.rtol,
             atol: st.atol,
             samples: samples.len(),
+            coordinates: info.n(),
             final_state: Ordered(state),
             final_qdd: Ordered(qdd),
             steps: counts.accepted_steps,
