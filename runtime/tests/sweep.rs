@@ -349,3 +349,116 @@ fn unknown_or_repeated_names_stop_the_sweep_before_it_runs() {
     assert!(run_sweep(&a, &boxfish::Silent).is_err());
     assert!(!out.exists(), "nothing was written");
 }
+
+/// Three shards of one 2 x 3 grid, run into `dir`.
+fn three_shards(dir: &Path) -> Vec<PathBuf> {
+    let grid = ["f=1,2", "K_T=10,20,30"];
+    (1..=3)
+        .map(|i| {
+            let out = dir.join(format!("shard-{i}.csv"));
+            let mut a = args(base("forward"), &grid, &out);
+            a.shard = Some((i, 3));
+            run_sweep(&a, &boxfish::Silent).unwrap();
+            out
+        })
+        .collect()
+}
+
+#[test]
+fn merge_joins_shards_with_every_point_once_in_grid_order() {
+    use boxfish::sweep::merge;
+    let dir = scratch("merge");
+    let shards = three_shards(&dir);
+    let all = dir.join("all.csv");
+    let r = merge(&shards, &all).unwrap();
+    assert_eq!((r.shards, r.rows), (3, 6));
+    let rows = rows(&all, 2);
+    let points: Vec<(String, String)> = rows.iter().map(|r| (r[0].clone(), r[1].clone())).collect();
+    let expected: Vec<(String, String)> = ["1", "2"]
+        .iter()
+        .flat_map(|f| ["10", "20", "30"].map(|k| (f.to_string(), k.to_string())))
+        .collect();
+    assert_eq!(points, expected, "every point once, in grid order");
+    // Each merged row is its shard's row, byte for byte.
+    let merged = std::fs::read_to_string(&all).unwrap();
+    for s in &shards {
+        for line in std::fs::read_to_string(s).unwrap().lines().skip(1) {
+            assert!(merged.lines().any(|l| l == line), "{line} lost");
+        }
+    }
+    // The merged file is a whole sweep: rerunning it without shards skips all.
+    let again = run_sweep(
+        &args(base("forward"), &["f=1,2", "K_T=10,20,30"], &all),
+        &boxfish::Silent,
+    )
+    .unwrap();
+    assert_eq!((again.skipped, again.ran), (6, 0));
+}
+
+#[test]
+fn merge_refuses_a_shard_of_another_grid() {
+    use boxfish::sweep::merge;
+    let dir = scratch("merge-other");
+    let mut shards = three_shards(&dir);
+    let other_dir = scratch("merge-other-grid");
+    let other = other_dir.join("shard-3.csv");
+    let mut a = args(base("forward"), &["f=1,3", "K_T=10,20,30"], &other);
+    a.shard = Some((3, 3));
+    run_sweep(&a, &boxfish::Silent).unwrap();
+    shards[2] = other;
+    let e = merge(&shards, &dir.join("all.csv")).unwrap_err();
+    assert!(e.contains("another sweep"), "{e}");
+    assert!(!dir.join("all.csv").exists(), "nothing written on an error");
+    // Another base scenario (duration) is another sweep too.
+    let mut b = args(
+        base("forward"),
+        &["f=1,2", "K_T=10,20,30"],
+        &other_dir.join("d.csv"),
+    );
+    b.base.set("duration", "2").unwrap();
+    b.shard = Some((3, 3));
+    run_sweep(&b, &boxfish::Silent).unwrap();
+    shards[2] = other_dir.join("d.csv");
+    assert!(
+        merge(&shards, &dir.join("all.csv"))
+            .unwrap_err()
+            .contains("another sweep")
+    );
+}
+
+#[test]
+fn merge_refuses_a_duplicated_row_and_a_missing_one() {
+    use boxfish::sweep::merge;
+    let dir = scratch("merge-dup");
+    let shards = three_shards(&dir);
+    let text = std::fs::read_to_string(&shards[0]).unwrap();
+    let row = text.lines().nth(1).unwrap().to_string();
+    std::fs::write(&shards[0], format!("{text}{row}\n")).unwrap();
+    let e = merge(&shards, &dir.join("all.csv")).unwrap_err();
+    assert!(e.contains("again in") && e.contains("shard-1.csv"), "{e}");
+    // Without that row at all, the point has none.
+    let without: String = text
+        .lines()
+        .filter(|l| *l != row)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&shards[0], without).unwrap();
+    let e = merge(&shards, &dir.join("all.csv")).unwrap_err();
+    assert!(e.contains("has no row"), "{e}");
+    // A shard missing altogether.
+    let e = merge(&shards[..2], &dir.join("all.csv")).unwrap_err();
+    assert!(e.contains("shard 3/3 is missing"), "{e}");
+}
+
+#[test]
+fn merge_refuses_a_torn_last_line() {
+    use boxfish::sweep::merge;
+    let dir = scratch("merge-torn");
+    let shards = three_shards(&dir);
+    let mut text = std::fs::read_to_string(&shards[1]).unwrap();
+    text.push_str("2,20,0.1");
+    std::fs::write(&shards[1], text).unwrap();
+    let e = merge(&shards, &dir.join("all.csv")).unwrap_err();
+    assert!(e.contains("shard-2.csv") && e.contains("torn"), "{e}");
+    assert!(!dir.join("all.csv").exists());
+}
