@@ -10,16 +10,15 @@ use std::fmt;
 use std::io::{self, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use boxfish::cpg::Schedule;
 use boxfish::model::Model;
 use boxfish::output::{self, Summary};
-use boxfish::scenario::{self, Scenario, ScenarioError};
-use boxfish::simulate;
+use boxfish::run::{self, RunError};
+use boxfish::scenario::{self, ScenarioError};
 use boxfish::sweep::{self, SweepArgs};
 use boxfish::verify;
 
@@ -282,23 +281,6 @@ fn print_out(text: &str) -> Result<(), CliError> {
     }
 }
 
-/// Apply `--set NAME=VALUE` items in order.
-fn apply_sets(sc: &mut Scenario, sets: &[String]) -> Result<(), CliError> {
-    for item in sets {
-        let Some((name, value)) = item.split_once('=') else {
-            return Err(CliError::Input(format!(
-                "--set `{item}`: expected NAME=VALUE, e.g. `--set K_T=30` (tail amplitude 30 deg); \
-                 `boxfish simulate --help` lists the names"
-            )));
-        };
-        sc.set(name.trim(), value.trim()).map_err(|mut e| {
-            e.location = format!("--set {item}");
-            CliError::from(e)
-        })?;
-    }
-    Ok(())
-}
-
 /// An output file's folder must exist before a run starts.
 fn check_output_path(path: &Path, flag: &str) -> Result<(), CliError> {
     let shown = path.display();
@@ -476,42 +458,19 @@ enum SummaryTarget {
     File(PathBuf),
 }
 
-/// The largest number of output samples a run may keep in memory.
-const MAX_SAMPLES: f64 = 2e7;
-
 fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
     // 1. The scenario, every override, and every output path: input errors
     //    are all found before the run starts.
-    let mut sc = scenario::load(a.scenario.as_deref(), a.model.as_deref())?;
-    apply_sets(&mut sc, &a.set)?;
-    for (flag, name, value) in [
-        ("--duration", "duration", &a.duration),
-        ("--rtol", "rtol", &a.rtol),
-        ("--atol", "atol", &a.atol),
-    ] {
-        if let Some(v) = value {
-            sc.set(name, v).map_err(|mut e| {
-                e.location = format!("{flag} {v}");
-                CliError::from(e)
-            })?;
-        }
-    }
-    let schedule = Schedule::new(sc.gait.clone(), sc.changes.clone()).map_err(|e| {
-        CliError::Input(format!(
-            "scenario `{}`: the gait changes are not usable: {e}",
-            sc.name
-        ))
+    let sc = run::load_scenario(&run::Request {
+        scenario: a.scenario.clone(),
+        model: a.model.clone(),
+        sets: a.set.clone(),
+        duration: a.duration.clone(),
+        rtol: a.rtol.clone(),
+        atol: a.atol.clone(),
     })?;
+    let schedule = run::prepare(&sc).map_err(CliError::Input)?;
     let st = sc.settings;
-    if st.duration / st.output_interval > MAX_SAMPLES {
-        return Err(CliError::Input(format!(
-            "a duration of {:?} s with output_interval = {:?} s would keep {:.1e} samples (at most {MAX_SAMPLES:.0e}); \
-             raise `output_interval` or shorten the run",
-            st.duration,
-            st.output_interval,
-            st.duration / st.output_interval
-        )));
-    }
     if let Some(p) = &a.out {
         check_output_path(p, "--out")?;
     }
@@ -537,18 +496,16 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         st.duration,
         &format!("simulating {}", sc.name),
     );
-    let start = Instant::now();
-    let result = simulate::run(&sc.model, &schedule, &sc.initial, &st, |t| {
+    let result = run::execute(&sc, &schedule, |t| {
         pb.set_position((t * 1000.0).round() as u64);
     });
-    let wall = start.elapsed().as_secs_f64();
     pb.finish_and_clear();
     let scenario_path = a.out.as_deref().map(|p| output::beside(p, "scenario.toml"));
 
     // 3. Failure: the samples so far go to STEM.partial.csv, no summary.
-    let run = match result {
-        Ok(run) => run,
-        Err(failure) => {
+    let out = match result {
+        Ok(out) => out,
+        Err(RunError::Failed(failure)) => {
             let mut msg = failure.to_string();
             if let Some(out) = &a.out {
                 let (rows, _) = output::rows(&failure.partial, &sc.model, st.output_interval);
@@ -577,31 +534,25 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
             }
             return Err(CliError::Failed(msg));
         }
-    };
-
-    // 4. Success: nothing non-finite may reach a file.
-    let (rows, bad) = output::rows(&run.samples, &sc.model, st.output_interval);
-    let summary = Summary::new(&sc, &run.samples, &run.counts, wall).ok_or_else(|| {
-        CliError::Failed("the run produced no samples (a bug; please report it)".into())
-    })?;
-    let bad = bad.map(|b| b.to_string()).or_else(|| summary.non_finite());
-    if let Some(bad) = bad {
-        let mut msg = format!(
-            "internal error: a value to be written is not finite ({bad}); this is a bug, please report it"
-        );
-        if let Some(out) = &a.out {
-            let partial = output::beside(out, "partial.csv");
-            write_file(&partial, "partial CSV", |w| {
-                output::write_csv(w, &sc.model, &rows)
-            })?;
-            msg.push_str(&format!(
-                "; the {} finite rows before it are in {}",
-                rows.len(),
-                partial.display()
-            ));
+        // 4. Nothing non-finite may reach a file.
+        Err(RunError::NonFinite { mut message, rows }) => {
+            if let Some(out) = &a.out {
+                let partial = output::beside(out, "partial.csv");
+                write_file(&partial, "partial CSV", |w| {
+                    output::write_csv(w, &sc.model, &rows)
+                })?;
+                message.push_str(&format!(
+                    "; the {} finite rows before it are in {}",
+                    rows.len(),
+                    partial.display()
+                ));
+            }
+            return Err(CliError::Failed(message));
         }
-        return Err(CliError::Failed(msg));
-    }
+        Err(RunError::Internal(m)) => return Err(CliError::Failed(m)),
+        Err(RunError::Input(m)) => return Err(CliError::Input(m)),
+    };
+    let (rows, summary) = (out.rows, out.summary);
     let mut wrote = Vec::new();
     if let Some(out) = &a.out {
         write_file(out, "CSV file", |w| output::write_csv(w, &sc.model, &rows))?;
@@ -861,39 +812,16 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
     let Some(out) = a.out.clone() else {
         return Err(CliError::Input("sweep needs --out FILE.csv".into()));
     };
-    let mut base = scenario::load(a.scenario.as_deref(), a.model.as_deref())?;
-    let builtin = a
-        .scenario
-        .as_deref()
-        .is_none_or(|s| scenario::BUILTINS.contains(&s));
-    match a.duration {
-        Some(d) => base
-            .set("duration", &d.to_string())
-            .map_err(|e| CliError::Input(format!("--duration: {}", e.message)))?,
-        None if builtin => base.settings.duration = sweep::SWEEP_DURATION,
-        None => {}
-    }
-    apply_sets(&mut base, &a.set)?;
-    let grid = a
-        .grid
-        .iter()
-        .map(|g| sweep::parse_grid(g).map_err(|e| CliError::Input(format!("--grid {g}: {e}"))))
-        .collect::<Result<Vec<_>, _>>()?;
+    let base = sweep::base_scenario(
+        a.scenario.as_deref(),
+        a.model.as_deref(),
+        a.duration,
+        &a.set,
+    )
+    .map_err(CliError::Input)?;
     // Unknown names are input errors here; a bad value becomes a failed row
     // of the sweep, which goes on.
-    let known = scenario::settable_names_of(&base.model);
-    for (g, (name, _)) in a.grid.iter().zip(&grid) {
-        if !known.iter().any(|k| k == name) {
-            let hint = boxfish_model_spec::nearest(name, known.iter().map(String::as_str))
-                .map_or_else(
-                    || "; `boxfish simulate --help` lists the names".to_string(),
-                    |n| format!("; did you mean `{n}`?"),
-                );
-            return Err(CliError::Input(format!(
-                "--grid {g}: unknown name `{name}`{hint}"
-            )));
-        }
-    }
+    let grid = sweep::grid_axes(&a.grid, &base).map_err(CliError::Input)?;
     check_output_path(&out, "--out")?;
     let jobs = a.jobs.unwrap_or(0);
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;

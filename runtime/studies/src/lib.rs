@@ -1,7 +1,8 @@
 //! Studies of simulated runs: [`scenario`] (what a run is, from built-ins
 //! ([`builtins`]), files and `--set`), [`metrics`] and [`analysis`] (what a
 //! run measures), [`output`] (CSV and JSON), [`sweep`] (grids of runs,
-//! shards and their merge), [`figures`] (the paper's figures).
+//! shards and their merge), [`figures`] (the paper's figures), [`run`] (a
+//! scenario run and summarised, as the CLI and the Python package do it).
 //!
 //! Long jobs report to a [`Progress`] the caller gives; nothing here prints.
 
@@ -10,6 +11,7 @@ pub mod builtins;
 pub mod figures;
 pub mod metrics;
 pub mod output;
+pub mod run;
 pub mod scenario;
 pub mod sweep;
 

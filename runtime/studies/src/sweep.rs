@@ -40,6 +40,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use crate::metrics::{self, Metrics};
@@ -276,8 +277,9 @@ pub fn split_csv_line(line: &str) -> Vec<String> {
     fields
 }
 
-/// What one run produced.
-enum Outcome {
+/// What one run produced: its metrics, or the one-line message of its failure.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
     Ok(Metrics),
     Failed(String),
 }
@@ -316,7 +318,7 @@ fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
 }
 
 /// The CSV row (with its newline) of one finished run.
-fn row(point: &Point, outcome: &Outcome, wall_s: f64) -> String {
+fn csv_row(point: &Point, outcome: &Outcome, wall_s: f64) -> String {
     let mut cols: Vec<String> = point.iter().map(|v| csv_field(v)).collect();
     match outcome {
         Outcome::Ok(m) => {
@@ -426,15 +428,64 @@ fn prepare_output(
     Ok((file, done))
 }
 
-/// Run a sweep.
-/// Progress goes to `progress`, one step per run.
-pub fn run_sweep(args: &SweepArgs, progress: &dyn crate::Progress) -> Result<SweepReport, String> {
-    if args.grid.is_empty() {
+/// The base scenario of `boxfish sweep`: `scenario` (a built-in or a file)
+/// of `model`, its duration (`duration`, else [`SWEEP_DURATION`] for a
+/// built-in, else the file's own), then the `NAME=VALUE` overrides in
+/// order. The error is an input error's message.
+pub fn base_scenario(
+    scenario: Option<&str>,
+    model: Option<&str>,
+    duration: Option<f64>,
+    sets: &[String],
+) -> Result<Scenario, String> {
+    let mut base = crate::scenario::load(scenario, model).map_err(|e| e.to_string())?;
+    let builtin = scenario.is_none_or(|s| crate::scenario::BUILTINS.contains(&s));
+    match duration {
+        Some(d) => base
+            .set("duration", &d.to_string())
+            .map_err(|e| format!("--duration: {}", e.message))?,
+        None if builtin => base.settings.duration = SWEEP_DURATION,
+        None => {}
+    }
+    crate::run::apply_sets(&mut base, sets).map_err(|e| e.to_string())?;
+    Ok(base)
+}
+
+/// The axes of `--grid NAME=VALUES` items, every name checked against
+/// what `base` accepts (a bad value is not an error here: it becomes a
+/// failed row). The error is an input error's message.
+pub fn grid_axes(specs: &[String], base: &Scenario) -> Result<Vec<(String, Vec<String>)>, String> {
+    let grid = specs
+        .iter()
+        .map(|g| parse_grid(g).map_err(|e| format!("--grid {g}: {e}")))
+        .collect::<Result<Vec<_>, _>>()?;
+    let known = settable_names_of(&base.model);
+    for (g, (name, _)) in specs.iter().zip(&grid) {
+        if !known.iter().any(|k| k == name) {
+            let hint = boxfish_model_spec::nearest(name, known.iter().map(String::as_str))
+                .map_or_else(
+                    || "; `boxfish simulate --help` lists the names".to_string(),
+                    |n| format!("; did you mean `{n}`?"),
+                );
+            return Err(format!("--grid {g}: unknown name `{name}`{hint}"));
+        }
+    }
+    Ok(grid)
+}
+
+/// The grid points of this shard, with their index in the whole grid,
+/// after checking the grid and the shard.
+fn shard_points(
+    base: &Scenario,
+    grid: &[(String, Vec<String>)],
+    shard: Option<(usize, usize)>,
+) -> Result<Vec<(usize, Point)>, String> {
+    if grid.is_empty() {
         return Err("a sweep needs at least one grid axis (--grid NAME=VALUES)".into());
     }
-    let names: Vec<&str> = args.grid.iter().map(|(n, _)| n.as_str()).collect();
-    let known = settable_names_of(&args.base.model);
-    for (i, (name, values)) in args.grid.iter().enumerate() {
+    let names: Vec<&str> = grid.iter().map(|(n, _)| n.as_str()).collect();
+    let known = settable_names_of(&base.model);
+    for (i, (name, values)) in grid.iter().enumerate() {
         if names[..i].contains(&name.as_str()) {
             return Err(format!("the grid names `{name}` twice"));
         }
@@ -447,24 +498,151 @@ pub fn run_sweep(args: &SweepArgs, progress: &dyn crate::Progress) -> Result<Swe
             return Err(format!("the grid axis `{name}` has no values"));
         }
     }
-    let n_runs = args
-        .grid
+    let n_runs = grid
         .iter()
         .try_fold(1usize, |acc, (_, v)| acc.checked_mul(v.len()));
     match n_runs {
         Some(n) if n <= MAX_RUNS => {}
         _ => return Err(format!("the grid has more than {MAX_RUNS} points")),
     }
-    let (shard_i, shard_n) = args.shard.unwrap_or((1, 1));
+    let (shard_i, shard_n) = shard.unwrap_or((1, 1));
     if shard_n == 0 || shard_i == 0 || shard_i > shard_n {
         return Err(format!("--shard {shard_i}/{shard_n}: needs 1 <= I <= N"));
     }
-    let mine: Vec<Point> = points(&args.grid)
+    Ok(points(grid)
         .into_iter()
         .enumerate()
         .filter(|(k, _)| k % shard_n == shard_i - 1)
-        .map(|(_, p)| p)
+        .collect())
+}
+
+/// One finished run of a sweep.
+#[derive(Debug, Clone)]
+pub struct SweepRow {
+    /// The point's index in the whole grid (first axis slowest).
+    pub index: usize,
+    /// The value text of every axis.
+    pub point: Vec<String>,
+    pub outcome: Outcome,
+    /// Wall time of the run, s.
+    pub wall_s: f64,
+}
+
+/// Run `pending` grid points from `base` on `jobs` threads (0: one per
+/// core), longest first, each worker taking the next point when it is
+/// free; `on_row` is called with each finished run, one call at a time. No
+/// new run starts once `stop` is set or `on_row` has failed (runs under way
+/// finish). Returns the number of runs reported.
+fn run_points(
+    base: &Scenario,
+    names: &[&str],
+    pending: Vec<(usize, Point)>,
+    jobs: usize,
+    stop: &AtomicBool,
+    on_row: impl Fn(SweepRow) -> Result<(), String> + Sync,
+) -> Result<usize, String> {
+    let mut pending: Vec<(f64, usize, Point)> = pending
+        .into_iter()
+        .map(|(i, p)| (expected_cost(base, names, &p), i, p))
         .collect();
+    // Longest first (a stable sort keeps grid order among equals).
+    pending.sort_by(|a, b| b.0.total_cmp(&a.0));
+    if pending.is_empty() {
+        return Ok(0);
+    }
+    let jobs = if jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        jobs
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
+    // The first error of `on_row`, and the runs reported.
+    let sink = Mutex::new((None::<String>, 0usize));
+    // Each worker takes the next run in cost order when it is free (a
+    // parallel iterator would split the list into halves instead).
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work = || loop {
+        let k = next.fetch_add(1, Ordering::Relaxed);
+        let Some((_, index, point)) = pending.get(k) else {
+            return;
+        };
+        let failed = || sink.lock().map(|s| s.0.is_some()).unwrap_or(true);
+        if stop.load(Ordering::Relaxed) || failed() {
+            return;
+        }
+        let start = Instant::now();
+        let outcome = run_point(base, names, point);
+        let row = SweepRow {
+            index: *index,
+            point: point.clone(),
+            outcome,
+            wall_s: start.elapsed().as_secs_f64(),
+        };
+        let Ok(mut s) = sink.lock() else { return };
+        if s.0.is_some() {
+            return;
+        }
+        match on_row(row) {
+            Ok(()) => s.1 += 1,
+            Err(e) => {
+                s.0 = Some(e);
+                return;
+            }
+        }
+    };
+    pool.scope(|scope| {
+        for _ in 0..jobs.min(pending.len()) {
+            scope.spawn(|_| work());
+        }
+    });
+    let (error, ran) = sink
+        .into_inner()
+        .map_err(|_| "a sweep worker panicked while reporting a row".to_string())?;
+    match error {
+        Some(e) => Err(e),
+        None => Ok(ran),
+    }
+}
+
+/// Run a sweep without a file: every grid point of the shard (all of them
+/// without one), on `jobs` threads (0: one per core), the rows returned in
+/// grid order. `progress` is told the number of runs finished so far and
+/// the number in all after each run. Once `stop` is set no new run starts
+/// and the rows finished so far are returned (fewer than the points).
+pub fn sweep_rows(
+    base: &Scenario,
+    grid: &[(String, Vec<String>)],
+    jobs: usize,
+    shard: Option<(usize, usize)>,
+    stop: &AtomicBool,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<Vec<SweepRow>, String> {
+    let mine = shard_points(base, grid, shard)?;
+    let names: Vec<&str> = grid.iter().map(|(n, _)| n.as_str()).collect();
+    let total = mine.len();
+    let rows = Mutex::new(Vec::with_capacity(total));
+    run_points(base, &names, mine, jobs, stop, |row| {
+        let mut r = rows
+            .lock()
+            .map_err(|_| "a sweep worker panicked".to_string())?;
+        r.push(row);
+        progress(r.len(), total);
+        Ok(())
+    })?;
+    let mut rows = rows
+        .into_inner()
+        .map_err(|_| "a sweep worker panicked".to_string())?;
+    rows.sort_by_key(|r| r.index);
+    Ok(rows)
+}
+
+/// Run a sweep into its CSV file; `progress` is told of each run.
+pub fn run_sweep(args: &SweepArgs, progress: &dyn crate::Progress) -> Result<SweepReport, String> {
+    let mine = shard_points(&args.base, &args.grid, args.shard)?;
+    let names: Vec<&str> = args.grid.iter().map(|(n, _)| n.as_str()).collect();
     let head = header(&names);
     let (file, done) = prepare_output(&args.out, &head, names.len())?;
     // Same axes but another base, grid values or shard: another sweep.
@@ -481,16 +659,14 @@ pub fn run_sweep(args: &SweepArgs, progress: &dyn crate::Progress) -> Result<Swe
     }
     crate::output::write_atomically(&record_path, |w| w.write_all(record.to_toml().as_bytes()))
         .map_err(|e| format!("cannot write {}: {e}", record_path.display()))?;
-    let mut pending: Vec<(f64, &Point)> = mine
-        .iter()
-        .filter(|p| !done.contains(*p))
-        .map(|p| (expected_cost(&args.base, &names, p), p))
+    let total = mine.len();
+    let pending: Vec<(usize, Point)> = mine
+        .into_iter()
+        .filter(|(_, p)| !done.contains(p))
         .collect();
-    // Longest first (a stable sort keeps grid order among equals).
-    pending.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let report = SweepReport {
-        total: mine.len(),
-        skipped: mine.len() - pending.len(),
+    let mut report = SweepReport {
+        total,
+        skipped: total - pending.len(),
         ..SweepReport::default()
     };
     if pending.is_empty() {
@@ -498,81 +674,39 @@ pub fn run_sweep(args: &SweepArgs, progress: &dyn crate::Progress) -> Result<Swe
     }
 
     progress.start("sweep", pending.len() as u64);
-    let jobs = if args.jobs == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        args.jobs
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
-
-    struct Sink {
-        file: File,
-        report: SweepReport,
-        error: Option<String>,
-    }
-    let sink = Mutex::new(Sink {
-        file,
-        report,
-        error: None,
-    });
     let out = args.out.display().to_string();
-    // Each worker takes the next run in cost order when it is free (a
-    // parallel iterator would split the list into halves instead).
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let work = || loop {
-        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let Some((_, point)) = pending.get(k) else {
-            return;
-        };
-        {
-            if sink.lock().map(|s| s.error.is_some()).unwrap_or(true) {
-                return;
-            }
-            let start = Instant::now();
-            let outcome = run_point(&args.base, &names, point);
-            let line = row(point, &outcome, start.elapsed().as_secs_f64());
-            let Ok(mut s) = sink.lock() else { return };
-            if s.error.is_some() {
-                return;
-            }
-            // One write of the whole row, then flush: a killed sweep leaves
-            // at most one partial line, which the next run drops.
-            if let Err(e) = s
-                .file
-                .write_all(line.as_bytes())
-                .and_then(|_| s.file.flush())
-            {
-                s.error = Some(format!("cannot write a row to {out}: {e}"));
-                return;
-            }
-            s.report.ran += 1;
-            match &outcome {
-                Outcome::Failed(_) => s.report.failed += 1,
-                Outcome::Ok(m) if m.steady_from.is_none() => s.report.unsettled += 1,
-                Outcome::Ok(_) => {}
-            }
-            if s.report.failed > 0 {
-                progress.note(&format!("({} failed)", s.report.failed));
-            }
-            progress.advance(1);
+    let sink = Mutex::new((file, report));
+    let stop = AtomicBool::new(false);
+    let result = run_points(&args.base, &names, pending, args.jobs, &stop, |row| {
+        let line = csv_row(&row.point, &row.outcome, row.wall_s);
+        let mut s = sink
+            .lock()
+            .map_err(|_| "a sweep worker panicked while writing".to_string())?;
+        let (file, report) = &mut *s;
+        // One write of the whole row, then flush: a killed sweep leaves
+        // at most one partial line, which the next run drops.
+        file.write_all(line.as_bytes())
+            .and_then(|_| file.flush())
+            .map_err(|e| format!("cannot write a row to {out}: {e}"))?;
+        report.ran += 1;
+        match &row.outcome {
+            Outcome::Failed(_) => report.failed += 1,
+            Outcome::Ok(m) if m.steady_from.is_none() => report.unsettled += 1,
+            Outcome::Ok(_) => {}
         }
-    };
-    pool.scope(|scope| {
-        for _ in 0..jobs.min(pending.len()) {
-            scope.spawn(|_| work());
+        if report.failed > 0 {
+            progress.note(&format!("({} failed)", report.failed));
         }
+        progress.advance(1);
+        Ok(())
     });
     progress.finish();
-    let sink = sink
+    result?;
+    report = sink
         .into_inner()
-        .map_err(|_| "a sweep worker panicked while writing".to_string())?;
-    match sink.error {
-        Some(e) => Err(e),
-        None => Ok(sink.report),
-    }
+        .map_err(|_| "a sweep worker panicked while writing".to_string())?
+        .1;
+    Ok(report)
 }
 
 /// The expected cost of a run, for ordering: duration times the highest
@@ -850,7 +984,7 @@ mod tests {
     #[test]
     fn csv_lines_round_trip_quotes_and_commas() {
         let point = vec!["0.5".to_string(), "paper".to_string()];
-        let line = row(
+        let line = csv_row(
             &point,
             &Outcome::Failed("it \"blew\" up, at t = 1 s".into()),
             0.25,

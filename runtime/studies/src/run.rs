@@ -1,0 +1,177 @@
+//! One simulation from request to summary: the steps `boxfish simulate`
+//! takes between reading its arguments and writing its files, as library
+//! functions, so that every front end (the CLI, the Python package) runs the
+//! same code and reports the same messages.
+//!
+//! 1. [`load_scenario`]: the scenario (built-in or file), every `--set`
+//!    override and the `--duration`/`--rtol`/`--atol` shorthands, in that
+//!    order; a mistake is a [`ScenarioError`] whose text names the flag.
+//! 2. [`prepare`]: the checks that need the whole scenario (usable gait
+//!    changes, a bounded number of samples); a mistake is an input error.
+//! 3. [`execute`]: the run, its CSV rows and its [`Summary`]; a numerical
+//!    failure keeps the samples computed up to it ([`RunError::Failed`]).
+//!
+//! [`simulate_scenario`] is 2 and 3 together.
+
+use std::fmt;
+use std::time::Instant;
+
+use crate::output::{self, Summary};
+use crate::scenario::{self, Scenario, ScenarioError};
+use boxfish_sim::cpg::Schedule;
+use boxfish_sim::simulate::{self, Failure, Run};
+
+/// The largest number of output samples a run may keep in memory.
+pub const MAX_SAMPLES: f64 = 2e7;
+
+/// Apply `NAME=VALUE` items in order, as `--set` does (the error names the
+/// item: `--set K_TT=30: unknown name ...`).
+pub fn apply_sets(sc: &mut Scenario, sets: &[String]) -> Result<(), ScenarioError> {
+    for item in sets {
+        let Some((name, value)) = item.split_once('=') else {
+            return Err(ScenarioError {
+                location: format!("--set `{item}`"),
+                message: "expected NAME=VALUE, e.g. `--set K_T=30` (tail amplitude 30 deg); \
+                          `boxfish simulate --help` lists the names"
+                    .into(),
+            });
+        };
+        sc.set(name.trim(), value.trim()).map_err(|mut e| {
+            e.location = format!("--set {item}");
+            e
+        })?;
+    }
+    Ok(())
+}
+
+/// What `boxfish simulate` is asked to run, before anything is loaded.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Request {
+    /// A built-in scenario name or a scenario file's path (default `forward`).
+    pub scenario: Option<String>,
+    /// The model (default: a scenario file's own, else the boxfish).
+    pub model: Option<String>,
+    /// `NAME=VALUE` overrides, applied in order.
+    pub sets: Vec<String>,
+    /// `--duration`, `--rtol`, `--atol` as text, applied after the sets.
+    pub duration: Option<String>,
+    pub rtol: Option<String>,
+    pub atol: Option<String>,
+}
+
+/// The scenario of a request: loaded, every override applied.
+pub fn load_scenario(req: &Request) -> Result<Scenario, ScenarioError> {
+    let mut sc = scenario::load(req.scenario.as_deref(), req.model.as_deref())?;
+    apply_sets(&mut sc, &req.sets)?;
+    for (flag, name, value) in [
+        ("--duration", "duration", &req.duration),
+        ("--rtol", "rtol", &req.rtol),
+        ("--atol", "atol", &req.atol),
+    ] {
+        if let Some(v) = value {
+            sc.set(name, v).map_err(|mut e| {
+                e.location = format!("{flag} {v}");
+                e
+            })?;
+        }
+    }
+    Ok(sc)
+}
+
+/// The gait schedule of a scenario, after the checks no single `--set`
+/// can make: usable gait changes and at most [`MAX_SAMPLES`] samples. The
+/// error is an input error's message.
+pub fn prepare(sc: &Scenario) -> Result<Schedule, String> {
+    let schedule = Schedule::new(sc.gait.clone(), sc.changes.clone()).map_err(|e| {
+        format!(
+            "scenario `{}`: the gait changes are not usable: {e}",
+            sc.name
+        )
+    })?;
+    let st = sc.settings;
+    if st.duration / st.output_interval > MAX_SAMPLES {
+        return Err(format!(
+            "a duration of {:?} s with output_interval = {:?} s would keep {:.1e} samples (at most {MAX_SAMPLES:.0e}); \
+             raise `output_interval` or shorten the run",
+            st.duration,
+            st.output_interval,
+            st.duration / st.output_interval
+        ));
+    }
+    Ok(schedule)
+}
+
+/// A finished run: its samples, the CSV rows (in the order of
+/// [`output::columns`]) and the summary.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    pub run: Run,
+    pub rows: Vec<Vec<f64>>,
+    pub summary: Summary,
+}
+
+/// Why [`execute`] or [`simulate_scenario`] produced no summary.
+#[derive(Debug, Clone)]
+pub enum RunError {
+    /// Bad input found before the run (see [`prepare`]).
+    Input(String),
+    /// The run failed numerically; the failure keeps its partial samples.
+    Failed(Box<Failure>),
+    /// A value to be written is not finite: a bug. `rows` are the finite
+    /// rows before it.
+    NonFinite {
+        message: String,
+        rows: Vec<Vec<f64>>,
+    },
+    /// Any other bug.
+    Internal(String),
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::Input(m) | RunError::Internal(m) => write!(f, "{m}"),
+            RunError::Failed(failure) => write!(f, "{failure}"),
+            RunError::NonFinite { message, .. } => write!(f, "{message}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+/// Run a prepared scenario. `progress` is told the simulated time reached
+/// after each gait segment. The summary's `wall_time_s` is the time of the
+/// integration alone.
+pub fn execute(
+    sc: &Scenario,
+    schedule: &Schedule,
+    progress: impl FnMut(f64),
+) -> Result<RunOutput, RunError> {
+    let st = sc.settings;
+    let start = Instant::now();
+    let result = simulate::run(&sc.model, schedule, &sc.initial, &st, progress);
+    let wall = start.elapsed().as_secs_f64();
+    let run = result.map_err(RunError::Failed)?;
+    // Nothing non-finite may reach a file.
+    let (rows, bad) = output::rows(&run.samples, &sc.model, st.output_interval);
+    let summary = Summary::new(sc, &run.samples, &run.counts, wall).ok_or_else(|| {
+        RunError::Internal("the run produced no samples (a bug; please report it)".into())
+    })?;
+    let bad = bad.map(|b| b.to_string()).or_else(|| summary.non_finite());
+    if let Some(bad) = bad {
+        return Err(RunError::NonFinite {
+            message: format!(
+                "internal error: a value to be written is not finite ({bad}); this is a bug, please report it"
+            ),
+            rows,
+        });
+    }
+    Ok(RunOutput { run, rows, summary })
+}
+
+/// [`prepare`] and [`execute`] with no progress report: the run of
+/// `boxfish simulate` for a loaded scenario.
+pub fn simulate_scenario(sc: &Scenario) -> Result<RunOutput, RunError> {
+    let schedule = prepare(sc).map_err(RunError::Input)?;
+    execute(sc, &schedule, |_| {})
+}
