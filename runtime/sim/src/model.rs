@@ -9,11 +9,20 @@
 use std::ops::Range;
 
 use boxfish_model::{ModelInfo, Point};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Cholesky, DMatrix, DVector};
 
 use crate::cpg::{self, Gains, Gait, Signals};
 
 pub use boxfish_model::Model as Equations;
+
+thread_local! {
+    /// The mass matrix and right-hand side of the last evaluation on this
+    /// thread, reused by the next (each thread integrates its own run).
+    static SCRATCH: std::cell::RefCell<(DMatrix<f64>, DVector<f64>)> =
+        std::cell::RefCell::new((DMatrix::zeros(0, 0), DVector::zeros(0)));
+    /// The joint signals of the last evaluation on this thread.
+    static SIGNALS: std::cell::RefCell<Signals> = std::cell::RefCell::new(Signals::zero(0));
+}
 
 /// How close to +-90 deg the middle Euler angle (the pitch of a swimming
 /// body) may come before the angles are called singular (|cos| below this).
@@ -185,36 +194,55 @@ impl Model {
 
     /// Accelerations qdd from `M qdd = rhs` at one point.
     pub fn accelerations(&self, x: &Point) -> Result<Vec<f64>, DynamicsError> {
+        let mut qdd = vec![0.0; self.info().n()];
+        self.accelerations_into(x, &mut qdd)?;
+        Ok(qdd)
+    }
+
+    /// [`Model::accelerations`] into `qdd` (length `n`). The mass matrix and
+    /// right-hand side live in a per-thread scratch that is reused, so a run
+    /// allocates nothing per evaluation: nalgebra's Cholesky factorizes the
+    /// matrix in place and hands it back.
+    pub fn accelerations_into(&self, x: &Point, qdd: &mut [f64]) -> Result<(), DynamicsError> {
         let n = self.info().n();
         if let Some(c) = self.pitch_coordinate()
             && x.q[c].cos().abs() < PITCH_SINGULARITY
         {
             return Err(DynamicsError::PitchSingular { theta: x.q[c] });
         }
-        let mut mass = DMatrix::<f64>::zeros(n, n);
-        let mut rhs = DVector::<f64>::zeros(n);
-        // Row-major from the model; M is symmetric, so column-major storage
-        // holds the same matrix.
-        self.equations
-            .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
-        if !rhs.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFinite {
-                what: "the generalized forces",
-            });
-        }
-        if !mass.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFinite {
-                what: "the mass matrix",
-            });
-        }
-        let chol = mass.cholesky().ok_or(DynamicsError::SingularMass)?;
-        let qdd = chol.solve(&rhs);
-        if !qdd.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFinite {
-                what: "the accelerations",
-            });
-        }
-        Ok(qdd.as_slice().to_vec())
+        SCRATCH.with(|cell| {
+            let mut scratch = cell.borrow_mut();
+            let (mass, rhs) = &mut *scratch;
+            if mass.nrows() != n {
+                *mass = DMatrix::zeros(n, n);
+                *rhs = DVector::zeros(n);
+            }
+            // Row-major from the model; M is symmetric, so column-major
+            // storage holds the same matrix.
+            self.equations
+                .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
+            if !rhs.iter().all(|v| v.is_finite()) {
+                return Err(DynamicsError::NonFinite {
+                    what: "the generalized forces",
+                });
+            }
+            if !mass.iter().all(|v| v.is_finite()) {
+                return Err(DynamicsError::NonFinite {
+                    what: "the mass matrix",
+                });
+            }
+            let taken = std::mem::replace(mass, DMatrix::zeros(0, 0));
+            let chol = Cholesky::new(taken).ok_or(DynamicsError::SingularMass)?;
+            chol.solve_mut(rhs);
+            *mass = chol.unpack();
+            if !rhs.iter().all(|v| v.is_finite()) {
+                return Err(DynamicsError::NonFinite {
+                    what: "the accelerations",
+                });
+            }
+            qdd.copy_from_slice(rhs.as_slice());
+            Ok(())
+        })
     }
 
     /// The time derivative of the whole state under one gait, into `dy`.
@@ -223,12 +251,24 @@ impl Model {
             return Err(DynamicsError::NonFinite { what: "the state" });
         }
         let l = self.layout();
-        let s = cpg::signals(&y[l.cpg()], gait, &self.gains);
-        let qdd = self.accelerations(&point(y, &l, &s))?;
-        dy[l.q()].copy_from_slice(&y[l.qd()]);
-        dy[l.qd()].copy_from_slice(&qdd);
-        cpg::derivative(&y[l.cpg()], gait, &self.gains, &mut dy[l.cpg()]);
-        Ok(())
+        SIGNALS.with(|cell| {
+            let mut s = cell.borrow_mut();
+            if s.theta.len() != l.m {
+                *s = Signals::zero(l.m);
+            }
+            let Signals {
+                theta,
+                thetad,
+                thetadd,
+            } = &mut *s;
+            cpg::signals_into(&y[l.cpg()], gait, &self.gains, theta, thetad, thetadd);
+            let (dq, rest) = dy.split_at_mut(l.n);
+            let (dqd, dcpg) = rest.split_at_mut(l.n);
+            dq.copy_from_slice(&y[l.qd()]);
+            self.accelerations_into(&point(y, &l, &s), dqd)?;
+            cpg::derivative(&y[l.cpg()], gait, &self.gains, dcpg);
+            Ok(())
+        })
     }
 
     /// The joint signals and the observed outputs at one state.

@@ -100,10 +100,54 @@ pub struct Metrics {
 // heading are the coordinates the spec makes them (`root_position`,
 // `root_rotations` of its ModelInfo).
 
-/// The observed vector `name` of a sample (3 values), if the model has it.
-fn observed3(s: &Sample, name: &str) -> Option<[f64; 3]> {
-    let at = s.info.observed_offset(name)?;
-    Some([s.observed[at], s.observed[at + 1], s.observed[at + 2]])
+/// Where a model's measured quantities live in a sample, looked up by name
+/// once per model (a sweep reads millions of samples).
+struct Probe {
+    velocity: Option<usize>,
+    omega: Option<usize>,
+    /// Offsets of every force's vector, and of the fins' only.
+    forces: Vec<usize>,
+    fins: Vec<usize>,
+    /// The caudal fin's angle of attack.
+    caudal_alpha: Option<usize>,
+}
+
+impl Probe {
+    fn of(info: &ModelInfo) -> Probe {
+        let at = |name: String| info.observed_offset(&name);
+        let fins = fin_names(info);
+        Probe {
+            velocity: at(format!("velocity_{}", info.frames[0])),
+            omega: at(format!("omega_{}", info.frames[0])),
+            forces: force_names(info)
+                .iter()
+                .filter_map(|f| at(format!("F_{f}")))
+                .collect(),
+            fins: fins.iter().filter_map(|f| at(format!("F_{f}"))).collect(),
+            caudal_alpha: fins.last().and_then(|f| at(format!("alpha_{f}"))),
+        }
+    }
+}
+
+/// The probe of a model, built on first use (one per model, kept for the
+/// life of the process).
+fn probe(info: &'static ModelInfo) -> &'static Probe {
+    static PROBES: std::sync::Mutex<Vec<(usize, &'static Probe)>> =
+        std::sync::Mutex::new(Vec::new());
+    let key = info as *const ModelInfo as usize;
+    let mut probes = PROBES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, p)) = probes.iter().find(|(k, _)| *k == key) {
+        return p;
+    }
+    let p: &'static Probe = Box::leak(Box::new(Probe::of(info)));
+    probes.push((key, p));
+    p
+}
+
+fn vector_at(s: &Sample, at: Option<usize>) -> [f64; 3] {
+    at.map_or([0.0; 3], |a| {
+        [s.observed[a], s.observed[a + 1], s.observed[a + 2]]
+    })
 }
 
 /// The body's position (its root frame's origin), earth coordinates, m;
@@ -137,12 +181,12 @@ pub fn to_body(s: &Sample, v: [f64; 3]) -> [f64; 3] {
 
 /// The body's velocity in its own axes (`v_x, v_y, v_z`), m/s.
 pub fn body_velocity(s: &Sample) -> [f64; 3] {
-    observed3(s, &format!("velocity_{}", s.info.frames[0])).unwrap_or_default()
+    vector_at(s, probe(s.info).velocity)
 }
 
 /// The body's angular velocity in its own axes, rad/s.
 pub fn body_omega(s: &Sample) -> [f64; 3] {
-    observed3(s, &format!("omega_{}", s.info.frames[0])).unwrap_or_default()
+    vector_at(s, probe(s.info).omega)
 }
 
 /// The applied forces' names (observed `F_NAME` vectors), in spec order.
@@ -164,15 +208,14 @@ pub fn fin_names(info: &ModelInfo) -> Vec<&'static str> {
 
 /// Force `name` in earth coordinates, N.
 pub fn force(s: &Sample, name: &str) -> [f64; 3] {
-    observed3(s, &format!("F_{name}")).unwrap_or_default()
+    vector_at(s, s.info.observed_offset(&format!("F_{name}")))
 }
 
-fn sum(s: &Sample, names: &[&str]) -> [f64; 3] {
+fn sum(s: &Sample, offsets: &[usize]) -> [f64; 3] {
     let mut out = [0.0; 3];
-    for n in names {
-        let f = force(s, n);
-        for k in 0..3 {
-            out[k] += f[k];
+    for &a in offsets {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o += s.observed[a + k];
         }
     }
     out
@@ -180,12 +223,12 @@ fn sum(s: &Sample, names: &[&str]) -> [f64; 3] {
 
 /// Sum of the fin forces, earth coordinates, N.
 pub fn fin_force(s: &Sample) -> [f64; 3] {
-    sum(s, &fin_names(s.info))
+    sum(s, &probe(s.info).fins)
 }
 
 /// All hydrodynamic forces (fins and body drag), earth coordinates, N.
 pub fn total_force(s: &Sample) -> [f64; 3] {
-    sum(s, &force_names(s.info))
+    sum(s, &probe(s.info).forces)
 }
 
 /// The summed fin forces in body coordinates, N.
@@ -220,7 +263,7 @@ pub fn caudal_fin(info: &ModelInfo) -> Option<&'static str> {
 
 /// The caudal fin's angle of attack, rad.
 pub fn caudal_alpha(s: &Sample) -> f64 {
-    caudal_fin(s.info).map_or(0.0, |f| alpha(s, f))
+    probe(s.info).caudal_alpha.map_or(0.0, |a| s.observed[a])
 }
 
 /// The frequency a run's cycles are measured by: that of the oscillator
