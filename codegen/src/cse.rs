@@ -5,7 +5,7 @@
 //! a `let tN = ...;`, emitted before its first use. Operator precedence is
 //! tracked so the emitted code has only the parentheses it needs.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -75,9 +75,22 @@ pub struct Block<'a> {
     pub statements: Vec<TokenStream>,
     next_temp: &'a mut usize,
     pub ops: OpCount,
+    /// Names bound to `atan2(y, x)`, with `(y, x)`: the sine and cosine of
+    /// twice such an angle are written without the angle (see [`Block::with_angles`]).
+    angles: HashMap<Symbol, (Atom, Atom)>,
 }
 
 impl<'a> Block<'a> {
+    /// Emit `sin(2 a)` and `cos(2 a)` of each name `a` bound to
+    /// `atan2(y, x)` as `sin_2atan2(y, x)` and `cos_2atan2(y, x)`, which are
+    /// `2 x y / (x^2 + y^2)` and `(x^2 - y^2) / (x^2 + y^2)`: the same
+    /// numbers to rounding, without the arctangent, sine and cosine (the
+    /// angle itself is then only computed where it is read).
+    pub fn with_angles(mut self, angles: HashMap<Symbol, (Atom, Atom)>) -> Self {
+        self.angles = angles;
+        self
+    }
+
     /// `leaves` maps every symbol that may appear to its Rust tokens.
     pub fn new(leaves: &'a HashMap<Symbol, TokenStream>, next_temp: &'a mut usize) -> Self {
         Block {
@@ -87,6 +100,7 @@ impl<'a> Block<'a> {
             statements: Vec::new(),
             next_temp,
             ops: OpCount::default(),
+            angles: HashMap::new(),
         }
     }
 
@@ -100,6 +114,7 @@ impl<'a> Block<'a> {
             statements: Vec::new(),
             next_temp: self.next_temp,
             ops: OpCount::default(),
+            angles: self.angles.clone(),
         }
     }
 
@@ -306,6 +321,25 @@ impl<'a> Block<'a> {
                 }
                 self.ops.functions += 1;
                 let args: Vec<AtomView<'_>> = f.iter().collect();
+                if let Func::Method(m @ ("sin" | "cos")) = func
+                    && let Some((y, x)) = double_angle(&args, &self.angles)
+                {
+                    // Counted as the helper's arithmetic, not as a call:
+                    // x^2 + y^2, then 2 x y or x^2 - y^2, and the division.
+                    self.ops.functions -= 1;
+                    self.ops.divisions += 1;
+                    if m == "sin" {
+                        self.ops.multiplications += 4;
+                        self.ops.additions += 1;
+                    } else {
+                        self.ops.multiplications += 2;
+                        self.ops.additions += 2;
+                    }
+                    let helper = format_ident!("{m}_2atan2");
+                    let (y, _) = self.emit_view(y.as_view())?;
+                    let (x, _) = self.emit_view(x.as_view())?;
+                    return Ok((quote! { #helper(#y, #x) }, Prec::Primary));
+                }
                 match func {
                     Func::Method(m) => {
                         let m = format_ident!("{m}");
@@ -330,6 +364,70 @@ impl<'a> Block<'a> {
             _ => unreachable!("leaves are handled by emit_view"),
         }
     }
+}
+
+/// The symbols `expr` reads as the emitted code computes it: a sine or
+/// cosine of twice an angle in `angles` reads that angle's `(y, x)` instead
+/// of the angle (see [`Block::with_angles`]).
+pub fn reads(expr: &Atom, angles: &HashMap<Symbol, (Atom, Atom)>) -> HashSet<Symbol> {
+    let mut out = HashSet::new();
+    collect_reads(expr.as_view(), angles, &mut out);
+    out
+}
+
+fn collect_reads(
+    view: AtomView<'_>,
+    angles: &HashMap<Symbol, (Atom, Atom)>,
+    out: &mut HashSet<Symbol>,
+) {
+    match view {
+        AtomView::Var(v) => {
+            out.insert(v.get_symbol());
+        }
+        AtomView::Num(_) => {}
+        AtomView::Fun(f) => {
+            let symbol = f.get_symbol();
+            let name = symbol.get_stripped_name();
+            let args: Vec<AtomView<'_>> = f.iter().collect();
+            match double_angle(&args, angles) {
+                Some((y, x)) if name == "sin" || name == "cos" => {
+                    collect_reads(y.as_view(), angles, out);
+                    collect_reads(x.as_view(), angles, out);
+                }
+                _ => args.into_iter().for_each(|a| collect_reads(a, angles, out)),
+            }
+        }
+        AtomView::Add(a) => a.iter().for_each(|t| collect_reads(t, angles, out)),
+        AtomView::Mul(m) => m.iter().for_each(|t| collect_reads(t, angles, out)),
+        AtomView::Pow(p) => {
+            let (b, e) = p.get_base_exp();
+            collect_reads(b, angles, out);
+            collect_reads(e, angles, out);
+        }
+    }
+}
+
+/// `(y, x)` when the single argument `args` is `2 a` for a name `a` bound
+/// to `atan2(y, x)` in `angles`.
+fn double_angle(
+    args: &[AtomView<'_>],
+    angles: &HashMap<Symbol, (Atom, Atom)>,
+) -> Option<(Atom, Atom)> {
+    let [AtomView::Mul(m)] = args else {
+        return None;
+    };
+    let factors: Vec<AtomView<'_>> = m.iter().collect();
+    let [a, b] = factors.as_slice() else {
+        return None;
+    };
+    let (num, var) = match (a, b) {
+        (AtomView::Num(n), AtomView::Var(v)) | (AtomView::Var(v), AtomView::Num(n)) => (n, v),
+        _ => return None,
+    };
+    if !matches!(num.get_coeff_view(), CoefficientView::Natural(2, 1, 0, _)) {
+        return None;
+    }
+    angles.get(&var.get_symbol()).cloned()
 }
 
 /// Multiplications `powi(n)` costs by repeated squaring.
@@ -374,6 +472,16 @@ fn reciprocal(view: AtomView<'_>) -> Option<Atom> {
 }
 
 fn number(c: CoefficientView<'_>, view: &AtomView<'_>) -> Result<(TokenStream, Prec), String> {
+    let value = number_value(c, view)?;
+    let lit = Literal::f64_unsuffixed(value.abs());
+    if value < 0.0 {
+        Ok((quote! { -#lit }, Prec::Unary))
+    } else {
+        Ok((quote! { #lit }, Prec::Primary))
+    }
+}
+
+fn number_value(c: CoefficientView<'_>, view: &AtomView<'_>) -> Result<f64, String> {
     let value = match c {
         CoefficientView::Natural(n, d, 0, _) => n as f64 / d as f64,
         CoefficientView::Float(..) | CoefficientView::Large(..) => {
@@ -387,10 +495,14 @@ fn number(c: CoefficientView<'_>, view: &AtomView<'_>) -> Result<(TokenStream, P
     if !value.is_finite() {
         return Err(format!("the number `{}` is not finite", view.to_owned()));
     }
-    let lit = Literal::f64_unsuffixed(value.abs());
-    if value < 0.0 {
-        Ok((quote! { -#lit }, Prec::Unary))
-    } else {
-        Ok((quote! { #lit }, Prec::Primary))
+    Ok(value)
+}
+
+/// The value of `expr` when it is a number (`None` for anything else).
+pub fn numeric_value(expr: &Atom) -> Result<Option<f64>, String> {
+    let view = expr.as_view();
+    match view {
+        AtomView::Num(n) => number_value(n.get_coeff_view(), &view).map(Some),
+        _ => Ok(None),
     }
 }

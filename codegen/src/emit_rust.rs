@@ -5,18 +5,18 @@
 //! are fields of a generated `Parameters` struct, never folded constants, so
 //! a sweep over any of them needs no rebuild.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use boxfish_model_spec::Spec;
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
-use symbolica::atom::{Atom, AtomCore, Symbol};
+use symbolica::atom::{Atom, AtomCore, AtomView, Symbol};
 use symbolica::symbol;
 
-use crate::cse::{Block, OpCount};
+use crate::cse::{Block, OpCount, reads};
 use crate::derive::{Equations, Kinematics, Symbols, Vec3, rate_name, vector};
-use crate::laws::{ParsedLaw, argument_bindings, bind_arguments};
-use crate::optimize::{Collector, optimize};
+use crate::laws::{ParsedLaw, bind_arguments};
+use crate::optimize::{Collector, Term, dot, optimize};
 
 /// Everything emission needs about one model.
 pub struct Model<'a> {
@@ -30,7 +30,20 @@ pub struct Model<'a> {
 /// Operation counts of each emitted function.
 #[derive(Debug, Clone, Default)]
 pub struct Stats {
+    /// A function over the forces counts the costliest option of each
+    /// selector; where the default options cost less, a second entry
+    /// `NAME (default laws)` follows.
     pub functions: Vec<(String, OpCount)>,
+}
+
+impl Stats {
+    fn push(&mut self, name: &str, ops: OpCount, default_ops: OpCount) {
+        self.functions.push((name.into(), ops));
+        if default_ops != ops {
+            self.functions
+                .push((format!("{name} (default laws)"), default_ops));
+        }
+    }
 }
 
 fn camel(name: &str) -> String {
@@ -141,7 +154,7 @@ impl Model<'_> {
         // lagrangian
         let (lag, ops) = self.scalar_fn(&leaves, std::slice::from_ref(&self.eqs.lagrangian))?;
         stats.functions.push(("lagrangian".into(), ops));
-        let lag_value = &lag.1[0];
+        let lag_value = lag.1[0].tokens();
         let lag_stmts = &lag.0;
         let unpack_qqd = self.unpack(&[
             ("q", &self.sym.q),
@@ -154,37 +167,20 @@ impl Model<'_> {
         let (mom, ops) = self.scalar_fn(&leaves, &self.eqs.momenta)?;
         stats.functions.push(("momenta".into(), ops));
         let (mom_stmts, mom_values) = mom;
+        let mom_values: Vec<TokenStream> = mom_values.iter().map(Term::tokens).collect();
 
         // mass matrix: upper triangle, mirrored (M is symmetric by construction)
-        let mut upper = Vec::new();
-        for i in 0..n {
-            for j in i..n {
-                upper.push(self.eqs.mass_matrix[i][j].clone());
-            }
-        }
-        let (mm, ops) = self.scalar_fn(&leaves, &upper)?;
+        let (mm, ops) = self.scalar_fn(&leaves, &self.mass_upper())?;
         stats.functions.push(("mass_matrix".into(), ops));
         let (mm_stmts, mm_values) = mm;
-        let mut assigns = Vec::new();
-        let mut k = 0;
-        for i in 0..n {
-            for j in i..n {
-                let v = &mm_values[k];
-                k += 1;
-                let (il, jl) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-                if i == j {
-                    assigns.push(quote! { m[#il][#jl] = #v; });
-                } else {
-                    assigns.push(quote! { m[#il][#jl] = #v; m[#jl][#il] = m[#il][#jl]; });
-                }
-            }
-        }
+        let mass = self.symmetric(&mm_values);
         let unpack_qu = self.unpack(&[("q", &self.sym.q), ("u", &self.sym.u)]);
 
         // forcing
         let (fo, ops) = self.scalar_fn(&leaves, &self.eqs.forcing)?;
         stats.functions.push(("forcing".into(), ops));
         let (fo_stmts, fo_values) = fo;
+        let fo_values: Vec<TokenStream> = fo_values.iter().map(Term::tokens).collect();
         let unpack_all = self.unpack(&[
             ("q", &self.sym.q),
             ("qd", &self.sym.qd),
@@ -193,11 +189,16 @@ impl Model<'_> {
             ("udd", &self.sym.udd),
         ]);
 
-        // generalized forces and observed quantities
-        let (gf_body, ops) = self.forces_body(&leaves, false)?;
-        stats.functions.push(("generalized_forces".into(), ops));
-        let (obs_body, ops) = self.forces_body(&leaves, true)?;
-        stats.functions.push(("observe".into(), ops));
+        // the force laws, each variant once, then the functions that call them
+        let variants = self.law_variants()?;
+        let law_fns: Vec<&TokenStream> = variants.iter().map(|v| &v.function).collect();
+        let (gf_body, ops, default_ops) =
+            self.forces_fn(&leaves, &variants, Purpose::GeneralizedForces)?;
+        stats.push("generalized_forces", ops, default_ops);
+        let (obs_body, ops, default_ops) = self.forces_fn(&leaves, &variants, Purpose::Observe)?;
+        stats.push("observe", ops, default_ops);
+        let (eom_body, ops, default_ops) = self.forces_fn(&leaves, &variants, Purpose::Fused)?;
+        stats.push("equations_of_motion", ops, default_ops);
         let observed_struct = self.emit_observed_struct();
         let interface = self.emit_interface();
 
@@ -205,7 +206,7 @@ impl Model<'_> {
         let ml = Literal::usize_unsuffixed(m);
         let tokens = quote! {
             #![allow(non_snake_case, unused_variables, unused_imports, clippy::all)]
-            use boxfish_model::support::{atan_folded, dot, rotate, rotate_back, sgn};
+            use boxfish_model::support::{atan_folded, cos_2atan2, dot, rotate, rotate_back, sgn, sin_2atan2};
 
             #header
             #params
@@ -233,9 +234,7 @@ impl Model<'_> {
             pub fn mass_matrix(q: &[f64; #nl], u: &[f64; #ml], p: &Parameters) -> [[f64; #nl]; #nl] {
                 #unpack_qu
                 #(#mm_stmts)*
-                let mut m = [[0.0; #nl]; #nl];
-                #(#assigns)*
-                m
+                #mass
             }
 
             /// The Euler-Lagrange terms other than M qdd and Q (eqs. 15-16):
@@ -248,12 +247,26 @@ impl Model<'_> {
                 [#(#fo_values),*]
             }
 
+            #(#law_fns)*
+
             /// Generalized forces `Q_k = sum_j F_j . d r_j / d q_k` (eq. 16) of every applied force.
             #order
             /// - `laws`: the force law chosen for each selector
             pub fn generalized_forces(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters, laws: &Laws) -> [f64; #nl] {
                 #unpack_qqd
                 #gf_body
+            }
+
+            /// The equations of motion `M qdd = rhs` in one pass: the mass matrix
+            /// and the right-hand side `forcing + Q`, equal to [`mass_matrix`],
+            /// [`forcing`] plus [`generalized_forces`] to rounding. One optimizer
+            /// pass over all of them shares every common subexpression (each sine
+            /// and cosine is computed once); the force laws are the same functions.
+            #order
+            /// - `laws`: the force law chosen for each selector
+            pub fn equations_of_motion(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
+                #unpack_all
+                #eom_body
             }
 
             /// Everything a user may plot besides the state: each applied force, its
@@ -271,22 +284,57 @@ impl Model<'_> {
         Ok((tokens, stats))
     }
 
-    /// Statements and value tokens for a list of expressions, optimized
+    /// The upper triangle of M, row by row.
+    fn mass_upper(&self) -> Vec<Atom> {
+        let n = self.n();
+        (0..n)
+            .flat_map(|i| (i..n).map(move |j| (i, j)))
+            .map(|(i, j)| self.eqs.mass_matrix[i][j].clone())
+            .collect()
+    }
+
+    /// The symmetric matrix literal from its upper triangle, row by row.
+    fn symmetric(&self, upper: &[Term]) -> TokenStream {
+        let n = self.n();
+        let at = |i: usize, j: usize| {
+            let (i, j) = (i.min(j), i.max(j));
+            // Rows before i hold n, n-1, ... entries.
+            let k = i * n - i * (i + 1) / 2 + j;
+            upper[k].tokens()
+        };
+        let rows = (0..n).map(|i| {
+            let row = (0..n).map(|j| at(i, j));
+            quote! { [#(#row),*] }
+        });
+        quote! { [#(#rows),*] }
+    }
+
+    /// The optimizer's inputs: every state symbol and parameter, with the
+    /// tokens that read it (`udd` only where the function has it).
+    fn inputs(
+        &self,
+        leaves: &HashMap<Symbol, TokenStream>,
+        udd: bool,
+    ) -> Vec<(Symbol, TokenStream)> {
+        let sym = self.sym;
+        let empty = Vec::new();
+        let udd = if udd { &sym.udd } else { &empty };
+        [&sym.q, &sym.qd, &sym.u, &sym.ud, udd, &sym.params]
+            .into_iter()
+            .flatten()
+            .map(|s| (*s, leaves[s].clone()))
+            .collect()
+    }
+
+    /// Statements and value terms for a list of expressions, optimized
     /// together by Symbolica (Horner schemes, common pairs).
     #[allow(clippy::type_complexity)]
     fn scalar_fn(
         &self,
         leaves: &HashMap<Symbol, TokenStream>,
         exprs: &[Atom],
-    ) -> Result<((Vec<TokenStream>, Vec<TokenStream>), OpCount), String> {
-        let sym = self.sym;
-        let inputs: Vec<(Symbol, TokenStream)> =
-            [&sym.q, &sym.qd, &sym.u, &sym.ud, &sym.udd, &sym.params]
-                .into_iter()
-                .flatten()
-                .map(|s| (*s, leaves[s].clone()))
-                .collect();
-        let o = optimize(exprs, &inputs)?;
+    ) -> Result<((Vec<TokenStream>, Vec<Term>), OpCount), String> {
+        let o = optimize(exprs, &self.inputs(leaves, true))?;
         Ok(((o.statements, o.outputs), o.ops))
     }
 
@@ -732,6 +780,15 @@ impl Model<'_> {
 
                 fn equations_of_motion(&self, x: &boxfish_model::Point, mass: &mut [f64], rhs: &mut [f64]) {
                     let (q, qd, u, ud, udd) = arrays(x);
+                    let (m, r) = equations_of_motion(q, qd, u, ud, udd, &self.params, &self.laws);
+                    for i in 0..#nl {
+                        mass[#nl * i..#nl * (i + 1)].copy_from_slice(&m[i]);
+                    }
+                    rhs.copy_from_slice(&r);
+                }
+
+                fn equations_of_motion_separate(&self, x: &boxfish_model::Point, mass: &mut [f64], rhs: &mut [f64]) {
+                    let (q, qd, u, ud, udd) = arrays(x);
                     let m = mass_matrix(q, u, &self.params);
                     let f = forcing(q, qd, u, ud, udd, &self.params);
                     let g = generalized_forces(q, qd, u, ud, &self.params, &self.laws);
@@ -804,142 +861,263 @@ impl Model<'_> {
         }
     }
 
-    /// The body of `generalized_forces` (observe = false) or `observe`.
-    fn forces_body(
+    /// Every distinct function of a force law: one per law and per set of
+    /// numeric arguments (numbers are substituted, so `axis_x = 0` simplifies
+    /// the body; parameters are passed). Forces that bind the same numbers
+    /// share one function.
+    fn law_variants(&self) -> Result<Vec<LawVariant>, String> {
+        let mut variants: Vec<LawVariant> = Vec::new();
+        for f in &self.spec.forces {
+            for &li in &f.laws {
+                let key = variant_key(&self.laws[li], f);
+                match variants.iter_mut().find(|v| v.law == li && v.key == key) {
+                    Some(v) => v.forces.push(f.name.clone()),
+                    None => variants.push(LawVariant {
+                        law: li,
+                        key,
+                        name: format_ident!("law"),
+                        forces: vec![f.name.clone()],
+                        function: TokenStream::new(),
+                        ops: LawOps::default(),
+                    }),
+                }
+            }
+        }
+        for k in 0..variants.len() {
+            let li = variants[k].law;
+            let same: Vec<usize> = (0..variants.len())
+                .filter(|&j| variants[j].law == li)
+                .collect();
+            let base = format!("law_{}", snake(&self.laws[li].name));
+            variants[k].name = if same.len() == 1 {
+                format_ident!("{base}")
+            } else {
+                let nth = same.iter().position(|&j| j == k).unwrap_or(0) + 1;
+                format_ident!("{base}_{nth}")
+            };
+            let (function, ops) = self.emit_law_variant(&variants[k])?;
+            variants[k].function = function;
+            variants[k].ops = ops;
+        }
+        Ok(variants)
+    }
+
+    /// One force law as a function of its point's kinematics (in the frame's
+    /// axes), its joint, its passed arguments and the parameters. It returns
+    /// the force in the frame's axes and the law's observed quantities.
+    fn emit_law_variant(&self, v: &LawVariant) -> Result<(TokenStream, LawOps), String> {
+        let law = &self.laws[v.law];
+        let spec_law = &self.spec.force_laws[v.law];
+        let mut leaves: HashMap<Symbol, TokenStream> = HashMap::new();
+        for (s, p) in self.sym.params.iter().zip(&self.spec.parameters) {
+            let id = format_ident!("{}", p.name);
+            leaves.insert(*s, quote! { p.#id });
+        }
+        for b in boxfish_model_spec::KINEMATIC_BUILTINS {
+            let id = format_ident!("{b}");
+            leaves.insert(symbol!(*b), quote! { #id });
+        }
+        let mut numbers: Vec<(Symbol, Atom)> = Vec::new();
+        let mut passed: Vec<Ident> = Vec::new();
+        for (a, k) in law.arguments.iter().zip(&v.key) {
+            match k {
+                Some(text) => {
+                    let value = match text.parse::<f64>() {
+                        Ok(x) if x.fract() == 0.0 => Atom::num(x as i64),
+                        Ok(x) => Atom::num(x),
+                        Err(_) => unreachable!("the key holds numbers only"),
+                    };
+                    numbers.push((symbol!(a.as_str()), value));
+                }
+                None => {
+                    let id = format_ident!("{a}");
+                    leaves.insert(symbol!(a.as_str()), quote! { #id });
+                    passed.push(id);
+                }
+            }
+        }
+        for d in &law.definitions {
+            let id = format_ident!("{}", d.name);
+            leaves.insert(d.symbol, quote! { #id });
+        }
+        let bound: Vec<Atom> = law
+            .definitions
+            .iter()
+            .map(|d| bind_arguments(&d.expression, &numbers))
+            .collect();
+        let mut angles = HashMap::new();
+        for (d, b) in law.definitions.iter().zip(&bound) {
+            if let AtomView::Fun(f) = b.as_view()
+                && f.get_symbol().get_stripped_name() == "atan2"
+                && f.get_nargs() == 2
+            {
+                let args: Vec<Atom> = f.iter().map(|a| a.to_owned()).collect();
+                angles.insert(d.symbol, (args[0].clone(), args[1].clone()));
+            }
+        }
+        // The definitions the force needs; the others are computed only
+        // when the caller asks for the observed quantities.
+        let mut needed: HashSet<Symbol> =
+            ["F_x", "F_y", "F_z"].iter().map(|n| symbol!(*n)).collect();
+        let mut for_force = vec![false; bound.len()];
+        for (k, (d, b)) in law.definitions.iter().zip(&bound).enumerate().rev() {
+            if needed.contains(&d.symbol) {
+                for_force[k] = true;
+                needed.extend(reads(b, &angles));
+            }
+        }
+        let mut next = 0;
+        let mut block = Block::new(&leaves, &mut next).with_angles(angles);
+        for b in &bound {
+            block.count(b);
+        }
+        let (mut split, mut force_ops) = (0, OpCount::default());
+        for pass in [true, false] {
+            for ((d, b), _) in law
+                .definitions
+                .iter()
+                .zip(&bound)
+                .zip(&for_force)
+                .filter(|(_, f)| **f == pass)
+            {
+                let id = format_ident!("{}", d.name);
+                block
+                    .bind(&id, b)
+                    .map_err(|e| format!("law `{}`, `{}`: {e}", law.name, d.name))?;
+            }
+            if pass {
+                split = block.statements.len();
+                force_ops = block.ops;
+            }
+        }
+        let mut inputs = Vec::new();
+        let mut unpack = Vec::new();
+        for prefix in VECTOR_BUILTINS {
+            if law.uses_vector(prefix) {
+                let id = format_ident!("{prefix}");
+                let parts = ["x", "y", "z"].map(|a| format_ident!("{prefix}_{a}"));
+                inputs.push(quote! { #id: [f64; 3] });
+                unpack.push(quote! { let [#(#parts),*] = #id; });
+            }
+        }
+        for j in JOINT_BUILTINS {
+            if law.builtins.iter().any(|b| b == j) {
+                let id = format_ident!("{j}");
+                inputs.push(quote! { #id: f64 });
+            }
+        }
+        for a in &passed {
+            inputs.push(quote! { #a: f64 });
+        }
+        let observed: Vec<Ident> = law.observed.iter().map(|o| format_ident!("{o}")).collect();
+        let k = Literal::usize_unsuffixed(observed.len());
+        let numbers_text: Vec<String> = law
+            .arguments
+            .iter()
+            .zip(&v.key)
+            .filter_map(|(a, k)| k.as_ref().map(|x| format!("{a} = {x}")))
+            .collect();
+        let mut docs = vec![
+            doc(&format!("Force law `{}`: {}.", law.name, spec_law.doc)),
+            doc(""),
+        ];
+        let forces = v
+            .forces
+            .iter()
+            .map(|f| format!("`{f}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        docs.push(doc(&if numbers_text.is_empty() {
+            format!("Applied as the force(s) {forces}.")
+        } else {
+            format!(
+                "Applied as the force(s) {forces}, with {}.",
+                numbers_text.join(", ")
+            )
+        }));
+        docs.push(doc(&format!(
+            "Returns the force in the frame's axes [N]; writes the observed {} into `observed` when given (computing what only they need).",
+            if law.observed.is_empty() {
+                "nothing".to_string()
+            } else {
+                law.observed
+                    .iter()
+                    .map(|o| format!("`{o}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        )));
+        let name = &v.name;
+        let (body, observed_body) = block.statements.split_at(split);
+        let ops = LawOps {
+            force: force_ops,
+            observed: block.ops,
+        };
+        Ok((
+            quote! {
+                #(#docs)*
+                #[inline]
+                fn #name(#(#inputs,)* p: &Parameters, observed: Option<&mut [f64; #k]>) -> [f64; 3] {
+                    #(#unpack)*
+                    #(#body)*
+                    if let Some(o) = observed {
+                        #(#observed_body)*
+                        *o = [#(#observed),*];
+                    }
+                    [F_x, F_y, F_z]
+                }
+            },
+            ops,
+        ))
+    }
+
+    /// The body of `generalized_forces`, `observe` or the fused
+    /// `equations_of_motion`: one optimizer pass over every symbolic input
+    /// (with M and the forcing for the fused one), then each force's law.
+    fn forces_fn(
         &self,
         leaves: &HashMap<Symbol, TokenStream>,
-        observe: bool,
-    ) -> Result<(TokenStream, OpCount), String> {
+        variants: &[LawVariant],
+        purpose: Purpose,
+    ) -> Result<(TokenStream, OpCount, OpCount), String> {
         let spec = self.spec;
         let sym = self.sym;
         let n = self.n();
-        let mut extra_ops = OpCount::default();
+        let observe = purpose == Purpose::Observe;
+        let fused = purpose == Purpose::Fused;
+        let mut block = Collector::default();
+        let mut ops = OpCount::default();
+        // The laws' share of `ops`: the costliest option of each selector
+        // (as counted), and the default options.
+        let (mut worst_extra, mut default_extra) = (OpCount::default(), OpCount::default());
 
-        // Symbolic kinematics of every applied force's point.
-        struct Site {
-            rotation: [[Atom; 3]; 3],
-            position: Vec3,
-            velocity: Vec3,
-            joint_velocity: Vec3,
-            parent_velocity: Vec3,
-            jacobian: Vec<Vec3>,
-        }
-        let mut sites = Vec::new();
+        let (upper, forcing) = if fused {
+            let upper = self
+                .mass_upper()
+                .iter()
+                .map(|a| block.emit(a))
+                .collect::<Result<Vec<_>, _>>()?;
+            let forcing = self
+                .eqs
+                .forcing
+                .iter()
+                .map(|a| block.emit(a))
+                .collect::<Result<Vec<_>, _>>()?;
+            (upper, forcing)
+        } else {
+            (Vec::new(), Vec::new())
+        };
+
+        let mut stmts: Vec<TokenStream> = Vec::new();
+        let mut q_pairs: Vec<Vec<(Term, Term)>> = vec![Vec::new(); n];
+        let mut observed_inits = Vec::new();
         for f in &spec.forces {
+            let name = &f.name;
             let frame = &spec.frames[f.frame];
             let fk = &self.kin.frames[f.frame];
             let pk = self.kin.point(sym, f.frame, &vector(&f.point));
-            // v due to the frame's own joint angles: d r / d angle * rate.
-            let mut joint_velocity: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
-            for r in &frame.rotations {
-                let angle = symbol!(r.angle.as_str());
-                let rate = sym.rate_of(spec, &r.angle);
-                for (i, jv) in joint_velocity.iter_mut().enumerate() {
-                    *jv = &*jv + pk.position[i].derivative(angle) * Atom::var(rate);
-                }
-            }
-            let parent_velocity: Vec3 = match frame.parent {
-                Some(pi) => {
-                    std::array::from_fn(|i| sym.time_derivative(&self.kin.frames[pi].origin[i]))
-                }
-                None => [Atom::num(0), Atom::num(0), Atom::num(0)],
-            };
-            sites.push(Site {
-                rotation: fk.rotation.clone(),
-                position: pk.position,
-                velocity: pk.velocity,
-                joint_velocity,
-                parent_velocity,
-                jacobian: pk.jacobian,
-            });
-        }
-
-        let mut block = Collector::default();
-        let frame_extras: Vec<(Vec3, Vec3, [[Atom; 3]; 3])> = if observe {
-            self.kin
-                .frames
-                .iter()
-                .map(|fk| {
-                    let v: Vec3 = std::array::from_fn(|i| sym.time_derivative(&fk.origin[i]));
-                    (v, fk.omega.clone(), fk.rotation.clone())
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let body_cms: Vec<Vec3> = if observe {
-            spec.bodies
-                .iter()
-                .map(|b| {
-                    self.kin
-                        .point(sym, b.frame, &vector(&b.center_of_mass))
-                        .position
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let mut per_force = Vec::new();
-        let mut q_terms: Vec<Vec<TokenStream>> = vec![Vec::new(); n];
-        let mut observed_inits = Vec::new();
-        for (f, s) in spec.forces.iter().zip(&sites) {
-            let name = &f.name;
-            let rot_id = format_ident!("rotation_{name}");
-            let v_id = format_ident!("v_{name}");
-            let r_id = format_ident!("r_{name}");
-            let f_id = format_ident!("F_{name}");
-            let local_v = format_ident!("v_local_{name}");
-            let local_vj = format_ident!("vj_local_{name}");
-            let local_vp = format_ident!("vp_local_{name}");
-            let rot = block.emit_mat(&s.rotation);
-            let v = block.emit_vec(&s.velocity);
-            let vj = block.emit_vec(&s.joint_velocity);
-            let vp = block.emit_vec(&s.parent_velocity);
-            let mut stmts = vec![
-                quote! { let #rot_id = #rot; },
-                quote! { let #v_id = #v; },
-                quote! { let #local_v = rotate_back(&#rot_id, &#v_id); },
-                quote! { let #local_vj = rotate_back(&#rot_id, &#vj); },
-                quote! { let #local_vp = rotate_back(&#rot_id, &#vp); },
-            ];
-            // three rotate_back (15 flops each)
-            extra_ops.multiplications += 27;
-            extra_ops.additions += 18;
-            if observe {
-                let r = block.emit_vec(&s.position);
-                stmts.push(quote! { let #r_id = #r; });
-            }
-
-            // The law, or a match over the selector's options.
-            let frame = &spec.frames[f.frame];
-            let mut builtin_leaves = leaves.clone();
-            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-                let kl = Literal::usize_unsuffixed(k);
-                builtin_leaves.insert(
-                    symbol!(format!("v_{axis}").as_str()),
-                    quote! { #local_v[#kl] },
-                );
-                builtin_leaves.insert(
-                    symbol!(format!("vj_{axis}").as_str()),
-                    quote! { #local_vj[#kl] },
-                );
-                builtin_leaves.insert(
-                    symbol!(format!("vp_{axis}").as_str()),
-                    quote! { #local_vp[#kl] },
-                );
-            }
-            if frame.rotations.len() == 1 {
-                let a = &frame.rotations[0].angle;
-                let aid = format_ident!("{a}");
-                let rid = format_ident!("{}", sym.rate_of(spec, a).get_stripped_name());
-                builtin_leaves.insert(symbol!("joint_angle"), quote! { #aid });
-                builtin_leaves.insert(symbol!("joint_rate"), quote! { #rid });
-            }
-            let observed_names = &spec.force_laws[f.laws[0]].observed;
-            let mut arms = Vec::new();
-            let mut arm_ops: Vec<OpCount> = Vec::new();
-            for &li in &f.laws {
-                let law = &self.laws[li];
+            let laws: Vec<&ParsedLaw> = f.laws.iter().map(|&li| &self.laws[li]).collect();
+            for law in &laws {
                 if law.uses_joint && frame.rotations.len() != 1 {
                     return Err(format!(
                         "force `{name}`: law `{}` reads joint_angle/joint_rate, but frame `{}` has {} rotations (exactly 1 needed)",
@@ -948,59 +1126,156 @@ impl Model<'_> {
                         frame.rotations.len()
                     ));
                 }
-                let bindings = argument_bindings(law, f);
-                let mut arm_leaves = builtin_leaves.clone();
-                for d in &law.definitions {
-                    let id = format_ident!("{}", d.name);
-                    arm_leaves.insert(d.symbol, quote! { #id });
-                }
-                // Arm temporaries live in the arm's own scope.
-                let mut arm_next = 0;
-                let mut arm = Block::new(&arm_leaves, &mut arm_next);
-                let bound: Vec<Atom> = law
-                    .definitions
-                    .iter()
-                    .map(|d| bind_arguments(&d.expression, &bindings))
-                    .collect();
-                for b in &bound {
-                    arm.count(b);
-                }
-                for (d, b) in law.definitions.iter().zip(&bound) {
-                    let id = format_ident!("{}", d.name);
-                    arm.bind(&id, b).map_err(|e| {
-                        format!("force `{name}`, law `{}`, `{}`: {e}", law.name, d.name)
-                    })?;
-                }
-                let obs: Vec<Ident> = observed_names
-                    .iter()
-                    .map(|o| format_ident!("{o}"))
-                    .collect();
-                let body = &arm.statements;
-                let out = if observe {
-                    quote! { ([F_x, F_y, F_z], #(#obs),*) }
-                } else {
-                    quote! { [F_x, F_y, F_z] }
-                };
-                arm_ops.push(arm.ops);
-                arms.push((law.name.clone(), quote! { { #(#body)* #out } }));
             }
-            // Count the most expensive option (a run uses one of them).
-            let worst = arm_ops
-                .iter()
-                .copied()
-                .max_by_key(OpCount::total)
-                .unwrap_or_default();
-            extra_ops.add(worst);
+            let rot_id = format_ident!("rotation_{name}");
+            let rot = block.emit_mat(&fk.rotation)?;
+            let mut rot_named = false;
+            let v_id = format_ident!("v_{name}");
+            let r_id = format_ident!("r_{name}");
+            let f_id = format_ident!("F_{name}");
             let local_f = format_ident!("f_local_{name}");
+            let mut force_stmts = Vec::new();
+
+            // The built-in vectors the laws read, in the frame's axes.
+            let mut hoisted: HashMap<&str, TokenStream> = HashMap::new();
+            let mut per_arm: HashMap<&str, TokenStream> = HashMap::new();
+            for prefix in VECTOR_BUILTINS {
+                let users = laws.iter().filter(|l| l.uses_vector(prefix)).count();
+                if users == 0 && !(observe && prefix == "v") {
+                    continue;
+                }
+                let earth: Vec3 = match prefix {
+                    "v" => pk.velocity.clone(),
+                    "vj" => {
+                        // v due to the frame's own joint angles: d r / d angle * rate.
+                        let mut jv: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
+                        for r in &frame.rotations {
+                            let angle = symbol!(r.angle.as_str());
+                            let rate = sym.rate_of(spec, &r.angle);
+                            for (i, c) in jv.iter_mut().enumerate() {
+                                *c = &*c + pk.position[i].derivative(angle) * Atom::var(rate);
+                            }
+                        }
+                        jv
+                    }
+                    _ => match frame.parent {
+                        Some(pi) => std::array::from_fn(|i| {
+                            sym.time_derivative(&self.kin.frames[pi].origin[i])
+                        }),
+                        None => [Atom::num(0), Atom::num(0), Atom::num(0)],
+                    },
+                };
+                let terms = block.emit_vec(&earth)?;
+                let full = rot.iter().flatten().chain(&terms).all(Term::is_code);
+                let earth_name = if prefix == "v" && (observe || (full && users > 0)) {
+                    // The point's velocity (observed in earth axes).
+                    let t = terms.iter().map(Term::tokens);
+                    force_stmts.push(quote! { let #v_id = [#(#t),*]; });
+                    Some(quote! { #v_id })
+                } else {
+                    None
+                };
+                if users == 0 {
+                    continue;
+                }
+                let local = rotated(
+                    &rot,
+                    &rot_id,
+                    &terms,
+                    earth_name,
+                    Direction::Back,
+                    &mut ops,
+                    &mut rot_named,
+                );
+                let local_id = format_ident!("{prefix}_local_{name}");
+                let binding = quote! { let #local_id = #local; };
+                if users == laws.len() {
+                    force_stmts.push(binding);
+                    hoisted.insert(prefix, quote! { #local_id });
+                } else {
+                    per_arm.insert(prefix, binding);
+                }
+            }
+            if observe {
+                let r = block.emit_vec(&pk.position)?;
+                let r = r.iter().map(Term::tokens);
+                force_stmts.push(quote! { let #r_id = [#(#r),*]; });
+            }
+
+            // The law, or a match over the selector's options.
+            let observed_names = &spec.force_laws[f.laws[0]].observed;
+            let with_observed = observe && !observed_names.is_empty();
+            let observed_id = format_ident!("observed_{name}");
+            let mut arms = Vec::new();
+            let mut worst = OpCount::default();
+            let mut first: Option<OpCount> = None;
+            for (&li, law) in f.laws.iter().zip(&laws) {
+                let key = variant_key(law, f);
+                let variant = variants
+                    .iter()
+                    .find(|v| v.law == li && v.key == key)
+                    .expect("every force's variant was collected");
+                let ops = if with_observed {
+                    variant.ops.observed
+                } else {
+                    variant.ops.force
+                };
+                if ops.total() > worst.total() {
+                    worst = ops;
+                }
+                first.get_or_insert(ops);
+                let mut arm_stmts = Vec::new();
+                let mut args = Vec::new();
+                for prefix in VECTOR_BUILTINS {
+                    if law.uses_vector(prefix) {
+                        if let Some(b) = per_arm.get(prefix) {
+                            arm_stmts.push(b.clone());
+                        }
+                        let id = format_ident!("{prefix}_local_{name}");
+                        args.push(quote! { #id });
+                    }
+                }
+                for j in JOINT_BUILTINS {
+                    if law.builtins.iter().any(|b| b == j) {
+                        let r = &frame.rotations[0];
+                        let id = if j == "joint_angle" {
+                            format_ident!("{}", r.angle)
+                        } else {
+                            format_ident!("{}", sym.rate_of(spec, &r.angle).get_stripped_name())
+                        };
+                        args.push(quote! { #id });
+                    }
+                }
+                for (a, k) in law.arguments.iter().zip(&variant.key) {
+                    if k.is_none() {
+                        let id = format_ident!("{}", f.arguments[a]);
+                        args.push(quote! { p.#id });
+                    }
+                }
+                let fname = &variant.name;
+                let call = if with_observed {
+                    quote! { #fname(#(#args,)* p, Some(&mut #observed_id)) }
+                } else {
+                    quote! { #fname(#(#args,)* p, None) }
+                };
+                let body = if arm_stmts.is_empty() {
+                    call
+                } else {
+                    quote! { { #(#arm_stmts)* #call } }
+                };
+                arms.push((law.name.clone(), body));
+            }
+            ops.add(worst);
+            default_extra.add(first.unwrap_or_default());
+            worst_extra.add(worst);
             let obs_ids: Vec<Ident> = observed_names
                 .iter()
                 .map(|o| format_ident!("{o}_{name}"))
                 .collect();
-            let pattern = if observe {
-                quote! { (#local_f, #(#obs_ids),*) }
-            } else {
-                quote! { #local_f }
-            };
+            if with_observed {
+                let k = Literal::usize_unsuffixed(observed_names.len());
+                force_stmts.push(quote! { let mut #observed_id = [0.0; #k]; });
+            }
             let value = match &f.selector {
                 None => arms.remove(0).1,
                 Some(sel) => {
@@ -1018,30 +1293,43 @@ impl Model<'_> {
                     quote! { match laws.#field { #(#match_arms),* } }
                 }
             };
-            stmts.push(quote! { let #pattern = #value; });
-            stmts.push(quote! { let #f_id = rotate(&#rot_id, &#local_f); });
-            extra_ops.multiplications += 9;
-            extra_ops.additions += 6;
+            force_stmts.push(quote! { let #local_f = #value; });
+            if with_observed {
+                force_stmts.push(quote! { let [#(#obs_ids),*] = #observed_id; });
+            }
+            let f_terms: [Term; 3] = std::array::from_fn(|i| {
+                let il = Literal::usize_unsuffixed(i);
+                Term::code(quote! { #local_f[#il] })
+            });
+            let earth_f = rotated(
+                &rot,
+                &rot_id,
+                &f_terms,
+                Some(quote! { #local_f }),
+                Direction::Forward,
+                &mut ops,
+                &mut rot_named,
+            );
+            force_stmts.push(quote! { let #f_id = #earth_f; });
             // Q_k += F . d r / d q_k
-            for (k, jac) in s.jacobian.iter().enumerate() {
-                if jac.iter().all(|a| a.is_zero()) {
-                    continue;
-                }
-                let mut parts = Vec::new();
+            for (k, jac) in pk.jacobian.iter().enumerate() {
                 for (i, a) in jac.iter().enumerate() {
-                    if a.is_zero() {
+                    let t = block.emit(a)?;
+                    if t.is_zero() {
                         continue;
                     }
                     let il = Literal::usize_unsuffixed(i);
-                    let t = block.emit(a);
-                    parts.push(quote! { #f_id[#il] * #t });
-                    extra_ops.multiplications += 1;
+                    q_pairs[k].push((Term::code(quote! { #f_id[#il] }), t));
                 }
-                extra_ops.additions +=
-                    parts.len().saturating_sub(1) + usize::from(!q_terms[k].is_empty());
-                q_terms[k].push(quote! { #(#parts)+* });
             }
-            per_force.push(stmts);
+            if rot_named {
+                let rows = rot.iter().map(|row| {
+                    let row = row.iter().map(Term::tokens);
+                    quote! { [#(#row),*] }
+                });
+                stmts.push(quote! { let #rot_id = [#(#rows),*]; });
+            }
+            stmts.extend(force_stmts);
             if observe {
                 observed_inits.push(quote! { #f_id, #r_id, #v_id, });
                 for o in &obs_ids {
@@ -1049,62 +1337,205 @@ impl Model<'_> {
                 }
             }
         }
-        let q_values: Vec<TokenStream> = q_terms
-            .iter()
-            .map(|t| {
-                if t.is_empty() {
-                    quote! { 0.0 }
-                } else {
-                    quote! { #(#t)+* }
-                }
-            })
-            .collect();
 
-        let mut frame_stmts = Vec::new();
         if observe {
-            for ((v, w, r), fr) in frame_extras.iter().zip(&spec.frames) {
+            for (fk, fr) in self.kin.frames.iter().zip(&spec.frames) {
                 let vid = format_ident!("velocity_{}", fr.name);
                 let wid = format_ident!("omega_{}", fr.name);
-                let rv = block.emit_vec(v);
-                let rw = block.emit_vec(w);
-                let rr = block.emit_mat(r);
-                frame_stmts.push(quote! { let #vid = rotate_back(&#rr, &#rv); let #wid = #rw; });
+                let rot_id = format_ident!("rotation_{}", fr.name);
+                let v: Vec3 = std::array::from_fn(|i| sym.time_derivative(&fk.origin[i]));
+                let rv = block.emit_vec(&v)?;
+                let rw = block.emit_vec(&fk.omega)?;
+                let rr = block.emit_mat(&fk.rotation)?;
+                let mut named = false;
+                let local = rotated(
+                    &rr,
+                    &rot_id,
+                    &rv,
+                    None,
+                    Direction::Back,
+                    &mut ops,
+                    &mut named,
+                );
+                if named {
+                    let rows = rr.iter().map(|row| {
+                        let row = row.iter().map(Term::tokens);
+                        quote! { [#(#row),*] }
+                    });
+                    stmts.push(quote! { let #rot_id = [#(#rows),*]; });
+                }
+                let rw = rw.iter().map(Term::tokens);
+                stmts.push(quote! { let #vid = #local; let #wid = [#(#rw),*]; });
                 observed_inits.push(quote! { #vid, #wid, });
             }
-            for (c, b) in body_cms.iter().zip(&spec.bodies) {
+            for b in &spec.bodies {
                 let id = format_ident!("cm_{}", b.name);
-                let rc = block.emit_vec(c);
-                frame_stmts.push(quote! { let #id = #rc; });
+                let c = self
+                    .kin
+                    .point(sym, b.frame, &vector(&b.center_of_mass))
+                    .position;
+                let rc = block.emit_vec(&c)?;
+                let rc = rc.iter().map(Term::tokens);
+                stmts.push(quote! { let #id = [#(#rc),*]; });
                 observed_inits.push(quote! { #id, });
             }
         }
-        let sym = self.sym;
-        let inputs: Vec<(Symbol, TokenStream)> = [&sym.q, &sym.qd, &sym.u, &sym.ud, &sym.params]
-            .into_iter()
-            .flatten()
-            .map(|s| (*s, leaves[s].clone()))
+
+        let rhs: Vec<TokenStream> = (0..n)
+            .map(|k| {
+                let mut pairs = Vec::new();
+                if fused {
+                    pairs.push((Term::Num(1.0), forcing[k].clone()));
+                }
+                pairs.extend(q_pairs[k].iter().cloned());
+                dot(&pairs, &mut ops).tokens()
+            })
             .collect();
-        let optimized = block.finish(&inputs)?;
-        let mut ops = optimized.ops;
-        ops.add(extra_ops);
-        let shared = optimized.statements;
-        let per_force = per_force.into_iter().flatten();
-        let tail = if observe {
-            quote! {
-                let Q = [#(#q_values),*];
+        let tail = match purpose {
+            Purpose::GeneralizedForces => quote! { [#(#rhs),*] },
+            Purpose::Observe => quote! {
+                let Q = [#(#rhs),*];
                 Observed { Q, #(#observed_inits)* }
+            },
+            Purpose::Fused => {
+                let mass = self.symmetric(&upper);
+                quote! {
+                    let mass = #mass;
+                    let rhs = [#(#rhs),*];
+                    (mass, rhs)
+                }
             }
-        } else {
-            quote! { [#(#q_values),*] }
         };
+        let finished = block.finish(&self.inputs(leaves, fused))?;
+        ops.add(finished.optimized.ops);
+        let default_ops = OpCount {
+            additions: ops.additions + default_extra.additions - worst_extra.additions,
+            multiplications: ops.multiplications + default_extra.multiplications
+                - worst_extra.multiplications,
+            divisions: ops.divisions + default_extra.divisions - worst_extra.divisions,
+            functions: ops.functions + default_extra.functions - worst_extra.functions,
+        };
+
+        let shared = &finished.optimized.statements;
+        let rest = finished.resolve(quote! {
+            #(#stmts)*
+            #tail
+        });
         Ok((
             quote! {
                 #(#shared)*
-                #(#per_force)*
-                #(#frame_stmts)*
-                #tail
+                #rest
             },
             ops,
+            default_ops,
         ))
     }
+}
+
+/// What a function over the applied forces computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Purpose {
+    GeneralizedForces,
+    Observe,
+    /// M, and forcing + Q, in one pass.
+    Fused,
+}
+
+/// The built-in vectors a force law may read, by prefix (`v_x`, ...).
+const VECTOR_BUILTINS: [&str; 3] = ["v", "vj", "vp"];
+/// The built-in scalars of a joint.
+const JOINT_BUILTINS: [&str; 2] = ["joint_angle", "joint_rate"];
+
+/// One emitted function of a force law.
+struct LawVariant {
+    /// Index into the spec's force laws.
+    law: usize,
+    /// Per argument of the law: its number as written, or `None` when the
+    /// argument is a parameter, passed at the call.
+    key: Vec<Option<String>>,
+    name: Ident,
+    /// The forces that call it.
+    forces: Vec<String>,
+    function: TokenStream,
+    ops: LawOps,
+}
+
+/// Operations of one call of a law's function.
+#[derive(Debug, Clone, Copy, Default)]
+struct LawOps {
+    /// Without the observed quantities.
+    force: OpCount,
+    /// With them.
+    observed: OpCount,
+}
+
+/// Which arguments of `law` force `f` binds to numbers, and to which.
+fn variant_key(law: &ParsedLaw, f: &boxfish_model_spec::Force) -> Vec<Option<String>> {
+    law.arguments
+        .iter()
+        .map(|a| {
+            let text = &f.arguments[a];
+            text.parse::<f64>().ok().map(|x| format!("{x}"))
+        })
+        .collect()
+}
+
+fn snake(name: &str) -> String {
+    name.replace('-', "_").to_lowercase()
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Direction {
+    /// `R w`: from the frame's axes to the earth's.
+    Forward,
+    /// `R^T w`: from the earth's axes to the frame's.
+    Back,
+}
+
+/// `R w` or `R^T w` of terms: a call of the support function when every entry
+/// is a run-time value (`rotate(&rotation_F, &w)`; `*named` is set, and the
+/// caller binds `rotation_F`), else the products written out with known
+/// numbers folded; `[0.0, 0.0, 0.0]` for a zero vector.
+fn rotated(
+    r: &[[Term; 3]; 3],
+    r_name: &Ident,
+    w: &[Term; 3],
+    w_name: Option<TokenStream>,
+    direction: Direction,
+    ops: &mut OpCount,
+    named: &mut bool,
+) -> TokenStream {
+    if w.iter().all(Term::is_zero) {
+        return quote! { [0.0, 0.0, 0.0] };
+    }
+    let full = r.iter().flatten().all(Term::is_code) && w.iter().all(Term::is_code);
+    if full {
+        *named = true;
+        ops.multiplications += 9;
+        ops.additions += 6;
+        let w = match w_name {
+            Some(n) => n,
+            None => {
+                let t = w.iter().map(Term::tokens);
+                quote! { [#(#t),*] }
+            }
+        };
+        return match direction {
+            Direction::Forward => quote! { rotate(&#r_name, &#w) },
+            Direction::Back => quote! { rotate_back(&#r_name, &#w) },
+        };
+    }
+    let entries = (0..3).map(|i| {
+        let pairs: Vec<(Term, Term)> = (0..3)
+            .map(|j| {
+                let rij = match direction {
+                    Direction::Forward => &r[i][j],
+                    Direction::Back => &r[j][i],
+                };
+                (rij.clone(), w[j].clone())
+            })
+            .collect();
+        dot(&pairs, ops).tokens()
+    });
+    quote! { [#(#entries),*] }
 }

@@ -22,6 +22,17 @@ pub struct ParsedLaw {
     pub observed: Vec<String>,
     /// Whether the law reads `joint_angle` or `joint_rate`.
     pub uses_joint: bool,
+    /// The kinematic built-ins it reads (`v_x`, `joint_rate`, ...), sorted.
+    pub builtins: Vec<String>,
+}
+
+impl ParsedLaw {
+    /// Whether the law reads the built-in vector `prefix` (`v`, `vj`, `vp`).
+    pub fn uses_vector(&self, prefix: &str) -> bool {
+        ["x", "y", "z"]
+            .iter()
+            .any(|a| self.builtins.contains(&format!("{prefix}_{a}")))
+    }
 }
 
 /// Parse every definition of a law, and check that each name it uses is
@@ -33,6 +44,7 @@ pub fn parse_law(spec: &Spec, law: &ForceLaw) -> Result<ParsedLaw, SpecError> {
     known.extend(KINEMATIC_BUILTINS.iter().map(|s| s.to_string()));
     let mut definitions = Vec::new();
     let mut uses_joint = false;
+    let mut builtins: Vec<String> = Vec::new();
     for d in &law.definitions {
         let expression = try_parse!(d.expression.as_str()).map_err(|e| {
             spec.error(
@@ -78,6 +90,10 @@ pub fn parse_law(spec: &Spec, law: &ForceLaw) -> Result<ParsedLaw, SpecError> {
             if name == "joint_angle" || name == "joint_rate" {
                 uses_joint = true;
             }
+            // (The spec loader rejects definitions named like a built-in.)
+            if KINEMATIC_BUILTINS.contains(&name.as_str()) && !builtins.contains(&name) {
+                builtins.push(name.clone());
+            }
             if !known.contains(&name) {
                 let mut e = spec.error(
                     d.span.clone(),
@@ -103,6 +119,10 @@ pub fn parse_law(spec: &Spec, law: &ForceLaw) -> Result<ParsedLaw, SpecError> {
         arguments: law.arguments.clone(),
         observed: law.observed.clone(),
         uses_joint,
+        builtins: {
+            builtins.sort();
+            builtins
+        },
     })
 }
 

@@ -186,7 +186,7 @@ fn run_one(spec: &Path, args: &Args, fingerprint: u64) -> Result<(), ExitCode> {
     );
     for (name, ops) in &g.stats.functions {
         println!(
-            "  {name:<20} {:>5} operations ({} add, {} mul, {} div, {} function calls)",
+            "  {name:<36} {:>5} operations ({} add, {} mul, {} div, {} function calls)",
             ops.total(),
             ops.additions,
             ops.multiplications,

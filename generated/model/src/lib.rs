@@ -194,7 +194,14 @@ pub trait Model: Send + Sync + std::fmt::Debug {
     /// The equations of motion at one point: the mass matrix M (row-major,
     /// `n * n`, symmetric) and the right-hand side `forcing + Q` (`n`), so
     /// that `M qdd = rhs` (eqs. 15-16).
+    /// One pass of the generated `equations_of_motion` (common subexpressions
+    /// shared across M, the forcing and Q).
     fn equations_of_motion(&self, x: &Point, mass: &mut [f64], rhs: &mut [f64]);
+
+    /// The same from the three separate generated functions `mass_matrix`,
+    /// `forcing` and `generalized_forces` (equal to [`Model::equations_of_motion`]
+    /// to rounding): for tests, and for the benchmark that compares the two.
+    fn equations_of_motion_separate(&self, x: &Point, mass: &mut [f64], rhs: &mut [f64]);
 
     /// The observed outputs at one point, flattened in the order of
     /// `info().observed` (vectors as x, y, z).

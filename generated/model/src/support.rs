@@ -69,6 +69,22 @@ pub fn atan_folded(num: f64, den: f64) -> f64 {
     }
 }
 
+/// `sin(2 atan2(y, x))` without the angle: `2 x y / (x^2 + y^2)`, and 0
+/// where `x = y = 0` (as `atan2(0, 0) = 0`).
+#[inline]
+pub fn sin_2atan2(y: f64, x: f64) -> f64 {
+    let r2 = x * x + y * y;
+    if r2 > 0.0 { 2.0 * x * y / r2 } else { 0.0 }
+}
+
+/// `cos(2 atan2(y, x))` without the angle: `(x^2 - y^2) / (x^2 + y^2)`, and 1
+/// where `x = y = 0` (as `atan2(0, 0) = 0`).
+#[inline]
+pub fn cos_2atan2(y: f64, x: f64) -> f64 {
+    let r2 = x * x + y * y;
+    if r2 > 0.0 { (x * x - y * y) / r2 } else { 1.0 }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,5 +109,25 @@ mod tests {
         assert_eq!(atan_folded(-1.0, 0.0), -std::f64::consts::FRAC_PI_2);
         assert!((atan_folded(1.0, 1.0) - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
         assert_eq!(dot(&[1.0, 2.0, 3.0], &[4.0, 5.0, 6.0]), 32.0);
+    }
+
+    #[test]
+    fn double_angle_of_atan2_without_the_angle() {
+        let mut worst: f64 = 0.0;
+        for i in 0..2000 {
+            // Every quadrant, magnitudes from 1e-3 to 1e3.
+            let a = (i as f64 * 0.7548776662466927).fract() * std::f64::consts::TAU
+                - std::f64::consts::PI;
+            let r = 10f64.powf((i as f64 * 0.5698402909980532).fract() * 6.0 - 3.0);
+            let (y, x) = (r * a.sin(), r * a.cos());
+            let alpha = y.atan2(x);
+            worst = worst
+                .max((sin_2atan2(y, x) - (2.0 * alpha).sin()).abs())
+                .max((cos_2atan2(y, x) - (2.0 * alpha).cos()).abs());
+        }
+        assert!(worst < 1e-14, "largest difference {worst:e}");
+        assert_eq!((sin_2atan2(0.0, 0.0), cos_2atan2(0.0, 0.0)), (0.0, 1.0));
+        assert_eq!((sin_2atan2(0.0, 2.0), cos_2atan2(0.0, 2.0)), (0.0, 1.0));
+        assert_eq!((sin_2atan2(3.0, 0.0), cos_2atan2(3.0, 0.0)), (0.0, -1.0));
     }
 }
