@@ -27,18 +27,55 @@ fn equations(c: &mut Criterion) {
     let model = Model::boxfish();
     let reference = Reference::new(&boxfish_model_spec::Spec::boxfish()).expect("the boxfish spec");
     let mut group = c.benchmark_group("equations of motion, one evaluation");
-    group.bench_function("generated", |b| {
-        b.iter(|| {
-            let x = Point {
-                q: black_box(&q),
-                qd: black_box(&qd),
-                u: black_box(&s.theta),
-                ud: &s.thetad,
-                udd: &s.thetadd,
-            };
-            model.accelerations(&x).unwrap()
-        })
-    });
+    // The generated boxfish functions alone, without the solve: the fused
+    // evaluation against the three functions it replaced, at the same point.
+    {
+        use boxfish_generated::boxfish as g;
+        let (p, laws) = (g::Parameters::default(), g::Laws::default());
+        let u: [f64; 3] = std::array::from_fn(|i| s.theta[i]);
+        let ud: [f64; 3] = std::array::from_fn(|i| s.thetad[i]);
+        let udd: [f64; 3] = std::array::from_fn(|i| s.thetadd[i]);
+        group.bench_function("fused equations_of_motion (M, forcing + Q)", |b| {
+            b.iter(|| {
+                g::equations_of_motion(
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&u),
+                    &ud,
+                    &udd,
+                    &p,
+                    &laws,
+                )
+            })
+        });
+        group.bench_function(
+            "three functions (mass_matrix, forcing, generalized_forces)",
+            |b| {
+                b.iter(|| {
+                    let (q, qd) = (black_box(&q), black_box(&qd));
+                    let m = g::mass_matrix(q, &u, &p);
+                    let f = g::forcing(q, qd, &u, &ud, &udd, &p);
+                    let gf = g::generalized_forces(q, qd, &u, &ud, &p, &laws);
+                    (m, f, gf)
+                })
+            },
+        );
+    }
+    group.bench_function(
+        "generated, with the Cholesky solve (Model::accelerations)",
+        |b| {
+            b.iter(|| {
+                let x = Point {
+                    q: black_box(&q),
+                    qd: black_box(&qd),
+                    u: black_box(&s.theta),
+                    ud: &s.thetad,
+                    udd: &s.thetadd,
+                };
+                model.accelerations(&x).unwrap()
+            })
+        },
+    );
     group.bench_function("AD reference", |b| {
         b.iter(|| {
             let (q, qd) = (black_box(&q), black_box(&qd));

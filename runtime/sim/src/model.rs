@@ -24,6 +24,56 @@ thread_local! {
     static SIGNALS: std::cell::RefCell<Signals> = std::cell::RefCell::new(Signals::zero(0));
 }
 
+/// Models of up to this many coordinates are solved on the stack with a
+/// statically sized matrix; larger ones in a reused per-thread matrix.
+pub const STATIC_COORDINATES: usize = 12;
+
+fn check_finite(mass: &[f64], rhs: &[f64]) -> Result<(), DynamicsError> {
+    if !rhs.iter().all(|v| v.is_finite()) {
+        return Err(DynamicsError::NonFinite {
+            what: "the generalized forces",
+        });
+    }
+    if !mass.iter().all(|v| v.is_finite()) {
+        return Err(DynamicsError::NonFinite {
+            what: "the mass matrix",
+        });
+    }
+    Ok(())
+}
+
+fn finite_accelerations(qdd: &[f64]) -> Result<(), DynamicsError> {
+    if qdd.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(DynamicsError::NonFinite {
+            what: "the accelerations",
+        })
+    }
+}
+
+/// `M qdd = rhs` in place of `rhs` for `n <= STATIC_COORDINATES`, with
+/// nalgebra's Cholesky on an `n x n` matrix of static size (M symmetric, so
+/// the row-major slice is its column-major storage).
+fn solve_static(n: usize, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
+    macro_rules! sizes {
+        ($($k:literal)*) => {
+            match n {
+                $($k => {
+                    let m = nalgebra::SMatrix::<f64, $k, $k>::from_column_slice(mass);
+                    let chol = m.cholesky().ok_or(DynamicsError::SingularMass)?;
+                    let mut r = nalgebra::SVector::<f64, $k>::from_column_slice(rhs);
+                    chol.solve_mut(&mut r);
+                    rhs.copy_from_slice(r.as_slice());
+                })*
+                _ => unreachable!("solve_static is called for 1..=STATIC_COORDINATES"),
+            }
+        };
+    }
+    sizes!(1 2 3 4 5 6 7 8 9 10 11 12);
+    finite_accelerations(rhs)
+}
+
 /// How close to +-90 deg the middle Euler angle (the pitch of a swimming
 /// body) may come before the angles are called singular (|cos| below this).
 pub const PITCH_SINGULARITY: f64 = 1e-3;
@@ -210,6 +260,17 @@ impl Model {
         {
             return Err(DynamicsError::PitchSingular { theta: x.q[c] });
         }
+        if n == 0 {
+            return Ok(());
+        }
+        if n <= STATIC_COORDINATES {
+            // On the stack, with nalgebra's statically sized Cholesky.
+            let mut mass = [0.0; STATIC_COORDINATES * STATIC_COORDINATES];
+            let mass = &mut mass[..n * n];
+            self.equations.equations_of_motion(x, mass, qdd);
+            check_finite(mass, qdd)?;
+            return solve_static(n, mass, qdd);
+        }
         SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
             let (mass, rhs) = &mut *scratch;
@@ -221,25 +282,12 @@ impl Model {
             // storage holds the same matrix.
             self.equations
                 .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
-            if !rhs.iter().all(|v| v.is_finite()) {
-                return Err(DynamicsError::NonFinite {
-                    what: "the generalized forces",
-                });
-            }
-            if !mass.iter().all(|v| v.is_finite()) {
-                return Err(DynamicsError::NonFinite {
-                    what: "the mass matrix",
-                });
-            }
+            check_finite(mass.as_slice(), rhs.as_slice())?;
             let taken = std::mem::replace(mass, DMatrix::zeros(0, 0));
             let chol = Cholesky::new(taken).ok_or(DynamicsError::SingularMass)?;
             chol.solve_mut(rhs);
             *mass = chol.unpack();
-            if !rhs.iter().all(|v| v.is_finite()) {
-                return Err(DynamicsError::NonFinite {
-                    what: "the accelerations",
-                });
-            }
+            finite_accelerations(rhs.as_slice())?;
             qdd.copy_from_slice(rhs.as_slice());
             Ok(())
         })
