@@ -219,25 +219,20 @@ fn coupling_angle(state: &[f64], gait: &Gait, i: usize, j: usize) -> f64 {
     osc(state, j).zeta - osc(state, i).zeta - (gait.lag[i] - gait.lag[j])
 }
 
-/// Phase rate `zetad_i`.
-fn phase_rate(state: &[f64], gait: &Gait, gains: &Gains, i: usize) -> f64 {
-    let coupling: f64 = (0..gait.len())
-        .map(|j| gains.mu[i][j] * osc(state, j).k * coupling_angle(state, gait, i, j).sin())
-        .sum();
-    TAU * gait.f[i] + coupling
-}
-
 /// Time derivative of the CPG state under a fixed `gait`, written into `d`;
 /// the caller integrates it (and picks the gait, e.g. from a [`Schedule`]).
 pub fn derivative(state: &[f64], gait: &Gait, gains: &Gains, d: &mut [f64]) {
-    for i in 0..gait.len() {
-        let o = osc(state, i);
-        d[state_index(i, AMPLITUDE)] = o.kd;
-        d[state_index(i, AMPLITUDE_RATE)] = filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
-        d[state_index(i, OFFSET)] = o.xd;
-        d[state_index(i, OFFSET_RATE)] = filter_accel(o.x, o.xd, gait.offset[i], gains.eta);
-        d[state_index(i, PHASE)] = phase_rate(state, gait, gains, i);
-    }
+    let n = gait.len();
+    let mut signals = Signals::zero(n);
+    evaluate(
+        state,
+        gait,
+        gains,
+        &mut signals.theta,
+        &mut signals.thetad,
+        &mut signals.thetadd,
+        Some(d),
+    );
 }
 
 /// Joint angles with analytic first and second derivatives, written into
@@ -255,11 +250,80 @@ pub fn signals_into(
     thetad: &mut [f64],
     thetadd: &mut [f64],
 ) {
+    evaluate(state, gait, gains, theta, thetad, thetadd, None);
+}
+
+/// Oscillators handled with stack scratch (more use the heap).
+const STACK_OSCILLATORS: usize = 16;
+
+/// The joint signals and, when `d` is given, the time derivative of the CPG
+/// state, in one pass: every coupling angle's sine and cosine are computed
+/// once (the phase rates, their derivatives and the state derivative all
+/// need them), and every value is the same expression, in the same order,
+/// as the separate definitions of eq. 1.
+pub fn evaluate(
+    state: &[f64],
+    gait: &Gait,
+    gains: &Gains,
+    theta: &mut [f64],
+    thetad: &mut [f64],
+    thetadd: &mut [f64],
+    d: Option<&mut [f64]>,
+) {
     let n = gait.len();
+    if n <= STACK_OSCILLATORS {
+        let mut sin = [0.0; STACK_OSCILLATORS * STACK_OSCILLATORS];
+        let mut cos = [0.0; STACK_OSCILLATORS * STACK_OSCILLATORS];
+        evaluate_with(
+            state, gait, gains, theta, thetad, thetadd, d, &mut sin, &mut cos,
+        );
+    } else {
+        let (mut sin, mut cos) = (vec![0.0; n * n], vec![0.0; n * n]);
+        evaluate_with(
+            state, gait, gains, theta, thetad, thetadd, d, &mut sin, &mut cos,
+        );
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn evaluate_with(
+    state: &[f64],
+    gait: &Gait,
+    gains: &Gains,
+    theta: &mut [f64],
+    thetad: &mut [f64],
+    thetadd: &mut [f64],
+    d: Option<&mut [f64]>,
+    sin: &mut [f64],
+    cos: &mut [f64],
+) {
+    let n = gait.len();
+    // sin and cos of a_ij = zeta_j - zeta_i - phi_ij (eq. 1c), row-major.
+    for i in 0..n {
+        for j in 0..n {
+            let a = coupling_angle(state, gait, i, j);
+            sin[i * n + j] = a.sin();
+            cos[i * n + j] = a.cos();
+        }
+    }
     // The phase rates zd go into `thetad` first, as scratch: every
     // acceleration needs all of them.
     for (i, zd) in thetad.iter_mut().enumerate().take(n) {
-        *zd = phase_rate(state, gait, gains, i);
+        let coupling: f64 = (0..n)
+            .map(|j| gains.mu[i][j] * osc(state, j).k * sin[i * n + j])
+            .sum();
+        *zd = TAU * gait.f[i] + coupling;
+    }
+    if let Some(d) = d {
+        for i in 0..n {
+            let o = osc(state, i);
+            d[state_index(i, AMPLITUDE)] = o.kd;
+            d[state_index(i, AMPLITUDE_RATE)] =
+                filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
+            d[state_index(i, OFFSET)] = o.xd;
+            d[state_index(i, OFFSET_RATE)] = filter_accel(o.x, o.xd, gait.offset[i], gains.eta);
+            d[state_index(i, PHASE)] = thetad[i];
+        }
     }
     for i in 0..n {
         let o = osc(state, i);
@@ -267,9 +331,9 @@ pub fn signals_into(
         // zdd_i = sum_j mu_ij [kd_j sin(a_ij) + k_j cos(a_ij) (zd_j - zd_i)]
         let zdd: f64 = (0..n)
             .map(|j| {
-                let a = coupling_angle(state, gait, i, j);
                 let oj = osc(state, j);
-                gains.mu[i][j] * (oj.kd * a.sin() + oj.k * a.cos() * (thetad[j] - zd_i))
+                gains.mu[i][j]
+                    * (oj.kd * sin[i * n + j] + oj.k * cos[i * n + j] * (thetad[j] - zd_i))
             })
             .sum();
         let (s, c) = o.zeta.sin_cos();

@@ -309,13 +309,19 @@ impl Model {
                 thetad,
                 thetadd,
             } = &mut *s;
-            cpg::signals_into(&y[l.cpg()], gait, &self.gains, theta, thetad, thetadd);
             let (dq, rest) = dy.split_at_mut(l.n);
             let (dqd, dcpg) = rest.split_at_mut(l.n);
+            cpg::evaluate(
+                &y[l.cpg()],
+                gait,
+                &self.gains,
+                theta,
+                thetad,
+                thetadd,
+                Some(dcpg),
+            );
             dq.copy_from_slice(&y[l.qd()]);
-            self.accelerations_into(&point(y, &l, &s), dqd)?;
-            cpg::derivative(&y[l.cpg()], gait, &self.gains, dcpg);
-            Ok(())
+            self.accelerations_into(&point(y, &l, &s), dqd)
         })
     }
 
