@@ -214,11 +214,6 @@ fn filter_accel(value: f64, rate: f64, target: f64, gain: f64) -> f64 {
     gain * (gain * (target - value) - 2.0 * rate)
 }
 
-/// `zeta_j - zeta_i - phi_ij`, the argument of the coupling (eq. 1c).
-fn coupling_angle(state: &[f64], gait: &Gait, i: usize, j: usize) -> f64 {
-    osc(state, j).zeta - osc(state, i).zeta - (gait.lag[i] - gait.lag[j])
-}
-
 /// Time derivative of the CPG state under a fixed `gait`, written into `d`;
 /// the caller integrates it (and picks the gait, e.g. from a [`Schedule`]).
 pub fn derivative(state: &[f64], gait: &Gait, gains: &Gains, d: &mut [f64]) {
@@ -254,7 +249,7 @@ pub fn signals_into(
 }
 
 /// Oscillators handled with stack scratch (more use the heap).
-const STACK_OSCILLATORS: usize = 16;
+const STACK_OSCILLATORS: usize = 8;
 
 /// The joint signals and, when `d` is given, the time derivative of the CPG
 /// state, in one pass: every coupling angle's sine and cosine are computed
@@ -298,13 +293,27 @@ fn evaluate_with(
     cos: &mut [f64],
 ) {
     let n = gait.len();
-    // sin and cos of a_ij = zeta_j - zeta_i - phi_ij (eq. 1c), row-major.
+    // sin and cos of a_ij = zeta_j - zeta_i - phi_ij = w_j - w_i (eq. 1c,
+    // phi_ij = lag_i - lag_j), row-major, from the sine and cosine of each
+    // w_i = zeta_i + lag_i: n sin/cos pairs instead of n^2.
+    // The diagonal is a_ii = 0; it holds sin and cos of w_i until the
+    // off-diagonal entries have been formed.
     for i in 0..n {
-        for j in 0..n {
-            let a = coupling_angle(state, gait, i, j);
-            sin[i * n + j] = a.sin();
-            cos[i * n + j] = a.cos();
+        let (sw, cw) = (osc(state, i).zeta + gait.lag[i]).sin_cos();
+        sin[i * n + i] = sw;
+        cos[i * n + i] = cw;
+    }
+    for i in 0..n {
+        let (si, ci) = (sin[i * n + i], cos[i * n + i]);
+        for j in (0..n).filter(|&j| j != i) {
+            let (sj, cj) = (sin[j * n + j], cos[j * n + j]);
+            sin[i * n + j] = sj * ci - cj * si;
+            cos[i * n + j] = cj * ci + sj * si;
         }
+    }
+    for i in 0..n {
+        sin[i * n + i] = 0.0;
+        cos[i * n + i] = 1.0;
     }
     // The phase rates zd go into `thetad` first, as scratch: every
     // acceleration needs all of them.
