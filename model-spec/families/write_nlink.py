@@ -99,7 +99,7 @@ doc = "link plate force law, chosen at run time"
 
 [[force_law]]
 name = "quasi-steady"
-doc = "MODEL.md 3a: quasi-steady flat plate in the flow seen by the link (as in carangiform.toml)"
+doc = "docs/model.md 3a: quasi-steady flat plate in the flow seen by the link (as in carangiform.toml)"
 arguments = ["axis_x", "axis_y", "axis_z", "area", "beta", "l"]
 observed = ["alpha", "speed"]
 definitions = [
@@ -124,7 +124,7 @@ definitions = [
 
 [[force_law]]
 name = "body-drag"
-doc = "MODEL.md 3c: quadratic drag opposing each head-axis velocity component"
+doc = "docs/model.md 3c: quadratic drag opposing each head-axis velocity component"
 definitions = [
   "F_x = -1/2*rho*C_Dxy*S_xy*v_x*abs(v_x)",
   "F_y = -1/2*rho*C_Dxz*S_xz*v_y*abs(v_y)",
