@@ -2,7 +2,9 @@
 //! matrix, the rest of the Euler-Lagrange equations, and the kinematics every
 //! applied force needs. All algebra is Symbolica's.
 
-use boxfish_model_spec::{Axis, Spec, Term};
+use boxfish_model_spec::{Axis, ENERGY_OUTPUT, FluidEnergy, Spec, Term};
+
+use crate::laws::{ParsedLaw, argument_bindings, inline_definitions};
 use symbolica::atom::{Atom, AtomCore, Symbol};
 use symbolica::symbol;
 
@@ -274,6 +276,35 @@ pub struct Equations {
     pub forcing: Vec<Atom>,
 }
 
+/// One fluid-energy term (docs/model.md 3d) as a function of (q, qd, u, ud):
+/// its law's `T` with the arguments bound and the built-ins replaced by the
+/// frame's origin velocity and angular velocity, both in the frame's axes.
+pub fn fluid_energy(
+    sym: &Symbols,
+    kin: &Kinematics,
+    term: &FluidEnergy,
+    law: &ParsedLaw,
+) -> Result<Atom, String> {
+    let bindings = argument_bindings(law, &term.arguments);
+    let mut t = inline_definitions(law, ENERGY_OUTPUT, &bindings).ok_or_else(|| {
+        format!(
+            "fluid-energy law `{}` defines no `{ENERGY_OUTPUT}`",
+            law.name
+        )
+    })?;
+    let f = &kin.frames[term.frame];
+    let velocity: Vec3 = std::array::from_fn(|i| sym.time_derivative(&f.origin[i]));
+    let v = mat_vec(&transpose(&f.rotation), &velocity);
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        t = t
+            .replace(Atom::var(symbol!(format!("v_{axis}").as_str())))
+            .with(v[k].clone())
+            .replace(Atom::var(symbol!(format!("w_{axis}").as_str())))
+            .with(f.omega[k].clone());
+    }
+    Ok(t)
+}
+
 /// Eq. 14: the kinetic energy of every body, less the potential.
 pub fn lagrangian(spec: &Spec, sym: &Symbols, kin: &Kinematics, potential: Atom) -> Atom {
     let half = Atom::num((1, 2));
@@ -291,41 +322,79 @@ pub fn lagrangian(spec: &Spec, sym: &Symbols, kin: &Kinematics, potential: Atom)
     l
 }
 
+/// The Euler-Lagrange terms of one Lagrangian: momenta, mass matrix and
+/// forcing, each passed through `normal` (a normal form, or nothing).
+fn euler_lagrange(
+    sym: &Symbols,
+    lagrangian: &Atom,
+    normal: impl Fn(&Atom) -> Atom,
+) -> (Vec<Atom>, Vec<Vec<Atom>>, Vec<Atom>) {
+    let momenta: Vec<Atom> = sym
+        .qd
+        .iter()
+        .map(|x| normal(&lagrangian.derivative(*x)))
+        .collect();
+    let mass_matrix: Vec<Vec<Atom>> = momenta
+        .iter()
+        .map(|p| sym.qd.iter().map(|x| normal(&p.derivative(*x))).collect())
+        .collect();
+    let mut forcing = Vec::with_capacity(sym.q.len());
+    for (k, p) in momenta.iter().enumerate() {
+        let mut f = lagrangian.derivative(sym.q[k]);
+        for (x, xd) in sym.q.iter().zip(&sym.qd) {
+            f -= p.derivative(*x) * Atom::var(*xd);
+        }
+        for ((x, xd), xdd) in sym.u.iter().zip(&sym.ud).zip(&sym.udd) {
+            f = f - p.derivative(*x) * Atom::var(*xd) - p.derivative(*xd) * Atom::var(*xdd);
+        }
+        forcing.push(normal(&f));
+    }
+    (momenta, mass_matrix, forcing)
+}
+
 impl Equations {
-    pub fn derive(sym: &Symbols, lagrangian: Atom) -> Equations {
-        let n = sym.q.len();
-        let momenta: Vec<Atom> = sym
-            .qd
-            .iter()
-            .map(|x| trig_reduce(&lagrangian.derivative(*x)))
-            .collect();
-        let mass_matrix: Vec<Vec<Atom>> = momenta
-            .iter()
-            .map(|p| {
-                sym.qd
-                    .iter()
-                    .map(|x| trig_reduce(&p.derivative(*x)))
-                    .collect()
-            })
-            .collect();
-        let mut forcing = Vec::with_capacity(n);
-        for (k, p) in momenta.iter().enumerate() {
-            let mut f = lagrangian.derivative(sym.q[k]);
-            for (x, xd) in sym.q.iter().zip(&sym.qd) {
-                f -= p.derivative(*x) * Atom::var(*xd);
+    /// The equations of `L = bodies + fluid`. The bodies' terms are brought
+    /// to the trigonometric normal form (in it the Horner optimizer finds the
+    /// most sharing). The fluid terms are not: their velocities are rotated
+    /// into the frames' own axes, and expanding those products multiplies
+    /// the size of the equations more than tenfold, while the factored
+    /// derivatives share their rotations and velocities through the
+    /// optimizer's subexpression elimination.
+    pub fn derive(sym: &Symbols, bodies: Atom, fluid: Atom) -> Equations {
+        let (mut momenta, mut mass_matrix, mut forcing) = euler_lagrange(sym, &bodies, trig_reduce);
+        if !fluid.is_zero() {
+            let (p, m, f) = euler_lagrange(sym, &fluid, Atom::clone);
+            for (a, b) in momenta.iter_mut().zip(p) {
+                *a += b;
             }
-            for ((x, xd), xdd) in sym.u.iter().zip(&sym.ud).zip(&sym.udd) {
-                f = f - p.derivative(*x) * Atom::var(*xd) - p.derivative(*xd) * Atom::var(*xdd);
+            for (row, extra) in mass_matrix.iter_mut().zip(m) {
+                for (a, b) in row.iter_mut().zip(extra) {
+                    *a += b;
+                }
             }
-            // In normal form the Horner optimizer finds the most sharing.
-            forcing.push(trig_reduce(&f));
+            for (a, b) in forcing.iter_mut().zip(f) {
+                *a += b;
+            }
         }
         Equations {
-            lagrangian,
+            lagrangian: bodies + fluid,
             momenta,
             mass_matrix,
             forcing,
         }
+    }
+}
+
+/// `scale * sum of the fluid-energy terms` (docs/model.md 3d), with the
+/// spec's `fluid_energy_scale` parameter (1 when it has none).
+pub fn fluid_lagrangian(spec: &Spec, fluid: &[Atom]) -> Atom {
+    let mut sum = Atom::num(0);
+    for t in fluid {
+        sum += t;
+    }
+    match &spec.fluid_energy_scale {
+        Some(scale) if !sum.is_zero() => Atom::var(symbol!(scale.as_str())) * sum,
+        _ => sum,
     }
 }
 
@@ -350,4 +419,57 @@ pub fn trig_reduce(expr: &Atom) -> Atom {
         cur = next;
     }
     cur
+}
+
+/// The mass matrix of the bodies alone and of each fluid-energy term
+/// switched on, at the spec's default state (every coordinate, input and
+/// rate zero, every parameter at its default, the scale at 1), checked for
+/// positive definiteness term by term in the spec's order: the first term
+/// after which `M` is no longer positive definite is reported with its
+/// place in the spec.
+pub fn check_definite(
+    spec: &Spec,
+    sym: &Symbols,
+    mass_matrix: &[Vec<Atom>],
+    fluid: &[Atom],
+) -> Result<(), boxfish_model_spec::SpecError> {
+    let mut values: ahash::HashMap<Atom, f64> = ahash::HashMap::default();
+    for s in sym.q.iter().chain(&sym.qd).chain(&sym.u).chain(&sym.ud) {
+        values.insert(Atom::var(*s), 0.0);
+    }
+    for (s, p) in sym.params.iter().zip(&spec.parameters) {
+        values.insert(Atom::var(*s), p.value);
+    }
+    for (c, v) in boxfish_model_spec::CONSTANTS {
+        values.insert(Atom::var(symbol!(*c)), *v);
+    }
+    if let Some(scale) = &spec.fluid_energy_scale {
+        // The bodies alone first.
+        values.insert(Atom::var(symbol!(scale.as_str())), 0.0);
+    }
+    let n = sym.q.len();
+    let numeric = |e: &Atom| -> f64 { e.evaluate(&values).unwrap_or(f64::NAN) };
+    let mut m = nalgebra::DMatrix::from_fn(n, n, |i, j| numeric(&mass_matrix[i][j]));
+    for (term, t) in spec.fluid_energies.iter().zip(fluid) {
+        let p: Vec<Atom> = sym.qd.iter().map(|x| t.derivative(*x)).collect();
+        for i in 0..n {
+            for j in 0..n {
+                m[(i, j)] += numeric(&p[i].derivative(sym.qd[j]));
+            }
+        }
+        let definite = m.iter().all(|x| x.is_finite()) && m.clone().cholesky().is_some();
+        if !definite {
+            return Err(spec
+                .error(
+                    term.span.clone(),
+                    &term.field,
+                    format!(
+                        "with fluid-energy term `{}` switched on, the mass matrix is not positive definite at the default state",
+                        term.name
+                    ),
+                )
+                .with_help("a kinetic energy must be a positive definite quadratic form of the velocities: check the signs and sizes of its coefficients"));
+        }
+    }
+    Ok(())
 }

@@ -314,7 +314,7 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         }
         for &li in &f.laws {
             let law = &model.laws[li];
-            let bindings = argument_bindings(law, f);
+            let bindings = argument_bindings(law, &f.arguments);
             for o in &law.observed {
                 if let Some(e) = inline_definitions(law, o, &bindings) {
                     let e = bind_arguments(&e, &builtins);

@@ -98,6 +98,7 @@ impl Model<'_> {
             let id = format_ident!("{}", p.name);
             map.insert(*s, quote! { p.#id });
         }
+        map.extend(crate::laws::constant_leaves());
         map
     }
 
@@ -309,8 +310,9 @@ impl Model<'_> {
         quote! { [#(#rows),*] }
     }
 
-    /// The optimizer's inputs: every state symbol and parameter, with the
-    /// tokens that read it (`udd` only where the function has it).
+    /// The optimizer's inputs: every state symbol, parameter and named
+    /// constant, with the tokens that read it (`udd` only where the
+    /// function has it).
     fn inputs(
         &self,
         leaves: &HashMap<Symbol, TokenStream>,
@@ -323,6 +325,7 @@ impl Model<'_> {
             .into_iter()
             .flatten()
             .map(|s| (*s, leaves[s].clone()))
+            .chain(crate::laws::constant_leaves())
             .collect()
     }
 
@@ -479,12 +482,12 @@ impl Model<'_> {
             let first = &variants[0];
             let count = Literal::usize_unsuffixed(variants.len());
             let d = doc(&s.doc);
-            let vdocs = s.options.iter().map(|o| {
+            let vdocs = s.options.iter().zip(&s.laws).map(|(o, l)| {
                 let law = self
                     .spec
                     .force_laws
                     .iter()
-                    .find(|l| &l.name == o)
+                    .find(|x| &x.name == l)
                     .expect("validated");
                 doc(&format!("`{}`: {}", o, law.doc))
             });
@@ -629,6 +632,30 @@ impl Model<'_> {
             let ty = format_ident!("{}", camel(&s.name));
             quote! { boxfish_model::SelectorInfo { name: #sn, doc: #sd, options: &#ty::NAMES } }
         });
+        let presets = spec.presets.iter().map(|p| {
+            let (pn, pd) = (lit_str(&p.name), lit_str(&p.doc));
+            let values = p.parameters.iter().map(|(k, v)| {
+                let k = lit_str(k);
+                let lit = Literal::f64_unsuffixed(v.abs());
+                if *v < 0.0 {
+                    quote! { (#k, -#lit) }
+                } else {
+                    quote! { (#k, #lit) }
+                }
+            });
+            let chosen = p.selectors.iter().map(|(k, v)| {
+                let (k, v) = (lit_str(k), lit_str(v));
+                quote! { (#k, #v) }
+            });
+            quote! {
+                boxfish_model::PresetInfo {
+                    name: #pn,
+                    doc: #pd,
+                    parameters: &[#(#values),*],
+                    selectors: &[#(#chosen),*],
+                }
+            }
+        });
         let mut observed = vec![quote! {
             boxfish_model::ObservedInfo { name: "Q", doc: "Generalized forces, coordinate order (eq. 16).", len: #nl }
         }];
@@ -721,6 +748,7 @@ impl Model<'_> {
                 input_accelerations: &[#(#udd_names),*],
                 parameters: &[#(#params),*],
                 selectors: &[#(#selectors),*],
+                presets: &[#(#presets),*],
                 observed: &[#(#observed),*],
                 frames: &FRAMES,
                 bodies: &BODIES,
@@ -917,6 +945,7 @@ impl Model<'_> {
             let id = format_ident!("{b}");
             leaves.insert(symbol!(*b), quote! { #id });
         }
+        leaves.extend(crate::laws::constant_leaves());
         let mut numbers: Vec<(Symbol, Atom)> = Vec::new();
         let mut passed: Vec<Ident> = Vec::new();
         for (a, k) in law.arguments.iter().zip(&v.key) {
@@ -1209,7 +1238,19 @@ impl Model<'_> {
             let mut arms = Vec::new();
             let mut worst = OpCount::default();
             let mut first: Option<OpCount> = None;
-            for (&li, law) in f.laws.iter().zip(&laws) {
+            let options: Vec<&str> = match &f.selector {
+                Some(sel) => spec
+                    .selectors
+                    .iter()
+                    .find(|s| &s.name == sel)
+                    .expect("validated")
+                    .options
+                    .iter()
+                    .map(String::as_str)
+                    .collect(),
+                None => laws.iter().map(|l| l.name.as_str()).collect(),
+            };
+            for ((&li, law), option) in f.laws.iter().zip(&laws).zip(options) {
                 let key = variant_key(law, f);
                 let variant = variants
                     .iter()
@@ -1263,7 +1304,7 @@ impl Model<'_> {
                 } else {
                     quote! { { #(#arm_stmts)* #call } }
                 };
-                arms.push((law.name.clone(), body));
+                arms.push((option.to_string(), body));
             }
             ops.add(worst);
             default_extra.add(first.unwrap_or_default());
@@ -1286,8 +1327,8 @@ impl Model<'_> {
                         .expect("validated");
                     let ty = format_ident!("{}", camel(&s.name));
                     let field = format_ident!("{}", s.name);
-                    let match_arms = arms.into_iter().map(|(law, body)| {
-                        let variant = format_ident!("{}", camel(&law));
+                    let match_arms = arms.into_iter().map(|(option, body)| {
+                        let variant = format_ident!("{}", camel(&option));
                         quote! { #ty::#variant => #body }
                     });
                     quote! { match laws.#field { #(#match_arms),* } }

@@ -3,7 +3,10 @@
 
 use std::collections::HashSet;
 
-use boxfish_model_spec::{FUNCTIONS, ForceLaw, KINEMATIC_BUILTINS, Spec, SpecError, nearest};
+use boxfish_model_spec::{
+    CONSTANTS, Definition, ENERGY_BUILTINS, ENERGY_OUTPUT, EnergyLaw, FORCE_OUTPUTS, FUNCTIONS,
+    ForceLaw, KINEMATIC_BUILTINS, Spec, SpecError, nearest,
+};
 use symbolica::atom::{Atom, AtomCore, AtomView, Symbol};
 use symbolica::{symbol, try_parse};
 
@@ -35,17 +38,57 @@ impl ParsedLaw {
     }
 }
 
-/// Parse every definition of a law, and check that each name it uses is
-/// known at that line: a parameter, an argument, a kinematic built-in, or a
-/// name defined on an earlier line; and each function is one the emitter knows.
+/// Parse every definition of a force law (see [`parse_definitions`]).
 pub fn parse_law(spec: &Spec, law: &ForceLaw) -> Result<ParsedLaw, SpecError> {
+    let mut outputs: Vec<&str> = FORCE_OUTPUTS.to_vec();
+    outputs.extend(law.observed.iter().map(String::as_str));
+    parse_definitions(
+        spec,
+        &law.name,
+        &law.arguments,
+        &law.observed,
+        &law.definitions,
+        KINEMATIC_BUILTINS,
+        &outputs,
+    )
+}
+
+/// Parse every definition of a fluid-energy law (see [`parse_definitions`]).
+pub fn parse_energy_law(spec: &Spec, law: &EnergyLaw) -> Result<ParsedLaw, SpecError> {
+    parse_definitions(
+        spec,
+        &law.name,
+        &law.arguments,
+        &[],
+        &law.definitions,
+        ENERGY_BUILTINS,
+        &[ENERGY_OUTPUT],
+    )
+}
+
+/// Parse every definition of a law, and check that each name it uses is
+/// known at that line: a parameter, an argument, one of `builtins`, a
+/// constant, or a name defined on an earlier line; and each function is one
+/// the emitter knows. Constants stay symbols, which the emitters write as
+/// numbers ([`constant_leaves`]). Definitions that none of
+/// `outputs` reads are dropped (a law that extends another and replaces its
+/// force by zero leaves the base's force terms unread).
+fn parse_definitions(
+    spec: &Spec,
+    name: &str,
+    arguments: &[String],
+    observed: &[String],
+    lines: &[Definition],
+    kinematic: &[&str],
+    outputs: &[&str],
+) -> Result<ParsedLaw, SpecError> {
     let mut known: Vec<String> = spec.parameters.iter().map(|p| p.name.clone()).collect();
-    known.extend(law.arguments.iter().cloned());
-    known.extend(KINEMATIC_BUILTINS.iter().map(|s| s.to_string()));
+    known.extend(arguments.iter().cloned());
+    known.extend(kinematic.iter().map(|s| s.to_string()));
+    known.extend(CONSTANTS.iter().map(|(c, _)| c.to_string()));
     let mut definitions = Vec::new();
-    let mut uses_joint = false;
-    let mut builtins: Vec<String> = Vec::new();
-    for d in &law.definitions {
+    let mut reads: Vec<HashSet<String>> = Vec::new();
+    for d in lines {
         let expression = try_parse!(d.expression.as_str()).map_err(|e| {
             spec.error(
                 d.span.clone(),
@@ -84,45 +127,64 @@ pub fn parse_law(spec: &Spec, law: &ForceLaw) -> Result<ParsedLaw, SpecError> {
                 Some(_) => {}
             }
         }
-        let mut used: Vec<String> = used.into_iter().collect();
-        used.sort();
-        for name in used {
-            if name == "joint_angle" || name == "joint_rate" {
-                uses_joint = true;
-            }
-            // (The spec loader rejects definitions named like a built-in.)
-            if KINEMATIC_BUILTINS.contains(&name.as_str()) && !builtins.contains(&name) {
-                builtins.push(name.clone());
-            }
-            if !known.contains(&name) {
+        let mut sorted: Vec<&String> = used.iter().collect();
+        sorted.sort();
+        for name in sorted {
+            if !known.contains(name) {
                 let mut e = spec.error(
                     d.span.clone(),
                     &d.field,
                     format!("unknown symbol `{name}` in the expression"),
                 );
-                if let Some(n) = nearest(&name, known.iter().map(String::as_str)) {
+                if let Some(n) = nearest(name, known.iter().map(String::as_str)) {
                     e = e.with_help(format!("did you mean `{n}`?"));
                 }
                 return Err(e);
             }
         }
         known.push(d.name.clone());
+        reads.push(used);
         definitions.push(ParsedDefinition {
             name: d.name.clone(),
             symbol: symbol!(d.name.as_str()),
             expression,
         });
     }
+    // Keep what the outputs read, walking up from the last line.
+    let mut needed: HashSet<String> = outputs.iter().map(|s| s.to_string()).collect();
+    let mut keep = vec![false; definitions.len()];
+    for k in (0..definitions.len()).rev() {
+        if needed.remove(&definitions[k].name) {
+            keep[k] = true;
+            needed.extend(reads[k].iter().cloned());
+        }
+    }
+    let mut builtins: Vec<String> = Vec::new();
+    for (k, r) in reads.iter().enumerate() {
+        if keep[k] {
+            builtins.extend(
+                r.iter()
+                    .filter(|n| kinematic.contains(&n.as_str()))
+                    .cloned(),
+            );
+        }
+    }
+    builtins.sort();
+    builtins.dedup();
+    let definitions = definitions
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(d, k)| k.then_some(d))
+        .collect();
     Ok(ParsedLaw {
-        name: law.name.clone(),
+        name: name.to_string(),
         definitions,
-        arguments: law.arguments.clone(),
-        observed: law.observed.clone(),
-        uses_joint,
-        builtins: {
-            builtins.sort();
-            builtins
-        },
+        arguments: arguments.to_vec(),
+        observed: observed.to_vec(),
+        uses_joint: builtins
+            .iter()
+            .any(|b| b == "joint_angle" || b == "joint_rate"),
+        builtins,
     })
 }
 
@@ -153,16 +215,17 @@ fn collect_names(view: AtomView<'_>, vars: &mut HashSet<String>, funs: &mut Vec<
     }
 }
 
-/// The bindings of a law's arguments for one applied force: each argument
-/// symbol and its value, a parameter or a number.
+/// The bindings of a law's arguments for one applied force or fluid-energy
+/// term (`given` maps each argument to its text): each argument symbol and
+/// its value, a parameter or a number.
 pub fn argument_bindings(
     law: &ParsedLaw,
-    force: &boxfish_model_spec::Force,
+    given: &std::collections::BTreeMap<String, String>,
 ) -> Vec<(Symbol, Atom)> {
     law.arguments
         .iter()
         .map(|a| {
-            let text = &force.arguments[a];
+            let text = &given[a];
             let value = match text.parse::<f64>() {
                 Ok(x) if x.fract() == 0.0 => Atom::num(x as i64),
                 Ok(x) => Atom::num(x),
@@ -201,4 +264,14 @@ pub fn inline_definitions(
         done.push((d.symbol, e));
     }
     None
+}
+
+/// The named constants of the law language (`pi`) as Rust literals, for the
+/// emitters' symbol tables. They stay symbols through the algebra, so that
+/// no float enters an exact expression.
+pub fn constant_leaves() -> impl Iterator<Item = (Symbol, proc_macro2::TokenStream)> {
+    CONSTANTS.iter().map(|(c, value)| {
+        let lit = proc_macro2::Literal::f64_unsuffixed(*value);
+        (symbol!(*c), quote::quote! { #lit })
+    })
 }

@@ -86,10 +86,22 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
             format!("malformed expression: {e}"),
         ))
     })?;
+    let energy_laws = spec
+        .energy_laws
+        .iter()
+        .map(|l| laws::parse_energy_law(&spec, l))
+        .collect::<Result<Vec<_>, _>>()?;
     let sym = Symbols::new(&spec);
     let kin = Kinematics::new(&spec, &sym);
-    let l = lagrangian(&spec, &sym, &kin, potential);
-    let eqs = Equations::derive(&sym, l);
+    let fluid = spec
+        .fluid_energies
+        .iter()
+        .map(|e| derive::fluid_energy(&sym, &kin, e, &energy_laws[e.law]))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(CodegenError::Internal)?;
+    let bodies = lagrangian(&spec, &sym, &kin, potential);
+    let eqs = Equations::derive(&sym, bodies, derive::fluid_lagrangian(&spec, &fluid));
+    derive::check_definite(&spec, &sym, &eqs.mass_matrix, &fluid)?;
     let model = Model {
         spec: &spec,
         sym: &sym,

@@ -56,6 +56,16 @@ pub const KINEMATIC_BUILTINS: &[&str] = &[
     "joint_rate",
 ];
 
+/// Names that fluid-energy laws get from the motion of their frame: the
+/// velocity of its origin and its angular velocity, both in its own axes.
+pub const ENERGY_BUILTINS: &[&str] = &["v_x", "v_y", "v_z", "w_x", "w_y", "w_z"];
+
+/// Named numbers every expression may use.
+pub const CONSTANTS: &[(&str, f64)] = &[("pi", std::f64::consts::PI)];
+
+/// What a fluid-energy law must define: the kinetic energy of its water.
+pub const ENERGY_OUTPUT: &str = "T";
+
 /// Functions a force-law expression may call, with their argument counts.
 pub const FUNCTIONS: &[(&str, usize)] = &[
     ("sin", 1),
@@ -175,6 +185,43 @@ pub struct ForceLaw {
     pub definitions: Vec<Definition>,
 }
 
+/// A fluid-energy law: definitions that end in the kinetic energy `T` of
+/// the water a frame carries, from [`ENERGY_BUILTINS`], its arguments and
+/// the parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnergyLaw {
+    pub name: String,
+    pub doc: String,
+    pub arguments: Vec<String>,
+    pub definitions: Vec<Definition>,
+}
+
+/// A fluid-energy term of the Lagrangian: a law applied to one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FluidEnergy {
+    pub name: String,
+    pub frame: usize,
+    /// Index into [`Spec::energy_laws`].
+    pub law: usize,
+    /// Argument name -> parameter name or number, as text.
+    pub arguments: BTreeMap<String, String>,
+    /// Byte range of the entry in the spec file, for errors found by algebra.
+    pub span: Range<usize>,
+    /// Dotted field path of the entry.
+    pub field: String,
+}
+
+/// A named set of parameter values and law choices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preset {
+    pub name: String,
+    pub doc: String,
+    /// Parameter name and value in SI, in the spec's order of parameters.
+    pub parameters: Vec<(String, f64)>,
+    /// Selector name and the chosen option, in the spec's order of selectors.
+    pub selectors: Vec<(String, String)>,
+}
+
 /// A force applied at a point of a frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Force {
@@ -193,7 +240,12 @@ pub struct Force {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Selector {
     pub name: String,
+    /// The option names, the default first.
     pub options: Vec<String>,
+    /// The force law of each option: the option's own name, unless the
+    /// selector's `laws` table maps it to another (so that two selectors may
+    /// both offer `none`).
+    pub laws: Vec<String>,
     pub doc: String,
 }
 
@@ -213,6 +265,13 @@ pub struct Spec {
     pub selectors: Vec<Selector>,
     pub force_laws: Vec<ForceLaw>,
     pub forces: Vec<Force>,
+    pub energy_laws: Vec<EnergyLaw>,
+    /// Fluid kinetic-energy terms added to the Lagrangian, each times
+    /// [`Spec::fluid_energy_scale`].
+    pub fluid_energies: Vec<FluidEnergy>,
+    /// The parameter that multiplies every fluid-energy term, if any.
+    pub fluid_energy_scale: Option<String>,
+    pub presets: Vec<Preset>,
     /// What loaded but deserves a look, in the order of the file.
     pub warnings: Vec<SpecWarning>,
 }
@@ -294,12 +353,18 @@ impl Loader<'_> {
             }
         }
         for name in seen.keys() {
-            if KINEMATIC_BUILTINS.contains(name) || FUNCTIONS.iter().any(|(f, _)| f == name) {
+            if KINEMATIC_BUILTINS.contains(name)
+                || ENERGY_BUILTINS.contains(name)
+                || CONSTANTS.iter().any(|(c, _)| c == name)
+                || FUNCTIONS.iter().any(|(f, _)| f == name)
+            {
                 let span = self.find_name_span(&raw, name);
                 return Err(self.err(
                     span,
                     "name",
-                    format!("`{name}` is a built-in name of force laws and cannot be declared"),
+                    format!(
+                        "`{name}` is a built-in name of the law language and cannot be declared"
+                    ),
                 ));
             }
         }
@@ -338,6 +403,29 @@ impl Loader<'_> {
         let force_laws = self.force_laws(&raw, &symbols)?;
         let selectors = self.selectors(&raw, &force_laws)?;
         let forces = self.forces(&raw, &frames, &force_laws, &selectors, &symbols)?;
+        let energy_laws = self.energy_laws(&raw, &symbols)?;
+        let fluid_energies = self.fluid_energies(&raw, &frames, &energy_laws, &symbols)?;
+        let fluid_energy_scale = match &raw.lagrangian.get_ref().fluid_energy_scale {
+            None => None,
+            Some(s) => {
+                let name = s.get_ref().trim();
+                if symbols.parameters.iter().all(|p| p.name != name) {
+                    let mut e = self.err(
+                        s.span(),
+                        "lagrangian.fluid_energy_scale",
+                        format!("`{name}` is not a parameter"),
+                    );
+                    if let Some(n) =
+                        nearest(name, symbols.parameters.iter().map(|p| p.name.as_str()))
+                    {
+                        e = e.with_help(format!("did you mean `{n}`?"));
+                    }
+                    return Err(e);
+                }
+                Some(name.to_string())
+            }
+        };
+        let presets = self.presets(&raw, &parameters, &selectors)?;
 
         Ok(Spec {
             path: self.path.to_string(),
@@ -353,6 +441,10 @@ impl Loader<'_> {
             selectors,
             force_laws,
             forces,
+            energy_laws,
+            fluid_energies,
+            fluid_energy_scale,
+            presets,
             warnings,
         })
     }
@@ -892,71 +984,42 @@ impl Loader<'_> {
                 }
                 defined.push(a.get_ref().clone());
             }
-            let mut definitions = Vec::new();
-            for (k, d) in r.definitions.get_ref().iter().enumerate() {
-                let field = format!("force_law[{i}].definitions[{k}]");
-                let line = d.get_ref();
-                // The span of the string value includes its quotes; point inside them.
-                let span = d.span();
-                let inner =
-                    (span.start + 1).min(span.end)..span.end.saturating_sub(1).max(span.start);
-                let Some((name, expression)) = line.split_once('=') else {
-                    return Err(self.err(inner, &field, "expected `name = expression`"));
-                };
-                let name_s = name.trim();
-                let name_offset = inner.start + line.find(name_s).unwrap_or(0);
-                let name_span = name_offset..name_offset + name_s.len();
-                let ok = name_s
-                    .chars()
-                    .next()
-                    .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-                    && name_s
-                        .chars()
-                        .all(|c| c.is_ascii_alphanumeric() || c == '_');
-                if !ok {
-                    return Err(self.err(name_span, &field, "expected a name before `=`"));
-                }
-                if defined.iter().any(|n| n == name_s)
-                    || symbols.dimension(name_s).is_some()
-                    || KINEMATIC_BUILTINS.contains(&name_s)
-                {
-                    return Err(self.err(
-                        name_span,
-                        &field,
-                        format!("`{name_s}` is already defined; each name is defined once"),
-                    ));
-                }
-                let expr_offset = inner.start + line.len() - expression.len();
-                let lead = expression.len() - expression.trim_start().len();
-                let expr_trim = expression.trim();
-                let expr_span = expr_offset + lead..expr_offset + lead + expr_trim.len();
-                if expr_trim.is_empty() {
-                    return Err(self.err(inner, &field, "the expression after `=` is empty"));
-                }
-                self.check_expression(
-                    expr_trim,
-                    expr_span.start,
-                    &field,
-                    &|n: &str| {
-                        defined.iter().any(|d| d == n)
-                            || symbols.parameters.iter().any(|p| p.name == n)
-                            || KINEMATIC_BUILTINS.contains(&n)
-                    },
-                    &|| {
-                        let mut names: Vec<String> = defined.clone();
-                        names.extend(symbols.parameters.iter().map(|p| p.name.clone()));
-                        names.extend(KINEMATIC_BUILTINS.iter().map(|s| s.to_string()));
-                        names
-                    },
-                )?;
-                defined.push(name_s.to_string());
-                definitions.push(Definition {
-                    name: name_s.to_string(),
-                    expression: expr_trim.to_string(),
-                    span: expr_span,
-                    field,
-                });
+            let base = match &r.extends {
+                None => None,
+                Some(b) => Some(out.iter().find(|o| &o.name == b.get_ref()).ok_or_else(|| {
+                    let mut e = self.err(
+                        b.span(),
+                        &format!("force_law[{i}].extends"),
+                        format!("force law `{}` is not defined above this one", b.get_ref()),
+                    );
+                    if let Some(n) = nearest(b.get_ref(), out.iter().map(|o| o.name.as_str())) {
+                        e = e.with_help(format!("did you mean `{n}`?"));
+                    }
+                    e
+                })?),
+            };
+            if let Some(b) = base
+                && !r.arguments.is_empty()
+            {
+                return Err(self.err(
+                    r.arguments[0].span(),
+                    &format!("force_law[{i}].arguments"),
+                    format!("an extending law takes the arguments of `{}`", b.name),
+                ));
             }
+            if let Some(b) = base {
+                defined.clone_from(&b.arguments);
+            }
+            let inherited = base.map_or_else(Vec::new, |b| b.definitions.clone());
+            let lines: Vec<(&S<String>, String)> = r
+                .definitions
+                .get_ref()
+                .iter()
+                .enumerate()
+                .map(|(k, d)| (d, format!("force_law[{i}].definitions[{k}]")))
+                .collect();
+            let definitions =
+                self.definitions(inherited, &lines, &defined, symbols, KINEMATIC_BUILTINS)?;
             for out_name in FORCE_OUTPUTS {
                 if !definitions.iter().any(|d| d.name == out_name) {
                     return Err(self.err(
@@ -968,6 +1031,15 @@ impl Loader<'_> {
                         ),
                     ));
                 }
+            }
+            if let Some(b) = base
+                && !r.observed.is_empty()
+            {
+                return Err(self.err(
+                    r.observed[0].span(),
+                    &format!("force_law[{i}].observed"),
+                    format!("an extending law observes what `{}` observes", b.name),
+                ));
             }
             for (k, o) in r.observed.iter().enumerate() {
                 if !definitions.iter().any(|d| &d.name == o.get_ref()) {
@@ -981,9 +1053,362 @@ impl Loader<'_> {
             out.push(ForceLaw {
                 name: r.name.get_ref().clone(),
                 doc: r.doc.clone(),
-                arguments: r.arguments.iter().map(|a| a.get_ref().clone()).collect(),
-                observed: r.observed.iter().map(|o| o.get_ref().clone()).collect(),
+                arguments: match base {
+                    Some(b) => b.arguments.clone(),
+                    None => r.arguments.iter().map(|a| a.get_ref().clone()).collect(),
+                },
+                observed: match base {
+                    Some(b) => b.observed.clone(),
+                    None => r.observed.iter().map(|o| o.get_ref().clone()).collect(),
+                },
                 definitions,
+            });
+        }
+        Ok(out)
+    }
+
+    /// Check the lines `name = expression` of a law, after the `inherited`
+    /// definitions of the law it extends (empty for a law of its own). Each
+    /// expression may use the law's `arguments`, the parameters, the
+    /// `builtins`, the constants and the names defined above it. A line that
+    /// names an inherited definition replaces it in place (and then sees only
+    /// the names above that place); any other name is defined once.
+    fn definitions(
+        &self,
+        inherited: Vec<Definition>,
+        lines: &[(&S<String>, String)],
+        arguments: &[String],
+        symbols: &Symbols,
+        builtins: &[&str],
+    ) -> Result<Vec<Definition>, SpecError> {
+        let n_inherited = inherited.len();
+        let mut definitions = inherited;
+        for (d, field) in lines {
+            let line = d.get_ref();
+            // The span of the string value includes its quotes; point inside them.
+            let span = d.span();
+            let inner = (span.start + 1).min(span.end)..span.end.saturating_sub(1).max(span.start);
+            let Some((name, expression)) = line.split_once('=') else {
+                return Err(self.err(inner, field, "expected `name = expression`"));
+            };
+            let name_s = name.trim();
+            let name_offset = inner.start + line.find(name_s).unwrap_or(0);
+            let name_span = name_offset..name_offset + name_s.len();
+            let ok = name_s
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+                && name_s
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_');
+            if !ok {
+                return Err(self.err(name_span, field, "expected a name before `=`"));
+            }
+            let replaces = definitions[..n_inherited]
+                .iter()
+                .position(|x| x.name == name_s);
+            let own_twice = definitions[n_inherited..].iter().any(|x| x.name == name_s);
+            if own_twice
+                || (replaces.is_none() && arguments.iter().any(|n| n == name_s))
+                || symbols.dimension(name_s).is_some()
+                || builtins.contains(&name_s)
+                || CONSTANTS.iter().any(|(c, _)| *c == name_s)
+            {
+                return Err(self.err(
+                    name_span,
+                    field,
+                    format!("`{name_s}` is already defined; each name is defined once"),
+                ));
+            }
+            let expr_offset = inner.start + line.len() - expression.len();
+            let lead = expression.len() - expression.trim_start().len();
+            let expr_trim = expression.trim();
+            let expr_span = expr_offset + lead..expr_offset + lead + expr_trim.len();
+            if expr_trim.is_empty() {
+                return Err(self.err(inner, field, "the expression after `=` is empty"));
+            }
+            let above: Vec<String> = definitions[..replaces.unwrap_or(definitions.len())]
+                .iter()
+                .map(|x| x.name.clone())
+                .collect();
+            self.check_expression(
+                expr_trim,
+                expr_span.start,
+                field,
+                &|n: &str| {
+                    above.iter().any(|d| d == n)
+                        || arguments.iter().any(|d| d == n)
+                        || symbols.parameters.iter().any(|p| p.name == n)
+                        || builtins.contains(&n)
+                        || CONSTANTS.iter().any(|(c, _)| *c == n)
+                },
+                &|| {
+                    let mut names: Vec<String> = above.clone();
+                    names.extend(arguments.iter().cloned());
+                    names.extend(symbols.parameters.iter().map(|p| p.name.clone()));
+                    names.extend(builtins.iter().map(|s| s.to_string()));
+                    names
+                },
+            )?;
+            let definition = Definition {
+                name: name_s.to_string(),
+                expression: expr_trim.to_string(),
+                span: expr_span,
+                field: field.clone(),
+            };
+            match replaces {
+                Some(p) => definitions[p] = definition,
+                None => definitions.push(definition),
+            }
+        }
+        Ok(definitions)
+    }
+
+    /// Arguments of the arguments of the law of a `[[force]]` or a
+    /// `[[fluid_energy]]`: each a number or a parameter, every one the law
+    /// takes and no other.
+    fn bind_arguments(
+        &self,
+        given: &BTreeMap<String, S<String>>,
+        law_name: &str,
+        law_arguments: &[String],
+        entry_span: Range<usize>,
+        field: &str,
+        symbols: &Symbols,
+    ) -> Result<BTreeMap<String, String>, SpecError> {
+        for a in law_arguments {
+            if !given.contains_key(a) {
+                return Err(self.err(
+                    entry_span,
+                    &format!("{field}.arguments"),
+                    format!("law `{law_name}` needs the argument `{a}`"),
+                ));
+            }
+        }
+        let mut arguments = BTreeMap::new();
+        for (k, v) in given {
+            let field = format!("{field}.arguments.{k}");
+            if !law_arguments.contains(k) {
+                return Err(self.err(
+                    v.span(),
+                    &field,
+                    format!("law `{law_name}` takes no argument `{k}`"),
+                ));
+            }
+            let text = v.get_ref().trim();
+            if text.parse::<f64>().is_err() && symbols.parameters.iter().all(|p| p.name != text) {
+                let mut e = self.err(
+                    v.span(),
+                    &field,
+                    format!("unknown symbol `{text}`: an argument is a number or a parameter"),
+                );
+                if let Some(n) = nearest(text, symbols.parameters.iter().map(|p| p.name.as_str())) {
+                    e = e.with_help(format!("did you mean `{n}`?"));
+                }
+                return Err(e);
+            }
+            arguments.insert(k.clone(), text.to_string());
+        }
+        Ok(arguments)
+    }
+
+    fn energy_laws(&self, raw: &RawSpec, symbols: &Symbols) -> Result<Vec<EnergyLaw>, SpecError> {
+        let mut out: Vec<EnergyLaw> = Vec::new();
+        for (i, l) in raw.fluid_energy_law.iter().enumerate() {
+            let r = l.get_ref();
+            let field = format!("fluid_energy_law[{i}]");
+            if out.iter().any(|o| &o.name == r.name.get_ref()) {
+                return Err(self.err(
+                    r.name.span(),
+                    &format!("{field}.name"),
+                    "duplicated fluid-energy law name",
+                ));
+            }
+            let mut arguments: Vec<String> = Vec::new();
+            for (k, a) in r.arguments.iter().enumerate() {
+                self.check_identifier(a, &format!("{field}.arguments[{k}]"))?;
+                if symbols.dimension(a.get_ref()).is_some()
+                    || arguments.contains(a.get_ref())
+                    || ENERGY_BUILTINS.contains(&a.get_ref().as_str())
+                {
+                    return Err(self.err(
+                        a.span(),
+                        &format!("{field}.arguments[{k}]"),
+                        format!("argument `{}` shadows another name", a.get_ref()),
+                    ));
+                }
+                arguments.push(a.get_ref().clone());
+            }
+            let lines: Vec<(&S<String>, String)> = r
+                .definitions
+                .get_ref()
+                .iter()
+                .enumerate()
+                .map(|(k, d)| (d, format!("{field}.definitions[{k}]")))
+                .collect();
+            let definitions =
+                self.definitions(Vec::new(), &lines, &arguments, symbols, ENERGY_BUILTINS)?;
+            if !definitions.iter().any(|d| d.name == ENERGY_OUTPUT) {
+                return Err(self.err(
+                    r.definitions.span(),
+                    &format!("{field}.definitions"),
+                    format!(
+                        "fluid-energy law `{}` never defines its energy `{ENERGY_OUTPUT}`",
+                        r.name.get_ref()
+                    ),
+                ));
+            }
+            out.push(EnergyLaw {
+                name: r.name.get_ref().clone(),
+                doc: r.doc.clone(),
+                arguments,
+                definitions,
+            });
+        }
+        Ok(out)
+    }
+
+    fn fluid_energies(
+        &self,
+        raw: &RawSpec,
+        frames: &[Frame],
+        laws: &[EnergyLaw],
+        symbols: &Symbols,
+    ) -> Result<Vec<FluidEnergy>, SpecError> {
+        let mut out: Vec<FluidEnergy> = Vec::new();
+        for (i, e) in raw.fluid_energy.iter().enumerate() {
+            let r = e.get_ref();
+            let field = format!("fluid_energy[{i}]");
+            self.check_identifier(&r.name, &format!("{field}.name"))?;
+            if out.iter().any(|o| &o.name == r.name.get_ref()) {
+                return Err(self.err(
+                    r.name.span(),
+                    &format!("{field}.name"),
+                    "duplicated fluid-energy name",
+                ));
+            }
+            let frame = frames
+                .iter()
+                .position(|fr| &fr.name == r.frame.get_ref())
+                .ok_or_else(|| {
+                    let mut err = self.err(
+                        r.frame.span(),
+                        &format!("{field}.frame"),
+                        format!("frame `{}` does not exist", r.frame.get_ref()),
+                    );
+                    if let Some(n) =
+                        nearest(r.frame.get_ref(), frames.iter().map(|f| f.name.as_str()))
+                    {
+                        err = err.with_help(format!("did you mean `{n}`?"));
+                    }
+                    err
+                })?;
+            let law = laws
+                .iter()
+                .position(|l| &l.name == r.law.get_ref())
+                .ok_or_else(|| {
+                    let mut err = self.err(
+                        r.law.span(),
+                        &format!("{field}.law"),
+                        format!("fluid-energy law `{}` does not exist", r.law.get_ref()),
+                    );
+                    if let Some(n) = nearest(r.law.get_ref(), laws.iter().map(|l| l.name.as_str()))
+                    {
+                        err = err.with_help(format!("did you mean `{n}`?"));
+                    }
+                    err
+                })?;
+            let arguments = self.bind_arguments(
+                &r.arguments,
+                &laws[law].name,
+                &laws[law].arguments,
+                e.span(),
+                &field,
+                symbols,
+            )?;
+            out.push(FluidEnergy {
+                name: r.name.get_ref().clone(),
+                frame,
+                law,
+                arguments,
+                span: e.span(),
+                field,
+            });
+        }
+        Ok(out)
+    }
+
+    fn presets(
+        &self,
+        raw: &RawSpec,
+        parameters: &[Parameter],
+        selectors: &[Selector],
+    ) -> Result<Vec<Preset>, SpecError> {
+        let mut out = Vec::new();
+        for (name, p) in &raw.preset {
+            let r = p.get_ref();
+            let mut values = Vec::new();
+            for param in parameters {
+                let Some(v) = r.parameters.get(&param.name) else {
+                    continue;
+                };
+                let field = format!("preset.{name}.parameters.{}", param.name);
+                if !v.get_ref().is_finite() {
+                    return Err(self.err(v.span(), &field, "the value must be a finite number"));
+                }
+                // Written in the parameter's own unit, like its default.
+                let factor = units::lookup(&param.written_unit).map_or(1.0, |(_, f)| f);
+                values.push((param.name.clone(), v.get_ref() * factor));
+            }
+            if let Some((k, v)) = r
+                .parameters
+                .iter()
+                .find(|(k, _)| parameters.iter().all(|p| &p.name != *k))
+            {
+                let mut e = self.err(
+                    v.span(),
+                    &format!("preset.{name}.parameters.{k}"),
+                    format!("`{k}` is not a parameter"),
+                );
+                if let Some(n) = nearest(k, parameters.iter().map(|p| p.name.as_str())) {
+                    e = e.with_help(format!("did you mean `{n}`?"));
+                }
+                return Err(e);
+            }
+            let mut chosen = Vec::new();
+            for (k, v) in &r.selectors {
+                let field = format!("preset.{name}.selectors.{k}");
+                let Some(s) = selectors.iter().find(|s| &s.name == k) else {
+                    let mut e = self.err(v.span(), &field, format!("`{k}` is not a selector"));
+                    if let Some(n) = nearest(k, selectors.iter().map(|s| s.name.as_str())) {
+                        e = e.with_help(format!("did you mean `{n}`?"));
+                    }
+                    return Err(e);
+                };
+                if !s.options.contains(v.get_ref()) {
+                    let mut e = self.err(
+                        v.span(),
+                        &field,
+                        format!("`{}` is not an option of `{k}`", v.get_ref()),
+                    );
+                    if let Some(n) = nearest(v.get_ref(), s.options.iter().map(String::as_str)) {
+                        e = e.with_help(format!("did you mean `{n}`?"));
+                    } else {
+                        e = e.with_help(format!("the options are {}", s.options.join(", ")));
+                    }
+                    return Err(e);
+                }
+            }
+            for s in selectors {
+                if let Some(v) = r.selectors.get(&s.name) {
+                    chosen.push((s.name.clone(), v.get_ref().clone()));
+                }
+            }
+            out.push(Preset {
+                name: name.clone(),
+                doc: r.doc.clone(),
+                parameters: values,
+                selectors: chosen,
             });
         }
         Ok(out)
@@ -1001,21 +1426,56 @@ impl Loader<'_> {
                     "a selector needs at least one option",
                 ));
             }
+            for (k, v) in &r.laws {
+                if !r.options.get_ref().iter().any(|o| o.get_ref() == k) {
+                    return Err(self.err(
+                        v.span(),
+                        &format!("selector.{name}.laws.{k}"),
+                        format!("`{k}` is not an option of this selector"),
+                    ));
+                }
+            }
             let mut first: Option<&ForceLaw> = None;
+            let mut law_names = Vec::new();
             for o in r.options.get_ref() {
-                let Some(law) = laws.iter().find(|l| &l.name == o.get_ref()) else {
+                if r.options
+                    .get_ref()
+                    .iter()
+                    .filter(|x| x.get_ref() == o.get_ref())
+                    .count()
+                    > 1
+                {
                     return Err(self.err(
                         o.span(),
                         &field,
-                        format!("force law `{}` does not exist", o.get_ref()),
+                        format!("option `{}` is listed twice", o.get_ref()),
                     ));
+                }
+                let (law_name, span, law_field) = match r.laws.get(o.get_ref()) {
+                    Some(l) => (
+                        l.get_ref(),
+                        l.span(),
+                        format!("selector.{name}.laws.{}", o.get_ref()),
+                    ),
+                    None => (o.get_ref(), o.span(), field.clone()),
+                };
+                let Some(law) = laws.iter().find(|l| &l.name == law_name) else {
+                    let mut e = self.err(
+                        span,
+                        &law_field,
+                        format!("force law `{law_name}` does not exist"),
+                    );
+                    if let Some(n) = nearest(law_name, laws.iter().map(|l| l.name.as_str())) {
+                        e = e.with_help(format!("did you mean `{n}`?"));
+                    }
+                    return Err(e);
                 };
                 if let Some(f) = first
                     && (f.arguments != law.arguments || f.observed != law.observed)
                 {
                     return Err(self.err(
-                        o.span(),
-                        &field,
+                        span,
+                        &law_field,
                         format!(
                             "options of one selector must share arguments and observed names; `{}` differs from `{}`",
                             law.name, f.name
@@ -1023,6 +1483,7 @@ impl Loader<'_> {
                     ));
                 }
                 first = first.or(Some(law));
+                law_names.push(law_name.clone());
             }
             out.push(Selector {
                 name: name.clone(),
@@ -1032,6 +1493,7 @@ impl Loader<'_> {
                     .iter()
                     .map(|o| o.get_ref().clone())
                     .collect(),
+                laws: law_names,
                 doc: r.doc.clone(),
             });
         }
@@ -1077,7 +1539,7 @@ impl Loader<'_> {
             let (selector, law_ids) =
                 if let Some(s) = selectors.iter().find(|s| &s.name == law_name) {
                     let ids = s
-                        .options
+                        .laws
                         .iter()
                         .map(|o| laws.iter().position(|l| &l.name == o).expect("validated"))
                         .collect();
@@ -1100,42 +1562,14 @@ impl Loader<'_> {
                     return Err(e);
                 };
             let law = &laws[law_ids[0]];
-            for a in &law.arguments {
-                if !r.arguments.contains_key(a) {
-                    return Err(self.err(
-                        f.span(),
-                        &format!("force[{i}].arguments"),
-                        format!("force law `{}` needs the argument `{a}`", law.name),
-                    ));
-                }
-            }
-            let mut arguments = BTreeMap::new();
-            for (k, v) in &r.arguments {
-                let field = format!("force[{i}].arguments.{k}");
-                if !law.arguments.contains(k) {
-                    return Err(self.err(
-                        v.span(),
-                        &field,
-                        format!("force law `{}` takes no argument `{k}`", law.name),
-                    ));
-                }
-                let text = v.get_ref().trim();
-                if text.parse::<f64>().is_err() && symbols.parameters.iter().all(|p| p.name != text)
-                {
-                    let mut e = self.err(
-                        v.span(),
-                        &field,
-                        format!("unknown symbol `{text}`: an argument is a number or a parameter"),
-                    );
-                    if let Some(n) =
-                        nearest(text, symbols.parameters.iter().map(|p| p.name.as_str()))
-                    {
-                        e = e.with_help(format!("did you mean `{n}`?"));
-                    }
-                    return Err(e);
-                }
-                arguments.insert(k.clone(), text.to_string());
-            }
+            let arguments = self.bind_arguments(
+                &r.arguments,
+                &law.name,
+                &law.arguments,
+                f.span(),
+                &format!("force[{i}]"),
+                symbols,
+            )?;
             out.push(Force {
                 name: r.name.get_ref().clone(),
                 frame,

@@ -29,6 +29,12 @@ pub struct RawSpec {
     pub force_law: Vec<S<RawForceLaw>>,
     #[serde(default)]
     pub force: Vec<S<RawForce>>,
+    #[serde(default)]
+    pub fluid_energy_law: Vec<S<RawEnergyLaw>>,
+    #[serde(default)]
+    pub fluid_energy: Vec<S<RawEnergy>>,
+    #[serde(default)]
+    pub preset: BTreeMap<String, S<RawPreset>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -86,12 +92,16 @@ pub struct RawLagrangian {
     pub rule: S<String>,
     #[serde(default)]
     pub potential: Option<S<String>>,
+    #[serde(default)]
+    pub fluid_energy_scale: Option<S<String>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSelector {
     pub options: S<Vec<S<String>>>,
+    #[serde(default)]
+    pub laws: BTreeMap<String, S<String>>,
     #[serde(default)]
     pub doc: String,
 }
@@ -106,7 +116,41 @@ pub struct RawForceLaw {
     pub arguments: Vec<S<String>>,
     #[serde(default)]
     pub observed: Vec<S<String>>,
+    #[serde(default)]
+    pub extends: Option<S<String>>,
     pub definitions: S<Vec<S<String>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawEnergyLaw {
+    pub name: S<String>,
+    #[serde(default)]
+    pub doc: String,
+    #[serde(default)]
+    pub arguments: Vec<S<String>>,
+    pub definitions: S<Vec<S<String>>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawEnergy {
+    pub name: S<String>,
+    pub frame: S<String>,
+    pub law: S<String>,
+    #[serde(default)]
+    pub arguments: BTreeMap<String, S<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPreset {
+    #[serde(default)]
+    pub doc: String,
+    #[serde(default)]
+    pub parameters: BTreeMap<String, S<f64>>,
+    #[serde(default)]
+    pub selectors: BTreeMap<String, S<String>>,
 }
 
 #[derive(Debug, Deserialize)]

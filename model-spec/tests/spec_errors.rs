@@ -200,3 +200,103 @@ fn rendered_report_shows_the_source_line() {
     );
     assert!(r.contains("did you mean"), "{r}");
 }
+
+// ------------------------------------------------ fluid inertia (3d)
+
+#[test]
+fn unknown_frame_of_a_fluid_energy_term() {
+    let text = edited(
+        "name = \"T\"\nframe = \"tail\"\nlaw = \"lighthill-strip\"",
+        "name = \"T\"\nframe = \"tial\"\nlaw = \"lighthill-strip\"",
+    );
+    let e = error_of(&text);
+    assert_eq!(e.line, line_of(&text, "\"tial\""));
+    assert_eq!(e.field, "fluid_energy[3].frame");
+    assert_mentions(&e, &["`tial` does not exist", "did you mean `tail`?"]);
+}
+
+#[test]
+fn unknown_name_in_a_fluid_energy_law() {
+    // `v_x` is a built-in of fluid-energy laws, `vj_x` only of force laws.
+    let text = edited(
+        "\"nu_0 = n_y*v_y + n_z*v_z\"",
+        "\"nu_0 = n_y*vj_y + n_z*v_z\"",
+    );
+    let e = error_of(&text);
+    assert_eq!(e.line, line_of(&text, "vj_y + n_z"));
+    assert_eq!(e.snippet(), "vj_y");
+    assert!(e.field.starts_with("fluid_energy_law[1].definitions"));
+}
+
+#[test]
+fn a_fluid_energy_law_must_define_its_energy() {
+    let text = edited(
+        "\"T = 1/2*(M0*nu_0^2 + 2*M1*nu_0*Om + M2*Om^2)\",",
+        "\"E = 1/2*(M0*nu_0^2 + 2*M1*nu_0*Om + M2*Om^2)\",",
+    );
+    let e = error_of(&text);
+    assert_mentions(&e, &["never defines its energy `T`"]);
+}
+
+#[test]
+fn a_missing_argument_of_a_fluid_energy_term() {
+    let text = edited(
+        "arguments = { n_y = \"1\", n_z = \"0\", Ca = \"Ca_T\", e = \"e_T\", hj = \"hj_T\", he = \"he_T\" }",
+        "arguments = { n_y = \"1\", n_z = \"0\", Ca = \"Ca_T\", e = \"e_T\", hj = \"hj_T\" }",
+    );
+    let e = error_of(&text);
+    assert_mentions(&e, &["needs the argument `he`"]);
+}
+
+#[test]
+fn the_fluid_energy_scale_must_be_a_parameter() {
+    let text = edited(
+        "fluid_energy_scale = \"added_mass\"",
+        "fluid_energy_scale = \"added_mas\"",
+    );
+    let e = error_of(&text);
+    assert_eq!(e.field, "lagrangian.fluid_energy_scale");
+    assert_mentions(&e, &["did you mean `added_mass`?"]);
+}
+
+#[test]
+fn an_extending_law_needs_a_law_above_it() {
+    let text = edited("extends = \"lighthill\"", "extends = \"lighthil\"");
+    let e = error_of(&text);
+    assert_eq!(e.line, line_of(&text, "\"lighthil\""));
+    assert_mentions(&e, &["not defined above", "did you mean `lighthill`?"]);
+}
+
+#[test]
+fn a_selector_option_maps_to_a_real_law() {
+    let text = edited(
+        "laws = { none = \"no-wake\" }",
+        "laws = { none = \"no-wak\" }",
+    );
+    let e = error_of(&text);
+    assert_eq!(e.field, "selector.wake_law.laws.none");
+    assert_mentions(&e, &["`no-wak` does not exist", "did you mean `no-wake`?"]);
+}
+
+#[test]
+fn a_preset_names_real_options() {
+    let text = edited(
+        "selectors = { fin_law = \"none\", wake_law = \"lighthill\" }",
+        "selectors = { fin_law = \"none\", wake_law = \"lighthil\" }",
+    );
+    let e = error_of(&text);
+    assert_eq!(e.field, "preset.reactive.selectors.wake_law");
+    assert_mentions(&e, &["did you mean `lighthill`?"]);
+    let text = edited(
+        "parameters = { added_mass = 1 }",
+        "parameters = { added_mas = 1 }",
+    );
+    let e = error_of(&text);
+    assert_mentions(
+        &e,
+        &[
+            "`added_mas` is not a parameter",
+            "did you mean `added_mass`?",
+        ],
+    );
+}

@@ -4,7 +4,7 @@
 
 use boxfish::cpg::Signals;
 use boxfish::model::Model;
-use boxfish::reference::{FinLaw as ReferenceLaw, Reference};
+use boxfish::reference::{FinLaw as ReferenceLaw, Reference, WakeLaw};
 use boxfish_model::Point;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector};
@@ -80,8 +80,14 @@ fn equations(c: &mut Criterion) {
         b.iter(|| {
             let (q, qd) = (black_box(&q), black_box(&qd));
             let (m, f) = reference.dynamics(q, qd, &s.theta, &s.thetad, &s.thetadd);
-            let forces =
-                reference.boxfish_forces(q, qd, &s.theta, &s.thetad, ReferenceLaw::QuasiSteady);
+            let forces = reference.boxfish_forces(
+                q,
+                qd,
+                &s.theta,
+                &s.thetad,
+                ReferenceLaw::QuasiSteady,
+                WakeLaw::None,
+            );
             let rhs: DVector<f64> = f + forces.q_forces;
             let m: DMatrix<f64> = m;
             m.cholesky().unwrap().solve(&rhs)

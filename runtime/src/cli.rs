@@ -117,6 +117,9 @@ pub struct SimulateArgs {
     /// Absolute tolerance of the solver (shorthand for `--set atol=X`).
     #[arg(long, value_name = "X", allow_negative_numbers = true)]
     pub atol: Option<String>,
+    /// A named model preset (docs/model.md 3d: `added-mass`, `reactive`, `added-mass-wake`, `default`), applied before every `--set`.
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
     /// Override one setting, gait or model parameter; repeatable, applied in order (`--help` lists the names).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
@@ -170,6 +173,9 @@ pub struct SweepCliArgs {
     /// The model to run; default: a scenario file's own, else boxfish.
     #[arg(long, value_name = "NAME")]
     pub model: Option<String>,
+    /// A named model preset (docs/model.md 3d: `added-mass`, `reactive`, `added-mass-wake`, `default`), applied before every `--set`.
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
     /// Override the base scenario before the sweep (as for `simulate`); repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
@@ -458,13 +464,23 @@ enum SummaryTarget {
     File(PathBuf),
 }
 
+/// `--preset NAME` is the first override (`preset=NAME`), so every `--set`
+/// after it wins.
+fn with_preset(preset: Option<&str>, sets: &[String]) -> Vec<String> {
+    preset
+        .map(|p| format!("{}={p}", scenario::PRESET))
+        .into_iter()
+        .chain(sets.iter().cloned())
+        .collect()
+}
+
 fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
     // 1. The scenario, every override, and every output path: input errors
     //    are all found before the run starts.
     let sc = run::load_scenario(&run::Request {
         scenario: a.scenario.clone(),
         model: a.model.clone(),
-        sets: a.set.clone(),
+        sets: with_preset(a.preset.as_deref(), &a.set),
         duration: a.duration.clone(),
         rtol: a.rtol.clone(),
         atol: a.atol.clone(),
@@ -638,6 +654,14 @@ fn describe(model: &Model, name: &str) -> String {
         "gamma" => "CPG amplitude filter gain, 1/s".into(),
         "eta" => "CPG offset filter gain, 1/s".into(),
         "mu" => "CPG phase coupling between every pair of oscillators, 1/s".into(),
+        "preset" => format!(
+            "a named set of model parameters and laws (as --preset): {}",
+            info.presets
+                .iter()
+                .map(|p| p.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
         _ => {
             if let Some((kind, which)) = name.split_once('_')
                 && let Some(u) = input(which)
@@ -816,7 +840,7 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         a.scenario.as_deref(),
         a.model.as_deref(),
         a.duration,
-        &a.set,
+        &with_preset(a.preset.as_deref(), &a.set),
     )
     .map_err(CliError::Input)?;
     // Unknown names are input errors here; a bad value becomes a failed row

@@ -525,12 +525,14 @@ fn verify_passes() {
     let out = stdout(&o);
     assert_eq!(status(&o), 0, "{out}\n{}", stderr(&o));
     for term in [
-        "M (mass matrix)",
-        "rhs = forcing + Q (fin_law = quasi-steady)",
-        "Q (fin_law = paper)",
+        "M (mass matrix) (added_mass on)",
+        "rhs = forcing + Q (fin_law = quasi-steady, wake_law = none, added_mass off)",
+        "Q (fin_law = paper, wake_law = lighthill, added_mass on)",
         "alpha_T paper",
         "F_T quasi-steady",
-        "hand: Q quasi-steady",
+        "F_wake_T lighthill",
+        "hand: Q quasi-steady, wake none",
+        "hand: wake forces lighthill",
         "hand: alpha_T paper",
         "F_link3 quasi-steady",
         "F_cart linear-damping",

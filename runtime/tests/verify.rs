@@ -29,8 +29,28 @@ fn every_model_passes() {
                 }
             }
         }
+        // A law that applies no force (an option `none`) is compared too,
+        // and its zero force is all there is to compare.
+        let zero_laws: Vec<&str> = spec
+            .force_laws
+            .iter()
+            .filter(|l| {
+                l.definitions
+                    .iter()
+                    .filter(|d| d.name.starts_with("F_"))
+                    .all(|d| d.expression == "0")
+            })
+            .map(|l| l.name.as_str())
+            .collect();
         for t in report.model_terms(name) {
-            assert!(t.scale > 0.0, "{name} {} is zero at every sample", t.term);
+            let zero_force = (t.term.starts_with("F_")
+                && zero_laws.iter().any(|l| t.term.ends_with(&format!(" {l}"))))
+                || (t.term.starts_with("hand: F_") && t.term.ends_with(" none"));
+            assert!(
+                t.scale > 0.0 || zero_force,
+                "{name} {} is zero at every sample",
+                t.term
+            );
         }
     }
     // One model alone gives the same figures as in the full run.
@@ -83,24 +103,28 @@ fn a_wrong_coefficient_in_one_law_fails_that_law_only() {
     );
     let mut f = failed(&r);
     f.sort();
-    assert_eq!(
-        f,
-        [
-            "F_L paper",
-            "F_R paper",
-            "F_T paper",
-            "Q (fin_law = paper)",
-            "rhs = forcing + Q (fin_law = paper)",
-        ],
-        "{}",
-        r.table()
-    );
+    // The paper law under every wake law, with the water's inertia off and on.
+    let mut expected = vec![
+        "F_L paper".to_string(),
+        "F_R paper".to_string(),
+        "F_T paper".to_string(),
+    ];
+    for wake in ["none", "lighthill"] {
+        for water in ["off", "on"] {
+            let config = format!("(fin_law = paper, wake_law = {wake}, added_mass {water})");
+            expected.push(format!("Q {config}"));
+            expected.push(format!("rhs = forcing + Q {config}"));
+        }
+    }
+    expected.sort();
+    assert_eq!(f, expected, "{}", r.table());
     assert!(r.table().contains("FAIL"));
 }
 
 /// A kinematic built-in read in place of another (the parent's velocity
 /// for the joint's part of the velocity) fails the quasi-steady law,
-/// including the angle of attack and speed it observes.
+/// including the angle of attack and speed it observes, and what the law
+/// that extends it (`no-fin-force`, fin law `none`) observes.
 #[test]
 fn a_wrong_builtin_fails_the_law_and_what_it_observes() {
     let r = against_wrong_spec(
@@ -113,15 +137,23 @@ fn a_wrong_builtin_fails_the_law_and_what_it_observes() {
         "F_L quasi-steady",
         "alpha_L quasi-steady",
         "speed_T quasi-steady",
-        "Q (fin_law = quasi-steady)",
+        "alpha_T no-fin-force",
+        "Q (fin_law = quasi-steady, wake_law = lighthill, added_mass on)",
     ] {
         assert!(f.contains(&term), "`{term}` passed:\n{}", r.table());
     }
     assert!(
-        f.iter()
-            .all(|t| t.contains("quasi-steady") && !t.starts_with("hand")),
+        f.iter().all(|t| (t.contains("quasi-steady")
+            || t.starts_with("alpha_")
+            || t.starts_with("speed_"))
+            && !t.starts_with("hand")),
         "{}",
         r.table()
+    );
+    // The zero force of `none` does not read the line.
+    assert!(
+        !f.iter()
+            .any(|t| t.starts_with("F_") && t.ends_with("no-fin-force"))
     );
 }
 

@@ -430,7 +430,10 @@ fn no_nan_at_or_near_rest_and_zero_forces_at_rest() {
     ));
     let mut checked = 0;
     for law in FinLaw::ALL {
-        let laws = Laws { fin_law: law };
+        let laws = Laws {
+            fin_law: law,
+            ..Laws::default()
+        };
         for (label, st) in &cases {
             let State { q, qd, u, ud, udd } = st;
             let what = format!("{} law, {label}", law.name());
@@ -471,7 +474,7 @@ fn no_nan_at_or_near_rest_and_zero_forces_at_rest() {
             );
         }
     }
-    assert_eq!(checked, 2 * cases.len());
+    assert_eq!(checked, FinLaw::ALL.len() * cases.len());
     // A fin beating with the body still feels the water (a force is there,
     // finite), so the checks above are not vacuous.
     let o = boxfish::observe(

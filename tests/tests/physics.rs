@@ -459,9 +459,11 @@ fn fin_laws_agree_in_the_papers_regime() {
     // component-wise, and with beta = 1 (u_i = v_i) the forces are equal.
     let qs = Laws {
         fin_law: FinLaw::QuasiSteady,
+        ..Laws::default()
     };
     let paper = Laws {
         fin_law: FinLaw::Paper,
+        ..Laws::default()
     };
     let mut rng = Rng::new(21);
     for beta in [0.6, 1.0] {
@@ -595,6 +597,7 @@ fn fin_laws_differ_outside_the_papers_regime() {
         &p,
         &Laws {
             fin_law: FinLaw::Paper,
+            ..Laws::default()
         },
     );
     assert!(

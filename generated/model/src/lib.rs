@@ -35,6 +35,20 @@ pub struct SelectorInfo {
     pub options: &'static [&'static str],
 }
 
+/// A named set of parameter values and law choices declared by the spec
+/// (for example the fluid models of docs/model.md 3d).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PresetInfo {
+    /// Preset name (`reactive`).
+    pub name: &'static str,
+    /// One-line note from the spec.
+    pub doc: &'static str,
+    /// Parameter names with their values in SI.
+    pub parameters: &'static [(&'static str, f64)],
+    /// Selector names with the chosen option.
+    pub selectors: &'static [(&'static str, &'static str)],
+}
+
 /// One observed output: a quantity the equations eliminate but a user may
 /// want to plot (a force, a point's velocity, an angle of attack, ...).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,6 +88,8 @@ pub struct ModelInfo {
     pub parameters: &'static [ParameterInfo],
     /// Run-time force-law selectors.
     pub selectors: &'static [SelectorInfo],
+    /// Named presets, in name order.
+    pub presets: &'static [PresetInfo],
     /// Observed outputs, in the order [`Model::observe`] writes them.
     pub observed: &'static [ObservedInfo],
     /// Frames, parents first; the first is the root (child of earth).

@@ -93,13 +93,15 @@ fn optional_text(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<St
     v.map(|v| value_text(name, v)).transpose()
 }
 
-fn check_preset(preset: Option<&str>) -> PyResult<()> {
-    match preset {
-        None => Ok(()),
-        Some(p) => Err(scenario_error(format!(
-            "preset `{p}`: presets are not available yet (no model has one); pass preset=None"
-        ))),
-    }
+/// The overrides of a call: `preset=NAME` first (as the CLI's `--preset`),
+/// then `set` in order, so that `set` wins.
+fn overrides(preset: Option<&str>, set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+    let mut items: Vec<String> = preset
+        .map(|p| format!("{}={p}", scenario::PRESET))
+        .into_iter()
+        .collect();
+    items.extend(set_items(set)?);
+    Ok(items)
 }
 
 /// A vector argument of the equations: `n` numbers, or zeros when omitted.
@@ -268,7 +270,22 @@ fn info_dict<'py>(py: Python<'py>, model: &RustModel) -> PyResult<Bound<'py, PyD
     d.set_item("columns", cols)?;
     d.set_item("settable", scenario::settable_names_of(model))?;
     d.set_item("scenarios", scenario::BUILTINS.to_vec())?;
-    d.set_item("presets", PyList::empty(py))?;
+    let presets = PyList::empty(py);
+    for p in info.presets {
+        let e = PyDict::new(py);
+        e.set_item("name", p.name)?;
+        e.set_item("doc", p.doc)?;
+        let values = PyDict::new(py);
+        for (k, v) in p.parameters {
+            values.set_item(k, v)?;
+        }
+        for (k, v) in p.selectors {
+            values.set_item(k, v)?;
+        }
+        e.set_item("values", values)?;
+        presets.append(e)?;
+    }
+    d.set_item("presets", presets)?;
     d.set_item("body_length", boxfish::builtins::body_length(info.name))?;
     Ok(d)
 }
@@ -277,7 +294,8 @@ fn info_dict<'py>(py: Python<'py>, model: &RustModel) -> PyResult<Bound<'py, PyD
 /// and accelerations), inputs, parameters (unit, note, default in SI),
 /// force-law selectors (options, default first), observed outputs, the
 /// columns of `simulate`'s samples (unit, meaning), every name `set`
-/// accepts, the built-in scenarios and the presets (none yet).
+/// accepts, the built-in scenarios and the presets (name, note, and the
+/// parameter values in SI and selector options each sets).
 #[pyfunction]
 #[pyo3(signature = (model = "boxfish"))]
 fn model_info<'py>(py: Python<'py>, model: &str) -> PyResult<Bound<'py, PyDict>> {
@@ -291,8 +309,8 @@ fn model_info<'py>(py: Python<'py>, model: &str) -> PyResult<Bound<'py, PyDict>>
 ///
 /// `scenario` is a built-in (`forward`, `turning`) or a scenario file's
 /// path; `set` maps names to values (numbers or strings, applied in
-/// order, units as at the CLI: degrees, Hz, SI); `preset` must be None
-/// (presets do not exist yet).
+/// order, units as at the CLI: degrees, Hz, SI); `preset` names a model
+/// preset applied before `set` (as `--preset`).
 ///
 /// Returns `(samples, summary)`: the CSV's columns as a dict of numpy
 /// arrays (`boxfish.model_info(model)["columns"]` gives their units), and
@@ -318,11 +336,10 @@ fn simulate<'py>(
     rtol: Option<&Bound<'py, PyAny>>,
     atol: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyAny>)> {
-    check_preset(preset)?;
     let request = run::Request {
         scenario: Some(scenario.to_string_lossy().into_owned()),
         model: model.map(str::to_string),
-        sets: set_items(set)?,
+        sets: overrides(preset, set)?,
         duration: optional_text("duration", duration)?,
         rtol: optional_text("rtol", rtol)?,
         atol: optional_text("atol", atol)?,
@@ -421,8 +438,7 @@ fn sweep<'py>(
     shard: Option<(usize, usize)>,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    check_preset(preset)?;
-    let sets = set_items(set)?;
+    let sets = overrides(preset, set)?;
     let mut specs = Vec::new();
     for (k, v) in grid.iter() {
         let name: String = k

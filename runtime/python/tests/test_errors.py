@@ -72,10 +72,10 @@ def test_a_failed_run_raises_simulation_error_with_its_partial_samples(cli, tmp_
     assert isinstance(e.value, RuntimeError)
 
 
-def test_presets_are_not_available_yet():
-    with pytest.raises(boxfish.ScenarioError, match="presets are not available yet"):
-        boxfish.simulate(preset="fast")
-    with pytest.raises(boxfish.ScenarioError, match="presets are not available yet"):
+def test_an_unknown_preset_gets_the_nearest_name():
+    with pytest.raises(boxfish.ScenarioError, match="did you mean `reactive`"):
+        boxfish.simulate(preset="reactiv")
+    with pytest.raises(boxfish.ScenarioError, match="unknown preset `fast`"):
         boxfish.sweep(grid={"f": [1]}, preset="fast")
 
 

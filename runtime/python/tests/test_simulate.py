@@ -30,7 +30,16 @@ def test_names():
     for name in boxfish.models():
         info = boxfish.model_info(name)
         assert info["name"] == name
-        assert info["presets"] == []
+        presets = {p["name"]: p["values"] for p in info["presets"]}
+        if name == "boxfish":
+            assert presets["reactive"] == {
+                "added_mass": 1.0,
+                "fin_law": "none",
+                "wake_law": "lighthill",
+            }
+            assert sorted(presets) == ["added-mass", "added-mass-wake", "default", "reactive"]
+        else:
+            assert presets == {}
         assert len(info["coordinates"]) >= 1
         names = [p["name"] for p in info["parameters"]]
         for p in info["parameters"]:

@@ -76,6 +76,26 @@ pub struct Reference {
     bodies: Vec<BodyDef>,
     laws: Vec<LawProgram>,
     forces: Vec<ForceDef>,
+    energies: Vec<EnergyDef>,
+    /// The parameter that multiplies every fluid-energy term, if any.
+    energy_scale: Option<usize>,
+}
+
+/// Where a fluid-energy law reads its frame's motion: the origin velocity
+/// and the angular velocity, both in the frame's axes.
+const ENERGY_SLOTS: [&str; 6] = ["v_x", "v_y", "v_z", "w_x", "w_y", "w_z"];
+
+/// A resolved [`boxfish_model_spec::FluidEnergy`] with its law parsed for
+/// evaluation. Its value table holds, in this order: the frame's motion
+/// ([`ENERGY_SLOTS`]), the arguments, the model parameters, and one slot per
+/// definition.
+#[derive(Debug, Clone)]
+struct EnergyDef {
+    frame: usize,
+    arguments: Vec<Argument>,
+    definitions: Vec<expr::Expr>,
+    /// Slot of the energy `T`.
+    energy: usize,
 }
 
 /// Where a law reads a kinematic built-in: `v`, `vj`, `vp` (three
@@ -211,6 +231,17 @@ pub enum FinLaw {
     QuasiSteady,
     /// docs/model.md 3b: the paper's eqs. 6-10 as printed.
     Paper,
+    /// docs/model.md 3d: no circulatory force; the flow angle and speed are
+    /// those of [`FinLaw::QuasiSteady`].
+    None,
+}
+
+/// Which trailing-edge wake force of docs/model.md 3d to evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WakeLaw {
+    None,
+    /// `F = m'_TE V_n (1/2 V_n tau - V_t n)` at each fin's trailing edge.
+    Lighthill,
 }
 
 /// One fin's force and the kinematics it was computed from, all in earth
@@ -239,6 +270,9 @@ pub struct BoxfishForces {
     pub fins: [FinForce; 3],
     /// Body drag at the body C.M. (N, earth frame).
     pub body_drag: [f64; 3],
+    /// Wake force at each fin's trailing edge (N, earth frame), fins in the
+    /// order of `fins`.
+    pub wake: [[f64; 3]; 3],
 }
 
 // ------------------------------------------------------------------ vectors
@@ -413,6 +447,50 @@ fn compile_law(spec: &Spec, law: &boxfish_model_spec::ForceLaw) -> Result<LawPro
     })
 }
 
+/// Parse a fluid-energy law's definitions for one term, each name resolved
+/// to its slot (see [`EnergyDef`]).
+fn compile_energy(
+    spec: &Spec,
+    term: &boxfish_model_spec::FluidEnergy,
+    arguments: Vec<Argument>,
+) -> Result<EnergyDef, String> {
+    let law = &spec.energy_laws[term.law];
+    let first_parameter = ENERGY_SLOTS.len() + law.arguments.len();
+    let first_definition = first_parameter + spec.parameters.len();
+    let mut definitions = Vec::new();
+    for (k, d) in law.definitions.iter().enumerate() {
+        let resolve = |name: &str| -> Option<usize> {
+            if let Some(i) = ENERGY_SLOTS.iter().position(|b| *b == name) {
+                Some(i)
+            } else if let Some(i) = law.arguments.iter().position(|a| a == name) {
+                Some(ENERGY_SLOTS.len() + i)
+            } else if let Some(i) = spec.parameters.iter().position(|p| p.name == name) {
+                Some(first_parameter + i)
+            } else {
+                law.definitions[..k]
+                    .iter()
+                    .rposition(|e| e.name == name)
+                    .map(|i| first_definition + i)
+            }
+        };
+        let e = expr::parse(&d.expression, &resolve)
+            .map_err(|e| format!("law `{}`, `{} = {}`: {e}", law.name, d.name, d.expression))?;
+        definitions.push(e);
+    }
+    let energy = law
+        .definitions
+        .iter()
+        .rposition(|d| d.name == "T")
+        .map(|i| first_definition + i)
+        .ok_or_else(|| format!("fluid-energy law `{}` does not define `T`", law.name))?;
+    Ok(EnergyDef {
+        frame: term.frame,
+        arguments,
+        definitions,
+        energy,
+    })
+}
+
 impl Reference {
     /// The reference for `spec` with the spec's default parameter values.
     ///
@@ -544,6 +622,37 @@ impl Reference {
                 arguments,
             });
         }
+        let argument = |given: &std::collections::BTreeMap<String, String>,
+                        names: &[String],
+                        what: &str|
+         -> Result<Vec<Argument>, String> {
+            names
+                .iter()
+                .map(|a| {
+                    let text = given
+                        .get(a)
+                        .ok_or_else(|| format!("{what} does not give the argument `{a}`"))?;
+                    match text.trim().parse::<f64>() {
+                        Ok(x) => Ok(Argument::Number(x)),
+                        Err(_) => parameter(text.trim()).map(Argument::Parameter),
+                    }
+                })
+                .collect()
+        };
+        let energies = spec
+            .fluid_energies
+            .iter()
+            .map(|e| {
+                let law = &spec.energy_laws[e.law];
+                let what = format!("fluid energy `{}`", e.name);
+                compile_energy(spec, e, argument(&e.arguments, &law.arguments, &what)?)
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        let energy_scale = spec
+            .fluid_energy_scale
+            .as_deref()
+            .map(parameter)
+            .transpose()?;
         Ok(Reference {
             spec: spec.clone(),
             values: spec.parameters.iter().map(|p| p.value).collect(),
@@ -551,6 +660,8 @@ impl Reference {
             bodies,
             laws,
             forces,
+            energies,
+            energy_scale,
         })
     }
 
@@ -755,11 +866,36 @@ impl Reference {
         out
     }
 
-    /// `L = sum_bodies 1/2 m v_cm.v_cm + 1/2 omega.(I omega)` (docs/model.md 4),
+    /// The kinetic energy of the water term `k` carries (docs/model.md 3d),
+    /// from its frame's motion in its own axes.
+    fn fluid_energy_of<T: DualNum<Primitive = f64>>(&self, k: usize, fs: &FrameState<T>) -> T {
+        let e = &self.energies[k];
+        let v = mat_t_vec(&fs.rot, &fs.velocity);
+        let mut table: Vec<T> = v.into_iter().chain(fs.omega.iter().cloned()).collect();
+        table.extend(e.arguments.iter().map(|a| match *a {
+            Argument::Number(x) => T::from(x),
+            Argument::Parameter(i) => T::from(self.values[i]),
+        }));
+        table.extend(self.values.iter().map(|&v| T::from(v)));
+        for d in &e.definitions {
+            let value = d.eval(&table);
+            table.push(value);
+        }
+        table[e.energy].clone()
+    }
+
+    /// `L = sum_bodies 1/2 m v_cm.v_cm + 1/2 omega.(I omega)` (docs/model.md 4)
+    /// plus the scale times every fluid-energy term (docs/model.md 3d),
     /// generic so that one function gives values and every derivative.
     fn lagrangian_of<T: DualNum<Primitive = f64>>(&self, x: &Args<T>) -> T {
         let states = self.frame_states(x);
         let mut l = T::zero();
+        let scale = self.energy_scale.map_or(1.0, |i| self.values[i]);
+        if scale != 0.0 {
+            for (k, e) in self.energies.iter().enumerate() {
+                l += self.fluid_energy_of(k, &states[e.frame]) * scale;
+            }
+        }
         for b in &self.bodies {
             let fs = &states[b.frame];
             let p: V3<T> = std::array::from_fn(|i| self.value(&b.center_of_mass[i], x));
@@ -1217,6 +1353,7 @@ impl Reference {
         u: &[f64],
         ud: &[f64],
         law: FinLaw,
+        wake: WakeLaw,
     ) -> BoxfishForces {
         self.check_sizes(q, Some(qd), u, Some(ud));
         assert_eq!(
@@ -1244,39 +1381,58 @@ impl Reference {
         struct Fin {
             frame: &'static str,
             axis: Vector3<f64>,
+            /// The plate's normal (3d): z for the pectorals, y for the tail.
+            normal: Vector3<f64>,
             joint: Vector3<f64>,
             area: f64,
             beta: f64,
             l: f64,
+            /// Chord, trailing-edge span and added-mass coefficient (3d).
+            chord: f64,
+            span_te: f64,
+            ca: f64,
         }
         let fins = [
             Fin {
                 frame: "fin_L",
                 axis: Vector3::y(),
+                normal: Vector3::z(),
                 joint: Vector3::new(a, -b, 0.0),
                 area: p("S_L"),
                 beta: p("beta_L"),
                 l: p("l_L"),
+                chord: p("e_L"),
+                span_te: p("he_L"),
+                ca: p("Ca_L"),
             },
             Fin {
                 frame: "fin_R",
                 axis: Vector3::y(),
+                normal: Vector3::z(),
                 joint: Vector3::new(a, b, 0.0),
                 area: p("S_R"),
                 beta: p("beta_R"),
                 l: p("l_R"),
+                chord: p("e_R"),
+                span_te: p("he_R"),
+                ca: p("Ca_R"),
             },
             Fin {
                 frame: "tail",
                 axis: Vector3::z(),
+                normal: Vector3::y(),
                 joint: Vector3::new(c, -d, 0.0),
                 area: p("S_T"),
                 beta: p("beta_T"),
                 l: p("l_T"),
+                chord: p("e_T"),
+                span_te: p("he_T"),
+                ca: p("Ca_T"),
             },
         ];
 
         let mut q_forces = DVector::zeros(6);
+        let mut wake_forces = [[0.0; 3]; 3];
         let mut out = [FinForce {
             alpha: 0.0,
             speed: 0.0,
@@ -1299,7 +1455,7 @@ impl Reference {
             let velocity = v_b + rot * (omega_b.cross(&rho_i) + w.cross(&h_cp));
 
             let (alpha, speed, force) = match law {
-                FinLaw::QuasiSteady => {
+                FinLaw::QuasiSteady | FinLaw::None => {
                     let u_i = v_b + rot * (omega_b.cross(&rho_i) + fin.beta * w.cross(&h_cp));
                     let c_i = -(rot * h).transpose() * u_i;
                     let c_in = c_i - c_i.dot(&fin.axis) * fin.axis;
@@ -1319,6 +1475,11 @@ impl Reference {
                             * speed
                             * (c_d * (1.0 - (2.0 * alpha).cos()) * c_in
                                 + c_l * (2.0 * alpha).sin() * c_in.cross(&fin.axis));
+                        let f_fin = if law == FinLaw::None {
+                            Vector3::zeros()
+                        } else {
+                            f_fin
+                        };
                         (alpha, speed, rot * h * f_fin)
                     }
                 }
@@ -1346,6 +1507,20 @@ impl Reference {
             };
             let frame = self.frame_required(fin.frame);
             q_forces += self.generalized_force_of(frame, cp.into(), force.into(), q, u);
+
+            // docs/model.md 3d: the momentum shed at the trailing edge.
+            if wake == WakeLaw::Lighthill {
+                let te = Vector3::new(-fin.chord, 0.0, 0.0);
+                let h_te = h * te;
+                let v_te = v_b + rot * (omega_b.cross(&(h_te + fin.joint)) + w.cross(&h_te));
+                let v_fin = (rot * h).transpose() * v_te;
+                let (v_t, v_n) = (v_fin.x, v_fin.dot(&fin.normal));
+                let m_te = fin.ca * std::f64::consts::PI / 4.0 * rho * fin.span_te.powi(2);
+                let f_fin = m_te * v_n * (0.5 * v_n * Vector3::x() - v_t * fin.normal);
+                let f_earth = rot * h * f_fin;
+                q_forces += self.generalized_force_of(frame, te.into(), f_earth.into(), q, u);
+                wake_forces[i] = f_earth.into();
+            }
             out[i] = FinForce {
                 alpha,
                 speed,
@@ -1372,6 +1547,7 @@ impl Reference {
             q_forces,
             fins: out,
             body_drag: drag.into(),
+            wake: wake_forces,
         }
     }
 }
@@ -1798,7 +1974,7 @@ mod tests {
         let body = r.spec().frame_index("body").unwrap();
         for _ in 0..20 {
             let (q, qd, u, ud) = boxfish_state(&mut rng);
-            let f = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady);
+            let f = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady, WakeLaw::None);
             let mut kinetic = 0.0;
             let vb = [qd[0], qd[1], qd[2]];
             let wb = r.frame_angular_velocity(body, &q, &qd, &u, &ud);
@@ -1865,8 +2041,8 @@ mod tests {
                 let qd = vec![v.x, v.y, v.z, 0.0, 0.0, 0.0];
                 let u = rng.vec(3, -0.7, 0.7);
                 let ud = rng.vec(3, -6.0, 6.0);
-                let qs = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady);
-                let paper = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::Paper);
+                let qs = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady, WakeLaw::None);
+                let paper = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::Paper, WakeLaw::None);
                 for i in 0..3 {
                     let den = speed + beta * ls[i] * ud[i] * u[i].sin();
                     if den <= 0.0 {
@@ -1938,8 +2114,8 @@ mod tests {
         let qd = vec![0.1, 0.0, 0.0, 0.0, 0.0, 0.0];
         let u = vec![0.0, 0.0, 0.2];
         let ud = vec![0.0, 0.0, 2.0];
-        let qs = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady);
-        let paper = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::Paper);
+        let qs = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady, WakeLaw::None);
+        let paper = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::Paper, WakeLaw::None);
         let v = Vector3::from(paper.fins[2].velocity).norm();
         assert_eq!(paper.fins[2].speed, v);
         assert!(
@@ -1957,7 +2133,7 @@ mod tests {
         let u = vec![0.0; 3];
         for thetad in [0.1, 1.0, 5.0] {
             let ud = vec![0.0, 0.0, thetad];
-            let f = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady);
+            let f = r.boxfish_forces(&q, &qd, &u, &ud, FinLaw::QuasiSteady, WakeLaw::None);
             // At zero attitude the body x axis is the earth X axis.
             assert!(
                 f.fins[2].force[0] > 0.0,
@@ -1989,7 +2165,7 @@ mod tests {
             }
             let (qd, ud) = (vec![0.0; 6], vec![0.0; 3]);
             for law in [FinLaw::QuasiSteady, FinLaw::Paper] {
-                let f = r.boxfish_forces(&q, &qd, &u, &ud, law);
+                let f = r.boxfish_forces(&q, &qd, &u, &ud, law, WakeLaw::None);
                 assert!(
                     f.q_forces.iter().all(|x| *x == 0.0),
                     "{law:?}: Q = {}",
@@ -2023,6 +2199,7 @@ mod tests {
             &[0.0; 3],
             &[1.0, -1.0, 2.0],
             FinLaw::Paper,
+            WakeLaw::None,
         );
         for fin in &f.fins {
             assert!(
@@ -2034,48 +2211,69 @@ mod tests {
     }
 
     /// The spec's force laws evaluated by the reference give the boxfish's
-    /// fluid forces written by hand, under both fin laws (the zero-default
-    /// heave drag and tail offset switched on, so that every line counts).
+    /// fluid forces written by hand, under every fin law and wake law (the
+    /// zero-default heave drag and tail offset switched on, so that every
+    /// line counts).
     #[test]
     fn spec_laws_give_the_hand_written_boxfish_forces() {
         let mut r = boxfish();
         for (name, value) in [("S_z", 0.012), ("C_Dz", 0.4), ("d", 0.01)] {
             r.set_parameter(name, value).unwrap();
         }
+        assert_eq!(
+            r.force_names(),
+            ["L", "R", "T", "body", "wake_L", "wake_R", "wake_T"]
+        );
+        let fin_laws = [
+            (0, FinLaw::QuasiSteady, "quasi-steady"),
+            (1, FinLaw::Paper, "paper"),
+            (2, FinLaw::None, "no-fin-force"),
+        ];
+        let wake_laws = [(0, WakeLaw::None), (1, WakeLaw::Lighthill)];
         let mut rng = Rng(12);
+        let mut wake_seen = 0.0f64;
         for _ in 0..20 {
             let (q, qd, u, ud) = boxfish_state(&mut rng);
-            for (option, law) in [(0, FinLaw::QuasiSteady), (1, FinLaw::Paper)] {
-                let spec = r.applied_forces(&q, &qd, &u, &ud, &[option]);
-                let hand = r.boxfish_forces(&q, &qd, &u, &ud, law);
-                let what = format!("{law:?}");
-                assert_close(
-                    spec.q_forces.as_slice(),
-                    hand.q_forces.as_slice(),
-                    1e-13,
-                    &what,
-                );
-                assert_eq!(r.force_names(), ["L", "R", "T", "body"]);
-                for (i, fin) in hand.fins.iter().enumerate() {
-                    let f = &spec.forces[i];
-                    assert_eq!(f.law, ["quasi-steady", "paper"][option]);
-                    assert_close(&f.force, &fin.force, 1e-13, &what);
-                    assert_close(&f.position, &fin.position, 1e-14, &what);
-                    assert_close(&f.velocity, &fin.velocity, 1e-14, &what);
-                    let value = |o: &str| f.observed.iter().find(|x| x.0 == o).unwrap().1;
-                    let d = (value("alpha") - fin.alpha + PI).rem_euclid(TAU) - PI;
-                    assert!(
-                        d.abs() < 1e-13,
-                        "{what} alpha {} vs {}",
-                        value("alpha"),
-                        fin.alpha
+            for (option, law, law_name) in fin_laws {
+                for (wake_option, wake) in wake_laws {
+                    let spec = r.applied_forces(&q, &qd, &u, &ud, &[option, wake_option]);
+                    let hand = r.boxfish_forces(&q, &qd, &u, &ud, law, wake);
+                    let what = format!("{law:?}, {wake:?}");
+                    assert_close(
+                        spec.q_forces.as_slice(),
+                        hand.q_forces.as_slice(),
+                        1e-13,
+                        &what,
                     );
-                    assert!((value("speed") - fin.speed).abs() < 1e-14 * fin.speed.max(1.0));
+                    for (i, fin) in hand.fins.iter().enumerate() {
+                        let f = &spec.forces[i];
+                        assert_eq!(f.law, law_name);
+                        assert_close(&f.force, &fin.force, 1e-13, &what);
+                        assert_close(&f.position, &fin.position, 1e-14, &what);
+                        assert_close(&f.velocity, &fin.velocity, 1e-14, &what);
+                        let value = |o: &str| f.observed.iter().find(|x| x.0 == o).unwrap().1;
+                        let d = (value("alpha") - fin.alpha + PI).rem_euclid(TAU) - PI;
+                        assert!(
+                            d.abs() < 1e-13,
+                            "{what} alpha {} vs {}",
+                            value("alpha"),
+                            fin.alpha
+                        );
+                        assert!((value("speed") - fin.speed).abs() < 1e-14 * fin.speed.max(1.0));
+                        // The wake force at the fin's trailing edge.
+                        let w = &spec.forces[4 + i];
+                        assert_close(&w.force, &hand.wake[i], 1e-13, &what);
+                        wake_seen = wake_seen.max(w.force[0].abs());
+                    }
+                    if law == FinLaw::None {
+                        assert!(hand.fins.iter().all(|f| f.force == [0.0; 3]));
+                    }
+                    assert_close(&spec.forces[3].force, &hand.body_drag, 1e-14, &what);
+                    assert!(hand.body_drag[2] != 0.0, "heave drag switched on");
                 }
-                assert_close(&spec.forces[3].force, &hand.body_drag, 1e-14, &what);
-                assert!(hand.body_drag[2] != 0.0, "heave drag switched on");
             }
         }
+        assert!(wake_seen > 0.0, "no wake force was ever compared");
     }
 
     /// The kinematic built-ins against the hand-written kinematics of the
@@ -2088,7 +2286,7 @@ mod tests {
         let mut rng = Rng(13);
         for _ in 0..20 {
             let (q, qd, u, ud) = boxfish_state(&mut rng);
-            let f = r.applied_forces(&q, &qd, &u, &ud, &[0]);
+            let f = r.applied_forces(&q, &qd, &u, &ud, &[0, 0]);
             let rot = rz(q[5]) * ry(q[4]) * rx(q[3]);
             let h = rz(u[2]);
             let cp = Vector3::new(-r.parameter("l_T").unwrap(), 0.0, 0.0);

@@ -398,11 +398,11 @@ impl Terms {
 
 /// One choice of every selector's option.
 struct Config {
-    /// `fin_law = paper`, empty for a model without selectors.
+    /// `fin_law = paper, added_mass on`, empty for a model without selectors.
     label: String,
     options: Vec<usize>,
-    /// The selector this configuration moves off its default, if any.
-    varied: Option<usize>,
+    /// Whether the fluid-energy terms are on (`None`: the model has none).
+    energy: Option<bool>,
 }
 
 impl Config {
@@ -479,40 +479,49 @@ pub fn verify_against(
     let mut rng = Rng::new(seed);
     let sizes = typical_sizes(spec);
 
-    // Every option of every selector: the defaults, then each selector moved
-    // to each of its other options in turn (a force's law depends on its own
-    // selector only, so this reaches every law of every force).
-    let defaults = vec![0; info.selectors.len()];
-    let mut configs = vec![Config {
-        label: info
-            .selectors
-            .iter()
-            .map(|s| format!("{} = {}", s.name, s.options[0]))
-            .collect::<Vec<_>>()
-            .join(", "),
-        options: defaults.clone(),
-        varied: None,
-    }];
-    for (si, s) in info.selectors.iter().enumerate() {
-        for (oi, o) in s.options.iter().enumerate().skip(1) {
-            let mut options = defaults.clone();
-            options[si] = oi;
+    // Every combination of the selectors' options, and with a fluid-energy
+    // scale (docs/model.md 3d) each with the fluid terms off and on.
+    let scale = spec
+        .fluid_energy_scale
+        .as_deref()
+        .and_then(|s| info.parameter(s));
+    let mut combos: Vec<Vec<usize>> = vec![Vec::new()];
+    for s in info.selectors {
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                (0..s.options.len()).map(move |o| {
+                    let mut c = c.clone();
+                    c.push(o);
+                    c
+                })
+            })
+            .collect();
+    }
+    let energy_states: Vec<Option<bool>> = match scale {
+        None => vec![None],
+        Some(_) => vec![Some(false), Some(true)],
+    };
+    let mut configs = Vec::new();
+    for &energy in &energy_states {
+        for options in &combos {
+            let mut label: Vec<String> = info
+                .selectors
+                .iter()
+                .zip(options)
+                .map(|(s, &o)| format!("{} = {}", s.name, s.options[o]))
+                .collect();
+            if let (Some(on), Some(i)) = (energy, scale) {
+                let p = info.parameters[i].name;
+                label.push(format!("{p} {}", if on { "on" } else { "off" }));
+            }
             configs.push(Config {
-                label: format!("{} = {o}", s.name),
-                options,
-                varied: Some(si),
+                label: label.join(", "),
+                options: options.clone(),
+                energy,
             });
         }
     }
-    let force_selector: Vec<Option<usize>> = spec
-        .forces
-        .iter()
-        .map(|f| {
-            f.selector
-                .as_ref()
-                .and_then(|s| spec.selectors.iter().position(|x| &x.name == s))
-        })
-        .collect();
     let hand = HandTerms::new(model, spec)?;
 
     // The terms, in the order of the table.
@@ -530,12 +539,25 @@ pub fn verify_against(
         )
         .per_entry(),
     );
-    terms.add(new("L (Lagrangian)", vec!["L".into()]));
-    terms.add(new(
-        "p = dL/dqd (momenta)",
-        coords.iter().map(|c| format!("p_{c}")).collect(),
-    ));
-    terms.add(new("M (mass matrix)", matrix_names("M", coords)));
+    let energy_label = |on: Option<bool>, base: &str| match (on, scale) {
+        (Some(on), Some(i)) => format!(
+            "{base} ({} {})",
+            info.parameters[i].name,
+            if on { "on" } else { "off" }
+        ),
+        _ => base.to_string(),
+    };
+    for &on in &energy_states {
+        terms.add(new(&energy_label(on, "L (Lagrangian)"), vec!["L".into()]));
+        terms.add(new(
+            &energy_label(on, "p = dL/dqd (momenta)"),
+            coords.iter().map(|c| format!("p_{c}")).collect(),
+        ));
+        terms.add(new(
+            &energy_label(on, "M (mass matrix)"),
+            matrix_names("M", coords),
+        ));
+    }
     for c in &configs {
         terms.add(new(
             &c.name("rhs = forcing + Q"),
@@ -669,24 +691,45 @@ pub fn verify_against(
             udd: &udd,
         };
 
-        let (m_ref, f_ref) = r.dynamics(&q, &qd, &u, &ud, &udd);
-        terms.push(
-            "L (Lagrangian)",
-            &[generated.lagrangian(&point)],
-            &[r.lagrangian(&q, &qd, &u, &ud)],
-        )?;
-        let mut momenta = vec![0.0; n];
-        generated.momenta(&point, &mut momenta);
-        terms.push(
-            "p = dL/dqd (momenta)",
-            &momenta,
-            r.momenta(&q, &qd, &u, &ud).as_slice(),
-        )?;
-
+        // The sampled scale is the "on" value.
+        let scale_on = scale.map(|i| generated.parameter(i));
+        let mut dynamics = Vec::new();
+        for &on in &energy_states {
+            if let (Some(on), Some(i), Some(x)) = (on, scale, scale_on) {
+                let value = if on { x } else { 0.0 };
+                generated.set_parameter(i, value);
+                r.set_parameter(info.parameters[i].name, value)?;
+            }
+            let (m_ref, f_ref) = r.dynamics(&q, &qd, &u, &ud, &udd);
+            terms.push(
+                &energy_label(on, "L (Lagrangian)"),
+                &[generated.lagrangian(&point)],
+                &[r.lagrangian(&q, &qd, &u, &ud)],
+            )?;
+            let mut momenta = vec![0.0; n];
+            generated.momenta(&point, &mut momenta);
+            terms.push(
+                &energy_label(on, "p = dL/dqd (momenta)"),
+                &momenta,
+                r.momenta(&q, &qd, &u, &ud).as_slice(),
+            )?;
+            dynamics.push((on, m_ref, f_ref));
+        }
         for (ci, c) in configs.iter().enumerate() {
             for (s, &o) in c.options.iter().enumerate() {
                 generated.set_selector(s, o);
             }
+            if let (Some(on), Some(i), Some(x)) = (c.energy, scale, scale_on) {
+                let value = if on { x } else { 0.0 };
+                generated.set_parameter(i, value);
+                r.set_parameter(info.parameters[i].name, value)?;
+            }
+            let (_, m_ref, f_ref) = dynamics
+                .iter()
+                .find(|(on, _, _)| *on == c.energy)
+                .expect("one per energy state");
+            // The first configuration of each energy state checks M.
+            let first_of_state = configs[..ci].iter().all(|x| x.energy != c.energy);
             let mut mass = vec![0.0; n * n];
             let mut rhs = vec![0.0; n];
             generated.equations_of_motion(&point, &mut mass, &mut rhs);
@@ -694,16 +737,17 @@ pub fn verify_against(
             generated.observe(&point, &mut out);
             let observed = |o: &str| observed_slice(info, &out, o);
             let forces = r.applied_forces(&q, &qd, &u, &ud, &c.options);
-            if ci == 0 {
-                terms.push("M (mass matrix)", &mass, &flatten_ref(&m_ref))?;
+            if first_of_state {
+                terms.push(
+                    &energy_label(c.energy, "M (mass matrix)"),
+                    &mass,
+                    &flatten_ref(m_ref),
+                )?;
             }
-            let rhs_ref = &f_ref + &forces.q_forces;
+            let rhs_ref = f_ref + &forces.q_forces;
             terms.push(&c.name("rhs = forcing + Q"), &rhs, rhs_ref.as_slice())?;
             terms.push(&c.name("Q"), observed("Q"), forces.q_forces.as_slice())?;
-            for (fi, f) in forces.forces.iter().enumerate() {
-                if ci != 0 && force_selector[fi] != c.varied {
-                    continue;
-                }
+            for f in &forces.forces {
                 let fname = &f.name;
                 terms.push(
                     &format!("F_{fname} {}", f.law),
@@ -865,12 +909,16 @@ fn typical_sizes(spec: &Spec) -> Vec<f64> {
 }
 
 /// The boxfish's fluid forces written by hand ([`Reference::boxfish_forces`])
-/// against the generated ones, under each fin law.
+/// against the generated ones, under each fin law and wake law.
 struct HandTerms {
     /// Index of the `fin_law` selector.
-    selector: usize,
-    /// Option index of each law.
-    laws: Vec<(usize, reference::FinLaw)>,
+    fin_selector: usize,
+    /// Option index of each fin law.
+    fin_laws: Vec<(usize, reference::FinLaw)>,
+    /// Index of the `wake_law` selector.
+    wake_selector: usize,
+    /// Option index of each wake law.
+    wake_laws: Vec<(usize, reference::WakeLaw)>,
 }
 
 const FINS: [&str; 3] = ["L", "R", "T"];
@@ -883,36 +931,64 @@ impl HandTerms {
             return Ok(None);
         }
         let forces: Vec<&str> = spec.forces.iter().map(|f| f.name.as_str()).collect();
-        let selector = info.selector("fin_law");
-        let (Some(selector), true, true) = (
-            selector,
-            forces == ["L", "R", "T", "body"],
+        let (Some(fin_selector), Some(wake_selector), true, true) = (
+            info.selector("fin_law"),
+            info.selector("wake_law"),
+            forces == ["L", "R", "T", "body", "wake_L", "wake_R", "wake_T"],
             (info.n(), info.m()) == (6, 3),
         ) else {
             return Err(
-                "boxfish: the hand-written fluid forces need 6 coordinates, 3 inputs, the forces L, R, T, body and the selector fin_law"
+                "boxfish: the hand-written fluid forces need 6 coordinates, 3 inputs, the forces L, R, T, body, wake_L, wake_R, wake_T and the selectors fin_law and wake_law"
                     .into(),
             );
         };
-        let mut laws = Vec::new();
-        for (i, o) in info.selectors[selector].options.iter().enumerate() {
-            match *o {
-                "quasi-steady" => laws.push((i, reference::FinLaw::QuasiSteady)),
-                "paper" => laws.push((i, reference::FinLaw::Paper)),
+        let mut fin_laws = Vec::new();
+        for (i, o) in info.selectors[fin_selector].options.iter().enumerate() {
+            let law = match *o {
+                "quasi-steady" => reference::FinLaw::QuasiSteady,
+                "paper" => reference::FinLaw::Paper,
+                "none" => reference::FinLaw::None,
                 other => {
                     return Err(format!(
                         "boxfish: no hand-written fin law `{other}` to compare with"
                     ));
                 }
-            }
+            };
+            fin_laws.push((i, law));
         }
-        Ok(Some(HandTerms { selector, laws }))
+        let mut wake_laws = Vec::new();
+        for (i, o) in info.selectors[wake_selector].options.iter().enumerate() {
+            let law = match *o {
+                "none" => reference::WakeLaw::None,
+                "lighthill" => reference::WakeLaw::Lighthill,
+                other => {
+                    return Err(format!(
+                        "boxfish: no hand-written wake law `{other}` to compare with"
+                    ));
+                }
+            };
+            wake_laws.push((i, law));
+        }
+        Ok(Some(HandTerms {
+            fin_selector,
+            fin_laws,
+            wake_selector,
+            wake_laws,
+        }))
     }
 
-    fn law_name(law: reference::FinLaw) -> &'static str {
+    fn fin_law_name(law: reference::FinLaw) -> &'static str {
         match law {
             reference::FinLaw::QuasiSteady => "quasi-steady",
             reference::FinLaw::Paper => "paper",
+            reference::FinLaw::None => "none",
+        }
+    }
+
+    fn wake_law_name(law: reference::WakeLaw) -> &'static str {
+        match law {
+            reference::WakeLaw::None => "none",
+            reference::WakeLaw::Lighthill => "lighthill",
         }
     }
 
@@ -933,13 +1009,27 @@ impl HandTerms {
             "hand: fin C.P. velocities",
             fin_vectors("v"),
         ));
-        for &(_, law) in &self.laws {
-            let l = Self::law_name(law);
-            terms.add(Term::new(
-                model,
-                format!("hand: Q {l}"),
-                coords.iter().map(|c| format!("Q_{c}")).collect(),
-            ));
+        for &(_, wake) in &self.wake_laws {
+            for &(_, law) in &self.fin_laws {
+                let l = Self::fin_law_name(law);
+                let w = Self::wake_law_name(wake);
+                terms.add(Term::new(
+                    model,
+                    format!("hand: Q {l}, wake {w}"),
+                    coords.iter().map(|c| format!("Q_{c}")).collect(),
+                ));
+            }
+            if wake != reference::WakeLaw::None {
+                let w = Self::wake_law_name(wake);
+                terms.add(Term::new(
+                    model,
+                    format!("hand: wake forces {w}"),
+                    fin_vectors("F_wake"),
+                ));
+            }
+        }
+        for &(_, law) in &self.fin_laws {
+            let l = Self::fin_law_name(law);
             for f in FINS {
                 terms.add(
                     Term::new(
@@ -980,17 +1070,31 @@ impl HandTerms {
         out: &[f64],
     ) -> Result<(), String> {
         let observed = |o: &str| observed_slice(info, out, o);
-        let option = config.options[self.selector];
-        let Some(&(_, law)) = self.laws.iter().find(|(i, _)| *i == option) else {
+        let (fin_option, wake_option) = (
+            config.options[self.fin_selector],
+            config.options[self.wake_selector],
+        );
+        let (Some(&(_, law)), Some(&(_, wake))) = (
+            self.fin_laws.iter().find(|(i, _)| *i == fin_option),
+            self.wake_laws.iter().find(|(i, _)| *i == wake_option),
+        ) else {
             return Ok(());
         };
-        let l = Self::law_name(law);
-        let hand = r.boxfish_forces(x.q, x.qd, x.u, x.ud, law);
+        let (l, w) = (Self::fin_law_name(law), Self::wake_law_name(wake));
+        let hand = r.boxfish_forces(x.q, x.qd, x.u, x.ud, law, wake);
         terms.push(
-            &format!("hand: Q {l}"),
+            &format!("hand: Q {l}, wake {w}"),
             observed("Q"),
             hand.q_forces.as_slice(),
         )?;
+        if wake != reference::WakeLaw::None {
+            let generated: Vec<f64> = FINS
+                .iter()
+                .flat_map(|f| observed(&format!("F_wake_{f}")).to_vec())
+                .collect();
+            let by_hand: Vec<f64> = hand.wake.iter().flatten().copied().collect();
+            terms.push(&format!("hand: wake forces {w}"), &generated, &by_hand)?;
+        }
         for (i, f) in FINS.iter().enumerate() {
             terms.push(
                 &format!("hand: alpha_{f} {l}"),

@@ -63,6 +63,7 @@ fn boxfish(m: &Model, name: &str) -> Option<Scenario> {
             changes: Vec::new(),
             initial,
             model: m.clone(),
+            preset: None,
         }),
         "turning" => Some(Scenario {
             name: "turning".into(),
@@ -75,6 +76,7 @@ fn boxfish(m: &Model, name: &str) -> Option<Scenario> {
             changes: Vec::new(),
             initial,
             model: m.clone(),
+            preset: None,
         }),
         _ => None,
     }
@@ -123,5 +125,6 @@ fn carangiform(m: &Model, name: &str) -> Option<Scenario> {
         changes: Vec::new(),
         initial,
         model: m.clone(),
+        preset: None,
     })
 }

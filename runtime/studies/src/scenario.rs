@@ -30,6 +30,9 @@ pub struct Scenario {
     pub changes: Vec<(f64, Gait)>,
     pub initial: Initial,
     pub model: Model,
+    /// The model preset applied last by name, if any (its values are in
+    /// `model`; later overrides may have changed some of them).
+    pub preset: Option<String>,
 }
 
 /// A mistake in a scenario or an override.
@@ -50,6 +53,8 @@ impl std::error::Error for ScenarioError {}
 
 const SETTING_NAMES: &[&str] = &["duration", "rtol", "atol", "output_interval"];
 const GAIN_NAMES: &[&str] = &["gamma", "eta", "mu"];
+/// The settable name that applies one of the model's presets.
+pub const PRESET: &str = "preset";
 /// The historical name of a model's first selector (the boxfish's fin law).
 pub const FIRST_SELECTOR_ALIAS: &str = "force_law";
 
@@ -105,6 +110,9 @@ pub fn settable_names_of(model: &Model) -> Vec<String> {
     if !info.selectors.is_empty() {
         v.push(FIRST_SELECTOR_ALIAS.to_string());
     }
+    if !info.presets.is_empty() {
+        v.push(PRESET.to_string());
+    }
     v.extend(info.selectors.iter().map(|s| s.name.to_string()));
     v.extend(info.parameters.iter().map(|p| p.name.to_string()));
     v
@@ -153,6 +161,7 @@ impl Scenario {
             changes: Vec::new(),
             initial,
             model: m,
+            preset: None,
         }))
     }
 
@@ -211,13 +220,17 @@ impl Scenario {
             .and_then(|s| s.to_str())
             .unwrap_or("scenario")
             .to_string();
+        // A preset first, so that every other key of the file overrides it.
+        if let Some(p) = string_key(PRESET, "the name of a model preset")? {
+            sc.set_at(&at(PRESET), PRESET, &p)?;
+        }
         let gait_vocabulary = gait_names(&sc.model);
         type Change = (f64, Vec<(String, f64, String)>);
         let mut changes: Vec<Change> = Vec::new();
         for (key, value) in &table {
             let loc = at(key);
             match (key.as_str(), value) {
-                ("base" | "model", _) => {}
+                ("base" | "model" | PRESET, _) => {}
                 ("name", toml::Value::String(v)) => sc.name = v.clone(),
                 ("description", toml::Value::String(v)) => sc.description = v.clone(),
                 ("name" | "description", _) => {
@@ -325,6 +338,11 @@ impl Scenario {
             message,
         };
         let info = self.model.info();
+        if name == PRESET {
+            return self
+                .apply_preset(value.trim().trim_matches('"'))
+                .map_err(err);
+        }
         let selector = if name == FIRST_SELECTOR_ALIAS {
             info.selectors.first()
         } else {
@@ -393,6 +411,32 @@ impl Scenario {
             }
             _ => self.model.set_parameter(name, x).map_err(err)?,
         }
+        Ok(())
+    }
+
+    /// Set every parameter and selector a model preset names.
+    fn apply_preset(&mut self, name: &str) -> Result<(), String> {
+        let info = self.model.info();
+        let Some(preset) = info.presets.iter().find(|p| p.name == name) else {
+            let names: Vec<&str> = info.presets.iter().map(|p| p.name).collect();
+            if names.is_empty() {
+                return Err(format!("the model `{}` has no presets", info.name));
+            }
+            let hint = match boxfish_model_spec::nearest(name, names.iter().copied()) {
+                Some(n) => format!("did you mean `{n}`?"),
+                None => format!("the presets are {}", names.join(", ")),
+            };
+            return Err(format!("unknown preset `{name}`; {hint}"));
+        };
+        for (p, value) in preset.parameters {
+            self.model.set_parameter(p, *value)?;
+        }
+        for (s, option) in preset.selectors {
+            self.model
+                .set_selector(s, option)
+                .map_err(|_| format!("preset `{name}`: `{option}` is not an option of `{s}`"))?;
+        }
+        self.preset = Some(name.to_string());
         Ok(())
     }
 
@@ -469,6 +513,12 @@ impl Scenario {
         );
         if info.name != DEFAULT_MODEL {
             let _ = writeln!(s, "model = {:?}", info.name);
+        }
+        if let Some(p) = &self.preset {
+            let _ = writeln!(
+                s,
+                "# The preset first; the values below are the resolved ones and win.\n{PRESET} = {p:?}"
+            );
         }
         let _ = writeln!(
             s,

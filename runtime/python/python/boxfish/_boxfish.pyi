@@ -68,6 +68,12 @@ class ColumnInfo(TypedDict):
     unit: str
     doc: str
 
+class PresetInfo(TypedDict):
+    name: str
+    doc: str
+    values: dict[str, Union[float, str]]
+    """Parameter values (SI) and selector options the preset sets."""
+
 class ModelInfo(TypedDict):
     name: str
     doc: str
@@ -81,8 +87,8 @@ class ModelInfo(TypedDict):
     settable: list[str]
     """Every name ``set`` accepts."""
     scenarios: list[str]
-    presets: list[str]
-    """Always empty: presets do not exist yet."""
+    presets: list[PresetInfo]
+    """Named sets of parameter values and law choices (``--preset``)."""
     body_length: Optional[float]
     """m, for speeds in body lengths per second, where known."""
 
@@ -101,7 +107,7 @@ def simulate(
     model: Optional[str] = None,
     duration: Optional[Value] = None,
     set: Optional[Mapping[str, Value]] = None,
-    preset: None = None,
+    preset: Optional[str] = None,
     rtol: Optional[Value] = None,
     atol: Optional[Value] = None,
 ) -> Tuple[dict[str, FloatArray], dict[str, Any]]:
@@ -110,7 +116,8 @@ def simulate(
 
     ``scenario`` is a built-in (``forward``, ``turning``) or a scenario
     file's path; ``set`` maps names to values, applied in order, in the
-    CLI's units (degrees, Hz, SI); ``preset`` must be None.
+    CLI's units (degrees, Hz, SI); ``preset`` names a model preset,
+    applied before ``set`` (as ``--preset``).
 
     Returns ``(samples, summary)``: the CSV's columns as numpy arrays (SI,
     radians), and the ``--summary`` JSON as a dict (``wall_time_s`` is this
@@ -144,7 +151,7 @@ def sweep(
     model: Optional[str] = None,
     duration: Optional[float] = None,
     set: Optional[Mapping[str, Value]] = None,
-    preset: None = None,
+    preset: Optional[str] = None,
     jobs: int = 0,
     shard: Optional[Tuple[int, int]] = None,
     progress: Optional[Callable[[int, int], object]] = None,

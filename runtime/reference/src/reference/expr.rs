@@ -322,6 +322,8 @@ impl Parser<'_> {
                 }
                 Ok(Expr::Call(f, args))
             }
+            // The one named constant of the law language.
+            Tok::Name(name) if name == "pi" => Ok(Expr::Number(std::f64::consts::PI)),
             Tok::Name(name) => (self.resolve)(&name)
                 .map(Expr::Slot)
                 .ok_or_else(|| format!("unknown name `{name}` at column {}", at + 1)),
