@@ -236,6 +236,27 @@ fn state_names(model: &Model) -> Vec<(String, String)> {
     q.chain(qd).collect()
 }
 
+/// What closes the loop: a controller the simulator calls back at its
+/// control ticks, `t = k * period` (k = 0, 1, ...), with the state measured
+/// there. Between ticks its outputs are held (a zero-order hold, as a servo
+/// that updates at a finite rate), so the gait changes only at ticks and at
+/// the schedule's own switches; the integration restarts at each, as at a
+/// gait change.
+///
+/// The simulator knows nothing of what is controlled or how: the law lives
+/// with its user (`boxfish_studies::control` has the heading controller).
+pub trait Controller {
+    /// Time between ticks, s; positive and finite (anything else: one tick
+    /// at t = 0 only).
+    fn period(&self) -> f64;
+    /// A control tick at `t` with the sample measured there: update the
+    /// held outputs.
+    fn tick(&mut self, t: f64, measured: &Sample);
+    /// The gait to run until the next tick or switch: the scheduled gait
+    /// with the held outputs applied.
+    fn apply(&self, scheduled: &Gait) -> Gait;
+}
+
 /// Integrate from `init` for `settings.duration` seconds. `progress` is told
 /// the simulated time reached after each gait segment.
 pub fn run(
@@ -243,6 +264,34 @@ pub fn run(
     schedule: &Schedule,
     init: &Initial,
     settings: &Settings,
+    progress: impl FnMut(f64),
+) -> Result<Run, Box<Failure>> {
+    run_with(model, schedule, init, settings, None, progress)
+}
+
+/// [`run`] in closed loop: `controller` is ticked at `t = k * period` and
+/// its [`Controller::apply`] gives the gait of every segment.
+pub fn run_controlled(
+    model: &Model,
+    schedule: &Schedule,
+    init: &Initial,
+    settings: &Settings,
+    controller: &mut dyn Controller,
+    progress: impl FnMut(f64),
+) -> Result<Run, Box<Failure>> {
+    run_with(model, schedule, init, settings, Some(controller), progress)
+}
+
+/// Two instants closer than this, s, are one boundary (a tick that falls on
+/// a gait switch, up to the rounding of `k * period`).
+const SAME_INSTANT: f64 = 1e-9;
+
+fn run_with(
+    model: &Model,
+    schedule: &Schedule,
+    init: &Initial,
+    settings: &Settings,
+    mut controller: Option<&mut dyn Controller>,
     mut progress: impl FnMut(f64),
 ) -> Result<Run, Box<Failure>> {
     let mut y = initial_state(model, init, schedule.initial());
@@ -251,16 +300,65 @@ pub fn run(
     let mut counts = Counts::default();
     let end = settings.duration;
     let dt = settings.output_interval;
-    // Segment boundaries: gait switches inside (0, end), then end.
-    let mut bounds: Vec<f64> = schedule
+    // Segment boundaries: gait switches inside (0, end), control ticks, end.
+    let switches: Vec<f64> = schedule
         .switch_times()
         .into_iter()
         .filter(|&s| s > 0.0 && s < end)
         .collect();
-    bounds.push(end);
+    let period = controller
+        .as_ref()
+        .map(|c| c.period())
+        .filter(|p| p.is_finite() && *p > 0.0);
+    let mut next_switch = 0;
+    let mut next_tick: u64 = 1;
     let mut t0 = 0.0;
-    for t1 in bounds {
-        let gait = schedule.gait_at(t0).clone();
+    // The tick at t = 0 measures the initial state under the held gait.
+    let mut gait = match controller.as_deref_mut() {
+        Some(c) => {
+            let held = c.apply(schedule.gait_at(0.0));
+            let fail = Cause::Dynamics;
+            match sample(model, &held, 0.0, y.clone()) {
+                Ok(s) => c.tick(0.0, &s),
+                Err(e) => {
+                    return Err(Box::new(Failure {
+                        t: 0.0,
+                        state: y,
+                        names,
+                        cause: fail(e),
+                        partial: samples,
+                        counts,
+                    }));
+                }
+            }
+            c.apply(schedule.gait_at(0.0))
+        }
+        None => schedule.gait_at(0.0).clone(),
+    };
+    while t0 < end {
+        let mut t1 = end;
+        if let Some(&s) = switches.get(next_switch) {
+            t1 = t1.min(s);
+        }
+        let mut is_tick = false;
+        if let Some(p) = period {
+            let tick = next_tick as f64 * p;
+            if tick <= t1 + SAME_INSTANT {
+                is_tick = true;
+                if tick < t1 - SAME_INSTANT {
+                    t1 = tick;
+                }
+            }
+        }
+        while switches
+            .get(next_switch)
+            .is_some_and(|&s| s <= t1 + SAME_INSTANT)
+        {
+            next_switch += 1;
+        }
+        if is_tick {
+            next_tick += 1;
+        }
         let fail = |t: f64, state: Vec<f64>, cause: Cause, samples: Vec<Sample>, counts: Counts| {
             Box::new(Failure {
                 t,
@@ -363,6 +461,97 @@ pub fn run(
         }
         t0 = t1;
         progress(t1);
+        if t1 >= end {
+            break;
+        }
+        gait = match controller.as_deref_mut() {
+            Some(c) => {
+                if is_tick && let Some(measured) = samples.last() {
+                    c.tick(t1, measured);
+                }
+                c.apply(schedule.gait_at(t1))
+            }
+            None => schedule.gait_at(t1).clone(),
+        };
     }
     Ok(Run { samples, counts })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Offsets the last input by `step` rad from its first tick after `from`
+    /// s on, and records every tick.
+    struct Recorder {
+        period: f64,
+        from: f64,
+        step: f64,
+        ticks: Vec<f64>,
+        on: bool,
+    }
+
+    impl Controller for Recorder {
+        fn period(&self) -> f64 {
+            self.period
+        }
+        fn tick(&mut self, t: f64, measured: &Sample) {
+            assert_eq!(measured.t, t, "a tick measures the state at its own time");
+            self.ticks.push(t);
+            self.on = t >= self.from;
+        }
+        fn apply(&self, scheduled: &Gait) -> Gait {
+            let mut g = scheduled.clone();
+            if self.on {
+                let last = g.len() - 1;
+                g.offset[last] += self.step;
+            }
+            g
+        }
+    }
+
+    #[test]
+    fn ticks_honour_the_period_and_the_gait_changes_only_at_ticks() {
+        let model = Model::boxfish();
+        let n = model.info().m();
+        let mut gait = model.still_gait();
+        gait.amplitude[n - 1] = 0.3;
+        let schedule = Schedule::new(gait.clone(), vec![(0.55, gait.clone())]).unwrap();
+        let settings = Settings {
+            duration: 1.0,
+            output_interval: 0.01,
+            ..Settings::default()
+        };
+        let mut c = Recorder {
+            period: 0.25,
+            from: 0.3,
+            step: 0.2,
+            ticks: Vec::new(),
+            on: false,
+        };
+        let init = Initial::zero(model.info().n());
+        let run = run_controlled(&model, &schedule, &init, &settings, &mut c, |_| {}).unwrap();
+        assert_eq!(c.ticks, [0.0, 0.25, 0.5, 0.75]);
+        // The tail's offset filter state `x` leaves the open-loop run's
+        // only after the tick of 0.5 s, not at 0.3 s: outputs are held
+        // between ticks. (Before it the runs differ only by the solver's
+        // restarts at the ticks, within its tolerance.)
+        let open = run_with(&model, &schedule, &init, &settings, None, |_| {}).unwrap();
+        let x = model.layout().cpg().start + crate::cpg::state_index(n - 1, crate::cpg::OFFSET);
+        for (a, b) in run.samples.iter().zip(&open.samples) {
+            let d = (a.y[x] - b.y[x]).abs();
+            if a.t <= 0.5 + 1e-12 {
+                assert!(
+                    d < 1e-7,
+                    "t = {}: the offset moved before the 0.5 s tick ({d})",
+                    a.t
+                );
+            } else if a.t >= 0.8 {
+                assert!(d > 0.05, "t = {}: the held offset does not act ({d})", a.t);
+            }
+        }
+        // Samples stay on the output grid and in order.
+        assert!(run.samples.windows(2).all(|w| w[1].t > w[0].t));
+        assert_eq!(run.samples.len(), open.samples.len());
+    }
 }
