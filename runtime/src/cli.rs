@@ -102,7 +102,7 @@ pub enum Command {
 
 #[derive(Args, Debug, Default, Clone)]
 pub struct SimulateArgs {
-    /// Built-in scenario (`forward`: Fig. 4, `turning`: Fig. 5) or the path of a scenario file (TOML).
+    /// Built-in scenario (`forward`: Fig. 4, `turning`: Fig. 5, `heading`: a closed-loop 90 deg heading step) or the path of a scenario file (TOML).
     #[arg(value_name = "SCENARIO")]
     pub scenario: Option<String>,
     /// The model to run (a spec of model-spec/specs); default: a scenario file's own, else boxfish.
@@ -120,7 +120,8 @@ pub struct SimulateArgs {
     /// Override one setting, gait or model parameter; repeatable, applied in order (`--help` lists the names).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    /// Write every output sample to this CSV file (and the scenario to STEM.scenario.toml beside it).
+    /// Write every output sample to this CSV file (and the scenario to STEM.scenario.toml beside it;
+    /// a closed-loop run also plots its heading to STEM.heading.png and .svg).
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
     /// Write the run's summary as JSON to this file, or to standard output with `-`.
@@ -444,6 +445,28 @@ pub fn human_summary(s: &Summary) -> String {
             m.window_s
         ));
     }
+    if let Some(c) = &s.control {
+        let settle = c.settling_time_s.map_or_else(
+            || format!("not within +-{} deg by the end", c.band_deg),
+            |t| format!("{t:.2} s to within +-{} deg", c.band_deg),
+        );
+        out.push_str(&format!(
+            "  {} control      set-point {:.2} deg from t = {} s: settling {settle} (heading averaged over each beat), overshoot {:.2} deg ({:.1} %), final error {:.2} deg, peak output {:.1} deg\n",
+            c.kind, c.setpoint_deg, c.start_s, c.overshoot_deg, c.overshoot_pct, c.final_error_deg, c.peak_output_deg
+        ));
+        if let Some(r) = &c.waypoints_reached_s {
+            let times: Vec<String> = r.iter().map(|t| format!("{t:.1} s")).collect();
+            out.push_str(&format!(
+                "  waypoints reached    {} at {}\n",
+                r.len(),
+                if times.is_empty() {
+                    "-".to_string()
+                } else {
+                    times.join(", ")
+                }
+            ));
+        }
+    }
     out.push_str(&format!(
         "  solver               {} steps ({} rejected), {} evaluations, rtol {:e}, atol {:e}\n",
         s.steps, s.rejected_steps, s.evaluations, s.rtol, s.atol
@@ -552,11 +575,20 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         Err(RunError::Internal(m)) => return Err(CliError::Failed(m)),
         Err(RunError::Input(m)) => return Err(CliError::Input(m)),
     };
-    let (rows, summary) = (out.rows, out.summary);
+    let (rows, summary) = (&out.rows, &out.summary);
     let mut wrote = Vec::new();
-    if let Some(out) = &a.out {
-        write_file(out, "CSV file", |w| output::write_csv(w, &sc.model, &rows))?;
-        wrote.push(format!("{} ({} rows)", out.display(), rows.len()));
+    if let Some(path) = &a.out {
+        write_file(path, "CSV file", |w| output::write_csv(w, &sc.model, rows))?;
+        wrote.push(format!("{} ({} rows)", path.display(), rows.len()));
+        // A closed-loop run: its heading against the set-point, beside the CSV.
+        if let Some(c) = &out.controller {
+            let stem = output::beside(path, "heading");
+            let beat = boxfish::metrics::beat_frequency(schedule.gait_at(st.duration));
+            let files =
+                boxfish::figures::heading_figure(&stem, &sc.model, &out.run.samples, c, beat)
+                    .map_err(CliError::Failed)?;
+            wrote.extend(files.iter().map(|f| f.display().to_string()));
+        }
     }
     if let Some(sp) = &scenario_path {
         write_file(sp, "scenario file", |w| {
@@ -564,7 +596,7 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         })?;
         wrote.push(sp.display().to_string());
     }
-    let human = human_summary(&summary);
+    let human = human_summary(summary);
     match &summary_target {
         Some(SummaryTarget::Stdout) => {
             print_out(&(summary.to_json() + "\n"))?;

@@ -3,6 +3,7 @@
 //! robot by its names; every other model gets the generic built-ins of
 //! [`crate::scenario::Scenario::builtin_of`].
 
+use crate::control::ControllerSpec;
 use crate::scenario::{Scenario, input_short_names};
 use boxfish_sim::model::Model;
 use boxfish_sim::simulate::{Initial, Settings};
@@ -63,6 +64,7 @@ fn boxfish(m: &Model, name: &str) -> Option<Scenario> {
             changes: Vec::new(),
             initial,
             model: m.clone(),
+            controller: None,
         }),
         "turning" => Some(Scenario {
             name: "turning".into(),
@@ -75,10 +77,34 @@ fn boxfish(m: &Model, name: &str) -> Option<Scenario> {
             changes: Vec::new(),
             initial,
             model: m.clone(),
+            controller: None,
+        }),
+        "heading" => Some(Scenario {
+            name: "heading".into(),
+            description: format!(
+                "Heading control: the forward gait for {HEADING_START} s, then a PI law on the tail offset X_T turns to {HEADING_STEP} deg and holds it"
+            ),
+            settings: Settings {
+                duration: HEADING_DURATION,
+                ..Settings::default()
+            },
+            gait: beating(1.0),
+            changes: Vec::new(),
+            initial,
+            model: m.clone(),
+            controller: Some(ControllerSpec::heading(m, HEADING_STEP, HEADING_START)),
         }),
         _ => None,
     }
 }
+
+/// The heading step of the built-in `heading` scenario: straight for
+/// [`HEADING_START`] s, then a set-point [`HEADING_STEP`] deg away, held
+/// until [`HEADING_DURATION`] s (a 90 deg turn at the offset limit of 30 deg
+/// takes about 40 s at 1 Hz).
+pub const HEADING_START: f64 = 30.0;
+pub const HEADING_STEP: f64 = 90.0;
+pub const HEADING_DURATION: f64 = 120.0;
 
 /// The multi-link fish: a travelling wave down the three tail joints
 /// (amplitude growing towards the caudal fin, each joint trailing the one
@@ -123,5 +149,6 @@ fn carangiform(m: &Model, name: &str) -> Option<Scenario> {
         changes: Vec::new(),
         initial,
         model: m.clone(),
+        controller: None,
     })
 }

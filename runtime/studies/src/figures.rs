@@ -522,8 +522,17 @@ fn draw_figure<DB: DrawingBackend>(
 }
 
 fn render(out_dir: &Path, fig: &Figure) -> Result<Vec<PathBuf>, String> {
-    let png = out_dir.join(format!("{}.png", fig.name));
-    let svg = out_dir.join(format!("{}.svg", fig.name));
+    render_at(&out_dir.join(fig.name), fig)
+}
+
+/// Write `STEM.png` and `STEM.svg`.
+fn render_at(stem: &Path, fig: &Figure) -> Result<Vec<PathBuf>, String> {
+    let with = |ext: &str| {
+        let mut name = stem.file_name().unwrap_or_default().to_os_string();
+        name.push(format!(".{ext}"));
+        stem.with_file_name(name)
+    };
+    let (png, svg) = (with("png"), with("svg"));
     {
         let root = BitMapBackend::new(&png, fig.size).into_drawing_area();
         draw_figure(&root, fig, true)?;
@@ -1803,4 +1812,127 @@ mod tests {
         let v: f64 = v.parse().unwrap();
         assert!((v / before.parameter("I_Ty").unwrap() - 10.0).abs() < 1e-12);
     }
+}
+
+// ------------------------------------------------ closed loop, optimiser
+
+/// The heading of a closed-loop run against time with its set-point
+/// (above), and the controller's output (below), as `STEM.png` and
+/// `STEM.svg`.
+pub fn heading_figure(
+    stem: &Path,
+    model: &boxfish_sim::model::Model,
+    samples: &[Sample],
+    controller: &crate::control::HeadingController,
+    beat_hz: f64,
+) -> Result<Vec<PathBuf>, String> {
+    register_font();
+    let step = (samples.len() / 4000).max(1);
+    let heading = pts(samples, step, |s| (s.t, metrics::heading(s).to_degrees()));
+    let mean: Vec<(f64, f64)> = metrics::cycle_mean_heading(samples, beat_hz)
+        .into_iter()
+        .step_by(step)
+        .map(|(t, p)| (t, p.to_degrees()))
+        .collect();
+    let log = &controller.log;
+    let spec = controller.spec();
+    let setpoint: Vec<(f64, f64)> = log
+        .iter()
+        .filter(|k| k.t >= spec.start - 1e-9)
+        .map(|k| (k.t, k.setpoint))
+        .collect();
+    let band = spec.band;
+    let output: Vec<(f64, f64)> = log.iter().map(|k| (k.t, k.output)).collect();
+    let short = crate::scenario::input_short_names(model);
+    let input = short.get(spec.input).cloned().unwrap_or_default();
+    let top = Panel::new(
+        "Heading",
+        "t [s]",
+        "psi [deg]",
+        vec![
+            Series::line("psi", heading, GREY_),
+            Series::line("psi, mean of the last beat cycle", mean, BLUE_),
+            Series::line("set-point", setpoint.clone(), RED_).with(Line::Dashed, Marker::None),
+            Series::line(
+                format!("band +-{band} deg"),
+                setpoint.iter().map(|&(t, p)| (t, p + band)).collect(),
+                ORANGE_,
+            )
+            .with(Line::Dotted, Marker::None),
+            Series::line(
+                "",
+                setpoint.iter().map(|&(t, p)| (t, p - band)).collect(),
+                ORANGE_,
+            )
+            .with(Line::Dotted, Marker::None),
+        ],
+    )
+    .legend(SeriesLabelPosition::LowerRight);
+    let bottom = Panel::new(
+        format!("Controller output (added to X_{input})"),
+        "t [s]",
+        "u [deg]",
+        vec![Series::line("u", output, GREEN_)],
+    );
+    let fig = Figure {
+        name: "heading",
+        title: "Closed-loop heading control".into(),
+        notes: vec![format!(
+            "PI law on the heading error, period {} s, |u| <= {} deg, from t = {} s",
+            spec.period, spec.limit, spec.start
+        )],
+        grid: (2, 1),
+        size: (1000, 900),
+        panels: vec![top, bottom],
+    };
+    render_at(stem, &fig)
+}
+
+/// The optimiser's convergence: every evaluation's cost and the best so far
+/// against the evaluation number, as `STEM.png` and `STEM.svg`. Penalised
+/// points (cost at or above `penalty`) are left out of the scatter.
+pub fn convergence_figure(
+    stem: &Path,
+    objective: &str,
+    costs: &[f64],
+    penalty: f64,
+) -> Result<Vec<PathBuf>, String> {
+    register_font();
+    let mut best = f64::INFINITY;
+    let mut best_pts = Vec::new();
+    let mut all = Vec::new();
+    for (i, &c) in costs.iter().enumerate() {
+        let x = (i + 1) as f64;
+        if c < penalty {
+            all.push((x, c));
+        }
+        if c < best {
+            best = c;
+        }
+        if best < penalty {
+            best_pts.push((x, best));
+        }
+    }
+    let panel = Panel::new(
+        format!("Objective: {objective} (lower is better)"),
+        "evaluation",
+        "cost",
+        vec![
+            Series::line("evaluation", all, GREY_).with(Line::None, Marker::Dot),
+            Series::line("best so far", best_pts, BLUE_),
+        ],
+    )
+    .legend(SeriesLabelPosition::UpperRight);
+    let fig = Figure {
+        name: "convergence",
+        title: "boxfish optimize: convergence".into(),
+        notes: vec![format!(
+            "{} evaluations; penalised points (failed, unsettled or infeasible) are not drawn",
+            costs.len()
+        )],
+        grid: (1, 1),
+        size: (1000, 650),
+        panels: vec![panel],
+    };
+    render_at(stem, &fig)
 }

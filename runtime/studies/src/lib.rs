@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod builtins;
+pub mod control;
 pub mod figures;
 pub mod metrics;
 pub mod output;

@@ -266,6 +266,30 @@ pub fn caudal_alpha(s: &Sample) -> f64 {
     probe(s.info).caudal_alpha.map_or(0.0, |a| s.observed[a])
 }
 
+/// The heading averaged over the last beat cycle at every sample,
+/// `(t, mean of psi over (t - 1/f, t])`, rad: the heading with the yaw
+/// ripple of each beat averaged away, as the heading controller's response
+/// is measured (a shorter record at the start averages what there is).
+pub fn cycle_mean_heading(samples: &[Sample], f: f64) -> Vec<(f64, f64)> {
+    let period = if f.is_finite() && f > 0.0 {
+        1.0 / f
+    } else {
+        0.0
+    };
+    let mut out = Vec::with_capacity(samples.len());
+    let mut from = 0;
+    let mut sum = 0.0;
+    for (i, s) in samples.iter().enumerate() {
+        sum += heading(s);
+        while samples[from].t <= s.t - period + 1e-9 * period && from < i {
+            sum -= heading(&samples[from]);
+            from += 1;
+        }
+        out.push((s.t, sum / (i + 1 - from) as f64));
+    }
+    out
+}
+
 /// The frequency a run's cycles are measured by: that of the oscillator
 /// with the largest commanded amplitude (the last of equals), Hz.
 pub fn beat_frequency(gait: &boxfish_sim::cpg::Gait) -> f64 {

@@ -624,6 +624,9 @@ pub struct Summary {
     /// The sweep's measures of the same run ([`crate::metrics`]: settled
     /// cycle means), absent for a run shorter than one beat cycle.
     pub steady: Option<Steady>,
+    /// How a closed-loop run followed its controller's set-point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub control: Option<crate::control::Response>,
     /// The scenario file that reproduces this run (`boxfish simulate FILE`).
     pub scenario_toml: String,
 }
@@ -678,6 +681,7 @@ impl Summary {
             wall_time_s,
             metrics: metrics(samples),
             steady: Steady::of(samples, crate::metrics::beat_frequency(&scenario.gait)),
+            control: None,
             scenario_toml: scenario.to_toml(),
         })
     }
@@ -705,6 +709,13 @@ impl Summary {
                 ("steady.sway".into(), m.sway),
                 ("steady.mean_thrust".into(), m.mean_thrust),
                 ("steady.mean_yaw_rate".into(), m.mean_yaw_rate),
+            ]);
+        }
+        if let Some(c) = &self.control {
+            values.extend([
+                ("control.overshoot_deg".into(), c.overshoot_deg),
+                ("control.final_error_deg".into(), c.final_error_deg),
+                ("control.setpoint_deg".into(), c.setpoint_deg),
             ]);
         }
         values

@@ -16,6 +16,7 @@
 use std::fmt;
 use std::time::Instant;
 
+use crate::control::HeadingController;
 use crate::output::{self, Summary};
 use crate::scenario::{self, Scenario, ScenarioError};
 use boxfish_sim::cpg::Schedule;
@@ -108,6 +109,30 @@ pub struct RunOutput {
     pub run: Run,
     pub rows: Vec<Vec<f64>>,
     pub summary: Summary,
+    /// The controller after the run, with its log of ticks (a closed-loop
+    /// scenario).
+    pub controller: Option<HeadingController>,
+}
+
+/// Integrate a scenario, in closed loop when it has a controller: the one
+/// place every front end (simulate, sweep, optimize, figures) runs a
+/// scenario's dynamics. Returns the run and the controller with its log.
+pub fn integrate(
+    sc: &Scenario,
+    schedule: &Schedule,
+    progress: impl FnMut(f64),
+) -> Result<(Run, Option<HeadingController>), Box<Failure>> {
+    let st = &sc.settings;
+    match &sc.controller {
+        None => simulate::run(&sc.model, schedule, &sc.initial, st, progress).map(|r| (r, None)),
+        Some(spec) => {
+            let beat = crate::metrics::beat_frequency(schedule.gait_at(st.duration));
+            let mut c = HeadingController::new(spec.clone(), beat);
+            let run =
+                simulate::run_controlled(&sc.model, schedule, &sc.initial, st, &mut c, progress)?;
+            Ok((run, Some(c)))
+        }
+    }
 }
 
 /// Why [`execute`] or [`simulate_scenario`] produced no summary.
@@ -149,14 +174,18 @@ pub fn execute(
 ) -> Result<RunOutput, RunError> {
     let st = sc.settings;
     let start = Instant::now();
-    let result = simulate::run(&sc.model, schedule, &sc.initial, &st, progress);
+    let result = integrate(sc, schedule, progress);
     let wall = start.elapsed().as_secs_f64();
-    let run = result.map_err(RunError::Failed)?;
+    let (run, controller) = result.map_err(RunError::Failed)?;
     // Nothing non-finite may reach a file.
     let (rows, bad) = output::rows(&run.samples, &sc.model, st.output_interval);
-    let summary = Summary::new(sc, &run.samples, &run.counts, wall).ok_or_else(|| {
+    let mut summary = Summary::new(sc, &run.samples, &run.counts, wall).ok_or_else(|| {
         RunError::Internal("the run produced no samples (a bug; please report it)".into())
     })?;
+    if let Some(c) = &controller {
+        let beat = crate::metrics::beat_frequency(schedule.gait_at(st.duration));
+        summary.control = crate::control::response(c, &run.samples, beat);
+    }
     let bad = bad.map(|b| b.to_string()).or_else(|| summary.non_finite());
     if let Some(bad) = bad {
         return Err(RunError::NonFinite {
@@ -166,7 +195,12 @@ pub fn execute(
             rows,
         });
     }
-    Ok(RunOutput { run, rows, summary })
+    Ok(RunOutput {
+        run,
+        rows,
+        summary,
+        controller,
+    })
 }
 
 /// [`prepare`] and [`execute`] with no progress report: the run of

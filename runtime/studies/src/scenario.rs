@@ -16,6 +16,8 @@ use boxfish_sim::cpg::{Gait, Schedule};
 use boxfish_sim::model::Model;
 use boxfish_sim::simulate::{Initial, Settings};
 
+use crate::control::ControllerSpec;
+
 /// The model a scenario runs when it names none.
 pub const DEFAULT_MODEL: &str = "boxfish";
 
@@ -30,6 +32,8 @@ pub struct Scenario {
     pub changes: Vec<(f64, Gait)>,
     pub initial: Initial,
     pub model: Model,
+    /// A controller that closes the loop during the run (`[controller]`).
+    pub controller: Option<ControllerSpec>,
 }
 
 /// A mistake in a scenario or an override.
@@ -116,7 +120,7 @@ pub fn settable_names() -> Vec<String> {
 }
 
 /// Names of the built-in scenarios of every model.
-pub const BUILTINS: &[&str] = &["forward", "turning"];
+pub const BUILTINS: &[&str] = &["forward", "turning", "heading"];
 
 impl Scenario {
     /// A built-in scenario of the default model (the boxfish).
@@ -153,6 +157,7 @@ impl Scenario {
             changes: Vec::new(),
             initial,
             model: m,
+            controller: None,
         }))
     }
 
@@ -261,6 +266,19 @@ impl Scenario {
                         })?;
                         changes.push((t, sets));
                     }
+                }
+                ("controller", toml::Value::Table(t)) => {
+                    let within = |k: &str| match key_line_in(text, "controller", k) {
+                        Some(l) => format!("{path}:{l}"),
+                        None => loc.clone(),
+                    };
+                    sc.controller = Some(ControllerSpec::from_table(&sc.model, t, &within)?);
+                }
+                ("controller", _) => {
+                    return Err(ScenarioError {
+                        location: loc,
+                        message: "`controller` must be a table ([controller])".into(),
+                    });
                 }
                 ("gait_change", _) => {
                     return Err(ScenarioError {
@@ -431,6 +449,11 @@ impl Scenario {
                 }
             }
         }
+        if let Some(c) = &self.controller
+            && let Err(m) = c.check_duration(s.duration)
+        {
+            return err(m);
+        }
         let gains = &self.model.gains;
         if gains.gamma.is_nan() || gains.gamma <= 0.0 || gains.eta.is_nan() || gains.eta <= 0.0 {
             return err("the CPG gains `gamma` and `eta` must be positive".into());
@@ -523,6 +546,9 @@ impl Scenario {
         for (i, p) in info.parameters.iter().enumerate() {
             let _ = writeln!(s, "{} = {:?}", p.name, self.model.equations.parameter(i));
         }
+        if let Some(c) = &self.controller {
+            let _ = write!(s, "\n{}", c.to_toml(&self.model));
+        }
         s
     }
 }
@@ -566,6 +592,25 @@ fn key_line(text: &str, key: &str) -> Option<usize> {
                 || l.trim() == format!("[[{key}]]")
         })
         .map(|i| i + 1)
+}
+
+/// The 1-based line of `key = ...` inside the table `[table]`, for messages.
+fn key_line_in(text: &str, table: &str, key: &str) -> Option<usize> {
+    let mut inside = false;
+    for (i, l) in text.lines().enumerate() {
+        let l = l.trim_start();
+        if l.starts_with('[') {
+            inside = l.trim_end().split('#').next().map(str::trim) == Some(&format!("[{table}]"));
+            continue;
+        }
+        if inside
+            && l.strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        {
+            return Some(i + 1);
+        }
+    }
+    key_line(text, table)
 }
 
 fn unknown(location: &str, name: &str, known: &[String], context: &str) -> ScenarioError {

@@ -45,7 +45,6 @@ use std::time::Instant;
 
 use crate::metrics::{self, Metrics};
 use crate::scenario::{Scenario, settable_names_of};
-use boxfish_sim::simulate;
 
 /// Run length for speed sweeps, s **\[choice\]**: from the built-in 0.1 m/s
 /// start the speed approaches its final value slowly when that value is
@@ -299,8 +298,8 @@ fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
     let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let schedule = sc.schedule();
         let f = metrics::beat_frequency(schedule.gait_at(sc.settings.duration));
-        match simulate::run(&sc.model, &schedule, &sc.initial, &sc.settings, |_| {}) {
-            Ok(run) => match metrics::metrics(&run.samples, f) {
+        match crate::run::integrate(&sc, &schedule, |_| {}) {
+            Ok((run, _)) => match metrics::metrics(&run.samples, f) {
                 Ok(m) => Outcome::Ok(m),
                 Err(e) => Outcome::Failed(one_line(&e)),
             },
