@@ -11,6 +11,7 @@ pub mod builtins;
 pub mod control;
 pub mod figures;
 pub mod metrics;
+pub mod optimize;
 pub mod output;
 pub mod run;
 pub mod scenario;

@@ -557,7 +557,9 @@ pub fn metrics(samples: &[Sample]) -> Option<Metrics> {
 
 /// What [`crate::metrics::metrics`] measures (the sweep's columns), for
 /// the summary: the speed along the path once settled, over whole cycles.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// Its keys are what `boxfish optimize` objectives and constraints name
+/// (`Default` gives the key list).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct Steady {
     /// Cycle-mean horizontal speed of the body, m/s.
     pub mean_speed: f64,
@@ -583,7 +585,12 @@ pub struct Steady {
 impl Steady {
     fn of(samples: &[Sample], f: f64) -> Option<Steady> {
         let m = crate::metrics::metrics(samples, f).ok()?;
-        Some(Steady {
+        Some(Steady::from_metrics(&m))
+    }
+
+    /// The summary's view of a run's [`crate::metrics::Metrics`].
+    pub fn from_metrics(m: &crate::metrics::Metrics) -> Steady {
+        Steady {
             mean_speed: m.mean_speed,
             mean_speed_bl: m.mean_speed_bl,
             yaw_p2p: m.yaw_p2p,
@@ -594,7 +601,18 @@ impl Steady {
             mean_thrust: m.mean_thrust,
             mean_yaw_rate: m.mean_yaw_rate,
             steady_from: m.steady_from,
-        })
+        }
+    }
+
+    /// Every measure by its key, `None` where the run has none (e.g. no
+    /// turning circle): the fields as the summary's JSON names them.
+    pub fn values(&self) -> Vec<(String, Option<f64>)> {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::Object(map)) => {
+                map.into_iter().map(|(k, v)| (k, v.as_f64())).collect()
+            }
+            _ => Vec::new(),
+        }
     }
 }
 

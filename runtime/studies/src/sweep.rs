@@ -288,7 +288,7 @@ fn one_line(s: &str) -> String {
 }
 
 /// Run one grid point from the base scenario.
-fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
+pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Outcome {
     let mut sc = base.clone();
     for (n, v) in names.iter().zip(point) {
         if let Err(e) = sc.set(n, v) {
@@ -317,7 +317,7 @@ fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
 }
 
 /// The CSV row (with its newline) of one finished run.
-fn csv_row(point: &Point, outcome: &Outcome, wall_s: f64) -> String {
+pub(crate) fn csv_row(point: &[String], outcome: &Outcome, wall_s: f64) -> String {
     let mut cols: Vec<String> = point.iter().map(|v| csv_field(v)).collect();
     match outcome {
         Outcome::Ok(m) => {
@@ -345,6 +345,22 @@ fn csv_row(point: &Point, outcome: &Outcome, wall_s: f64) -> String {
     cols.push(format!("{wall_s:.3}"));
     cols.join(",") + "\n"
 }
+
+/// The numeric metric columns of a finished run's sweep row, by column
+/// name, as the row writes them (`None` for an empty cell): what
+/// `boxfish optimize` reads a sweep-row key from.
+pub fn row_values(m: &Metrics) -> Vec<(&'static str, Option<f64>)> {
+    let line = csv_row(&[], &Outcome::Ok(*m), 0.0);
+    METRIC_COLUMNS
+        .iter()
+        .zip(split_csv_line(line.trim_end()))
+        .filter(|(c, _)| !NON_METRIC_COLUMNS.contains(c))
+        .map(|(c, v)| (*c, v.parse::<f64>().ok()))
+        .collect()
+}
+
+/// The columns of a sweep row that are not measures of the run.
+pub const NON_METRIC_COLUMNS: [&str; 3] = ["status", "error", "wall_s"];
 
 /// Open the output for appending: create it with its header, or check the
 /// header of an existing file, drop a partial last line, and return the
