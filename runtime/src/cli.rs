@@ -96,8 +96,47 @@ pub enum Command {
     Equations(EquationsArgs),
     /// Run a scenario over a grid of parameter values, one CSV row per run.
     Sweep(SweepCliArgs),
+    /// Search a box of gait or model values for the best objective (particle swarm), one CSV row per run.
+    Optimize(OptimizeCliArgs),
     /// Write the paper's figures (PNG and SVG).
     Figures(FiguresArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct OptimizeCliArgs {
+    /// Built-in scenario or scenario file every evaluation starts from.
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: Option<String>,
+    /// The model to run; default: a scenario file's own, else boxfish.
+    #[arg(long, value_name = "NAME")]
+    pub model: Option<String>,
+    /// Override the base scenario first (as for `simulate`); repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Simulated time of each run, s (default as for `sweep`: 300 s for a built-in).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// One searched name and its bounds, e.g. `f=0.5:3`; repeatable.
+    #[arg(long, value_name = "NAME=LOW:HIGH", required = true)]
+    pub vary: Vec<String>,
+    /// `speed` (maximise mean_speed), `cost-of-transport`, `radius=R` (m), or `max:KEY`, `min:KEY`, `KEY=VALUE`.
+    #[arg(long, value_name = "GOAL", required = true)]
+    pub objective: String,
+    /// A bound on a measure, `KEY<=VALUE` or `KEY>=VALUE`; repeatable.
+    #[arg(long, value_name = "KEY<=VALUE")]
+    pub constraint: Vec<String>,
+    /// Most simulations (whole generations of the swarm).
+    #[arg(long, value_name = "N", default_value_t = 60)]
+    pub budget: usize,
+    /// Runs at a time within a generation (default and 0: one per CPU core).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Seed of the swarm (a rerun with the same seed reuses the folder's rows).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder: evaluations.csv, best.toml, convergence.png/.svg, optimize.toml.
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: PathBuf,
 }
 
 #[derive(Args, Debug, Default, Clone)]
@@ -259,6 +298,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Verify(a)) => verify_command(&a),
         Some(Command::Equations(a)) => equations_command(&a),
         Some(Command::Sweep(a)) => sweep_command(&a),
+        Some(Command::Optimize(a)) => optimize_command(&a),
         Some(Command::Figures(a)) => figures_command(&a),
     }
 }
@@ -874,6 +914,88 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         report.failed,
         report.unsettled
     ))
+}
+
+fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
+    use boxfish::optimize;
+    let base = sweep::base_scenario(
+        a.scenario.as_deref(),
+        a.model.as_deref(),
+        a.duration,
+        &a.set,
+    )
+    .map_err(CliError::Input)?;
+    let vary = a
+        .vary
+        .iter()
+        .map(|v| optimize::parse_vary(v))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(CliError::Input)?;
+    let objective = optimize::parse_objective(&a.objective).map_err(CliError::Input)?;
+    let constraints = a
+        .constraint
+        .iter()
+        .map(|c| optimize::parse_constraint(c))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(CliError::Input)?;
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(CliError::Input(format!(
+            "--out {}: exists and is not a folder",
+            a.out.display()
+        )));
+    }
+    let args = optimize::OptimizeArgs {
+        base,
+        vary,
+        objective,
+        constraints,
+        budget: a.budget,
+        jobs: a.jobs.unwrap_or(0),
+        seed: a.seed,
+        out: a.out.clone(),
+    };
+    optimize::check(&args).map_err(CliError::Input)?;
+    let r = optimize::run_optimize(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;
+    let mut text = format!(
+        "optimize: {} evaluations ({} particles x {} generations), {} reused from {}, {} failed, {:.1} s\n",
+        r.evaluations,
+        r.particles,
+        r.generations,
+        r.reused,
+        r.csv.display(),
+        r.failed,
+        r.wall_s
+    );
+    let files: Vec<String> = r
+        .best_scenario
+        .iter()
+        .chain(&r.figures)
+        .map(|p| p.display().to_string())
+        .collect();
+    match &r.best {
+        Some((values, cost, index)) => {
+            let point: Vec<String> = args
+                .vary
+                .iter()
+                .zip(values)
+                .map(|(v, x)| format!("{} = {x:.6}", v.name))
+                .collect();
+            text.push_str(&format!(
+                "  best: evaluation {index}, {}, cost {cost:.6} ({})\n  wrote {}\n",
+                point.join(", "),
+                args.objective.describe(),
+                files.join(", ")
+            ));
+            print_out(&text)
+        }
+        None => {
+            print_out(&text)?;
+            Err(CliError::Failed(format!(
+                "no evaluation was feasible (every run failed, did not settle or broke a constraint; see {})",
+                r.csv.display()
+            )))
+        }
+    }
 }
 
 fn figures_command(a: &FiguresArgs) -> Result<(), CliError> {

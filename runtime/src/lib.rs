@@ -8,7 +8,8 @@
 //! - `boxfish-reference` (`runtime/reference`): [`reference`], [`verify`] —
 //!   the independent numeric check, from the spec alone;
 //! - `boxfish-studies` (`runtime/studies`): [`scenario`], [`builtins`],
-//!   [`metrics`], [`analysis`], [`output`], [`sweep`], [`figures`], [`run`];
+//!   [`metrics`], [`analysis`], [`output`], [`sweep`], [`optimize`],
+//!   [`control`], [`figures`], [`run`];
 //! - this crate: the `boxfish` command (`src/cli.rs`, which alone owns the
 //!   argument parsing and the progress bars), and these re-exports so a user
 //!   of the library finds every layer in one place.
@@ -16,5 +17,6 @@
 pub use boxfish_reference::{reference, verify};
 pub use boxfish_sim::{cpg, model, simulate};
 pub use boxfish_studies::{
-    Progress, Silent, analysis, builtins, figures, metrics, output, run, scenario, sweep,
+    Progress, Silent, analysis, builtins, control, figures, metrics, optimize, output, run,
+    scenario, sweep,
 };
