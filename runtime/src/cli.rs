@@ -957,12 +957,14 @@ fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
     optimize::check(&args).map_err(CliError::Input)?;
     let r = optimize::run_optimize(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;
     let mut text = format!(
-        "optimize: {} evaluations ({} particles x {} generations), {} reused from {}, {} failed, {:.1} s\n",
+        "optimize: {} evaluations ({} particles x {} generations), {} simulated, {} reused from {}, {} proposed twice, {} failed, {:.1} s\n",
         r.evaluations,
         r.particles,
         r.generations,
+        r.evaluations - r.reused - r.repeated,
         r.reused,
         r.csv.display(),
+        r.repeated,
         r.failed,
         r.wall_s
     );

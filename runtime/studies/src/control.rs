@@ -99,8 +99,8 @@ impl ControllerSpec {
         ControllerSpec {
             target: Target::Heading(heading),
             input: model.info().m().saturating_sub(1),
-            kp: -1.0,
-            ki: -0.02,
+            kp: -3.0,
+            ki: -0.05,
             limit: 30.0,
             period: 0.1,
             start,

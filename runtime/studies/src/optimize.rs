@@ -330,6 +330,9 @@ pub struct OptimizeReport {
     pub evaluations: usize,
     /// Of those, the ones whose row was already in the file.
     pub reused: usize,
+    /// Of those, points the swarm proposed a second time in this run (not
+    /// run again, no second row).
+    pub repeated: usize,
     pub particles: usize,
     pub generations: usize,
     pub failed: usize,
@@ -346,6 +349,22 @@ pub struct OptimizeReport {
 /// name, at least 6, so that a budget of 60 on two names is six generations.
 pub fn particles(dims: usize, budget: usize) -> usize {
     (5 * dims).max(6).min(budget)
+}
+
+/// The swarm searches each name in `u` over `[-0.5, 1.5]`, folded into the
+/// box as `low + (high - low) * reflect(u)` **\[choice\]**: argmin's swarm
+/// clamps a particle that leaves its bounds to them, and particles then
+/// pile up on the box's faces and corners; folded, one that flies past a
+/// face comes back inside, and the faces are still reached exactly. Uniform
+/// in `u` is uniform in the box.
+fn reflect(u: f64) -> f64 {
+    if u < 0.0 {
+        (-u).min(1.0)
+    } else if u > 1.0 {
+        (2.0 - u).max(0.0)
+    } else {
+        u
+    }
 }
 
 /// The value text a point's value is set and recorded with (round-trip exact).
@@ -374,8 +393,10 @@ struct State {
     /// Evaluations proposed so far (the next one's number).
     next: usize,
     reused: usize,
+    /// Points proposed again in this run, not run again.
+    repeated: usize,
     failed: usize,
-    /// `(evaluation, values, cost, verdict)` in evaluation order.
+    /// `(evaluation, values, cost)`, in the order they finished.
     seen: Vec<(usize, Vec<f64>, f64)>,
     error: Option<String>,
     best: f64,
@@ -427,18 +448,30 @@ impl Problem<'_> {
         let values: Vec<f64> = p
             .iter()
             .zip(&self.args.vary)
-            .map(|(x, v)| x.clamp(v.low, v.high))
+            .map(|(u, v)| v.low + (v.high - v.low) * reflect(*u))
             .collect();
         let point: Vec<String> = values.iter().map(|v| text(*v)).collect();
-        if let Some(r) = self.done.get(&point) {
+        let known = self
+            .done
+            .get(&point)
+            .map(|r| (r.cost, r.verdict == "failed"));
+        // The same point proposed again in this run (a swarm that
+        // converged) is not run twice either.
+        let again = || {
+            let s = self.state.lock().ok()?;
+            let (_, _, c) = s.seen.iter().find(|(_, v, _)| *v == values)?;
+            Some((*c, *c >= FAILED_COST))
+        };
+        if let Some((c, failed)) = known.or_else(again) {
             if let Ok(mut s) = self.state.lock() {
-                s.reused += 1;
-                s.failed += usize::from(r.verdict == "failed");
-                s.seen.push((index, values, r.cost));
-                s.best = s.best.min(r.cost);
+                s.reused += usize::from(known.is_some());
+                s.repeated += usize::from(known.is_none());
+                s.failed += usize::from(failed);
+                s.seen.push((index, values, c));
+                s.best = s.best.min(c);
             }
             self.progress.advance(1);
-            return r.cost;
+            return c;
         }
         let start = Instant::now();
         let outcome = sweep::run_point(&self.args.base, &self.names, &point);
@@ -664,6 +697,7 @@ pub fn run_optimize(
             file,
             next: 0,
             reused: 0,
+            repeated: 0,
             failed: 0,
             seen: Vec::new(),
             error: None,
@@ -671,8 +705,8 @@ pub fn run_optimize(
         }),
         progress,
     };
-    let lower: Vec<f64> = args.vary.iter().map(|v| v.low).collect();
-    let upper: Vec<f64> = args.vary.iter().map(|v| v.high).collect();
+    let lower: Vec<f64> = vec![-0.5; args.vary.len()];
+    let upper: Vec<f64> = vec![1.5; args.vary.len()];
     let solver: ParticleSwarm<Vec<f64>, f64, _> = ParticleSwarm::new((lower, upper), n_particles)
         .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(args.seed));
     progress.start("optimize", (n_particles * generations) as u64);
@@ -728,6 +762,7 @@ pub fn run_optimize(
     Ok(OptimizeReport {
         evaluations: seen.len(),
         reused: state.reused,
+        repeated: state.repeated,
         particles: n_particles,
         generations,
         failed: state.failed,

@@ -54,7 +54,7 @@ fn finds_the_faster_frequency_and_a_rerun_reuses_every_row() {
         .mean_speed;
     assert!(best[0] > 1.4, "{best:?}");
     assert!(-cost > at_1hz, "best {} m/s vs {at_1hz} m/s at 1 Hz", -cost);
-    assert_eq!(rows(tmp.path()).len(), 12);
+    assert_eq!(rows(tmp.path()).len(), 12 - r.repeated);
 
     // The best scenario replays to the same speed.
     let path = r.best_scenario.clone().unwrap();
@@ -69,6 +69,7 @@ fn finds_the_faster_frequency_and_a_rerun_reuses_every_row() {
     let before = std::fs::read_to_string(tmp.path().join("evaluations.csv")).unwrap();
     let again = optimize::run_optimize(&a, &Silent).unwrap();
     assert_eq!(again.reused, 12);
+    assert_eq!(again.repeated, 0);
     assert_eq!(again.best, r.best);
     let after = std::fs::read_to_string(tmp.path().join("evaluations.csv")).unwrap();
     assert_eq!(before, after);
@@ -77,9 +78,9 @@ fn finds_the_faster_frequency_and_a_rerun_reuses_every_row() {
     let cut = before.trim_end().rfind('\n').unwrap() + 10;
     std::fs::write(tmp.path().join("evaluations.csv"), &before[..cut]).unwrap();
     let resumed = optimize::run_optimize(&a, &Silent).unwrap();
-    assert_eq!(resumed.reused, 11);
+    assert_eq!(resumed.reused + resumed.repeated, 11);
     assert_eq!(resumed.best, r.best);
-    assert_eq!(rows(tmp.path()).len(), 12);
+    assert_eq!(rows(tmp.path()).len(), 12 - r.repeated);
 
     // Another objective in the same folder is refused.
     let other = args(tmp.path(), &["f=0.5:2"], "min:sway", 12);
@@ -91,8 +92,9 @@ fn finds_the_faster_frequency_and_a_rerun_reuses_every_row() {
 fn constraints_and_failures_are_penalised_points() {
     let tmp = tempfile::tempdir().unwrap();
     // f below 0 is an invalid value: a failed run, never a crash.
-    let mut a = args(tmp.path(), &["f=-1:2"], "speed", 12);
-    a.constraints = vec![optimize::parse_constraint("mean_speed<=0.09").unwrap()];
+    let mut a = args(tmp.path(), &["f=-0.5:2.5"], "speed", 18);
+    a.base.set("duration", "80").unwrap();
+    a.constraints = vec![optimize::parse_constraint("mean_speed<=0.12").unwrap()];
     let r = optimize::run_optimize(&a, &Silent).unwrap();
     let rows = rows(tmp.path());
     let verdict = |r: &Vec<String>| r[4].clone();
@@ -103,14 +105,15 @@ fn constraints_and_failures_are_penalised_points() {
         let f: f64 = row[2].parse().unwrap();
         match verdict(row).as_str() {
             "failed" => assert!(f <= 0.0 && cost > PENALTY, "{row:?}"),
-            "infeasible" => assert!(row[5].parse::<f64>().unwrap() > 0.09 && cost > PENALTY),
-            "feasible" => assert!(-cost <= 0.09 && cost < PENALTY),
+            "infeasible" => assert!(row[5].parse::<f64>().unwrap() > 0.12 && cost > PENALTY),
+            "feasible" => assert!(-cost <= 0.12 && cost < PENALTY),
             "unsettled" => assert!(cost > PENALTY),
             v => panic!("verdict {v}"),
         }
     }
-    let (best, cost, _) = r.best.expect("a feasible point");
-    assert!(best[0] > 0.0 && -cost <= 0.09, "{best:?} {cost}");
+    let (best, cost, _) = r.best.unwrap_or_else(|| panic!("no feasible point: {rows:?}"));
+    assert!(best[0] > 0.0 && -cost <= 0.12, "{best:?} {cost}");
+    assert!(rows.iter().any(|r| verdict(r) == "infeasible"), "{rows:?}");
 }
 
 #[test]
