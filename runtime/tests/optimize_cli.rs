@@ -91,7 +91,10 @@ fn a_killed_optimisation_resumes_and_finishes_every_evaluation_once() {
     let n = evaluations.len();
     evaluations.dedup();
     assert_eq!(evaluations.len(), n, "an evaluation twice");
-    assert!(n >= 10 && evaluations.iter().all(|&e| e < 12), "{evaluations:?}");
+    assert!(
+        n >= 10 && evaluations.iter().all(|&e| e < 12),
+        "{evaluations:?}"
+    );
     // The best scenario replays with simulate.
     let replay = boxfish()
         .arg("simulate")

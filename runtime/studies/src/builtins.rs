@@ -17,6 +17,15 @@ pub fn scenario(m: &Model, name: &str) -> Option<Scenario> {
     }
 }
 
+/// The built-in scenarios a model has beyond every model's `forward` and
+/// `turning`.
+pub fn own_names(model: &str) -> &'static [&'static str] {
+    match model {
+        "boxfish" => &["heading"],
+        _ => &[],
+    }
+}
+
 /// Body length of the boxfish, used for speeds in body lengths per second,
 /// m **\[choice\]**: not in the paper. A box with Table I's frontal and
 /// side areas (S_xy, S_xz) that holds the robot's displaced volume

@@ -1730,90 +1730,6 @@ pub fn write_figures(out_dir: &Path, progress: &dyn Progress) -> Result<Vec<Path
     Ok(files)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn small_figure() -> Figure {
-        let series = vec![Series::line(
-            "a line",
-            vec![(0.0, 0.0), (1.0, 2.0), (2.0, 1.0)],
-            BLUE_,
-        )];
-        Figure {
-            name: "test",
-            title: "Title text".into(),
-            notes: vec!["a note".into()],
-            grid: (1, 1),
-            size: (480, 360),
-            panels: vec![
-                Panel::new("(a) panel", "t (s)", "y (m)", series)
-                    .legend(SeriesLabelPosition::UpperLeft),
-            ],
-        }
-    }
-
-    #[test]
-    fn text_renders_with_the_embedded_font() {
-        register_font();
-        let fig = small_figure();
-        let (w, h) = fig.size;
-        let mut buf = vec![255u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-            draw_figure(&root, &fig, true).unwrap();
-            root.present().unwrap();
-        }
-        // The title strip holds nothing but the title's glyphs.
-        let dark = (12..40)
-            .flat_map(|y| (0..w).map(move |x| ((y * w + x) * 3) as usize))
-            .filter(|&i| buf[i] < 128)
-            .count();
-        assert!(
-            dark > 100,
-            "only {dark} dark pixels where the title should be"
-        );
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-            draw_figure(&root, &fig, false).unwrap();
-            root.present().unwrap();
-        }
-        for text in [
-            "Title text",
-            "a note",
-            "(a) panel",
-            "t (s)",
-            "y (m)",
-            "a line",
-        ] {
-            assert!(svg.contains(text), "the SVG lacks `{text}`");
-        }
-    }
-
-    #[test]
-    fn paper_variant_with_inertia_x10_scales_the_body_only() {
-        let mut sc = Scenario::builtin("turning").unwrap();
-        let before = sc.model.clone();
-        Variant::PaperInertia10.apply(&mut sc).unwrap();
-        assert_eq!(
-            sc.model.equations.selector_by_name("fin_law"),
-            Some("paper")
-        );
-        for n in BODY_INERTIA {
-            let r = sc.model.parameter(n).unwrap() / before.parameter(n).unwrap();
-            assert!((r - 10.0).abs() < 1e-12, "{n}: x{r}");
-        }
-        assert_eq!(sc.model.parameter("I_Ty"), before.parameter("I_Ty"));
-        let all = scaled(&ALL_INERTIA, 10.0);
-        assert_eq!(all.len(), 12);
-        let (name, v) = &all[10];
-        assert_eq!(*name, "I_Ty");
-        let v: f64 = v.parse().unwrap();
-        assert!((v / before.parameter("I_Ty").unwrap() - 10.0).abs() < 1e-12);
-    }
-}
-
 // ------------------------------------------------ closed loop, optimiser
 
 /// The heading of a closed-loop run against time with its set-point
@@ -1935,4 +1851,88 @@ pub fn convergence_figure(
         panels: vec![panel],
     };
     render_at(stem, &fig)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small_figure() -> Figure {
+        let series = vec![Series::line(
+            "a line",
+            vec![(0.0, 0.0), (1.0, 2.0), (2.0, 1.0)],
+            BLUE_,
+        )];
+        Figure {
+            name: "test",
+            title: "Title text".into(),
+            notes: vec!["a note".into()],
+            grid: (1, 1),
+            size: (480, 360),
+            panels: vec![
+                Panel::new("(a) panel", "t (s)", "y (m)", series)
+                    .legend(SeriesLabelPosition::UpperLeft),
+            ],
+        }
+    }
+
+    #[test]
+    fn text_renders_with_the_embedded_font() {
+        register_font();
+        let fig = small_figure();
+        let (w, h) = fig.size;
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            draw_figure(&root, &fig, true).unwrap();
+            root.present().unwrap();
+        }
+        // The title strip holds nothing but the title's glyphs.
+        let dark = (12..40)
+            .flat_map(|y| (0..w).map(move |x| ((y * w + x) * 3) as usize))
+            .filter(|&i| buf[i] < 128)
+            .count();
+        assert!(
+            dark > 100,
+            "only {dark} dark pixels where the title should be"
+        );
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+            draw_figure(&root, &fig, false).unwrap();
+            root.present().unwrap();
+        }
+        for text in [
+            "Title text",
+            "a note",
+            "(a) panel",
+            "t (s)",
+            "y (m)",
+            "a line",
+        ] {
+            assert!(svg.contains(text), "the SVG lacks `{text}`");
+        }
+    }
+
+    #[test]
+    fn paper_variant_with_inertia_x10_scales_the_body_only() {
+        let mut sc = Scenario::builtin("turning").unwrap();
+        let before = sc.model.clone();
+        Variant::PaperInertia10.apply(&mut sc).unwrap();
+        assert_eq!(
+            sc.model.equations.selector_by_name("fin_law"),
+            Some("paper")
+        );
+        for n in BODY_INERTIA {
+            let r = sc.model.parameter(n).unwrap() / before.parameter(n).unwrap();
+            assert!((r - 10.0).abs() < 1e-12, "{n}: x{r}");
+        }
+        assert_eq!(sc.model.parameter("I_Ty"), before.parameter("I_Ty"));
+        let all = scaled(&ALL_INERTIA, 10.0);
+        assert_eq!(all.len(), 12);
+        let (name, v) = &all[10];
+        assert_eq!(*name, "I_Ty");
+        let v: f64 = v.parse().unwrap();
+        assert!((v / before.parameter("I_Ty").unwrap() - 10.0).abs() < 1e-12);
+    }
 }

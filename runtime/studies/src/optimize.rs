@@ -626,7 +626,7 @@ pub fn check(args: &OptimizeArgs) -> Result<(), String> {
     }
     let known = settable_names_of(&args.base.model);
     for (i, v) in args.vary.iter().enumerate() {
-        if !known.iter().any(|k| *k == v.name) {
+        if !known.contains(&v.name) {
             let hint = boxfish_model_spec::nearest(&v.name, known.iter().map(String::as_str))
                 .map_or_else(
                     || "; `boxfish simulate --help` lists the names".to_string(),

@@ -120,7 +120,15 @@ pub fn settable_names() -> Vec<String> {
 }
 
 /// Names of the built-in scenarios of every model.
-pub const BUILTINS: &[&str] = &["forward", "turning", "heading"];
+pub const BUILTINS: &[&str] = &["forward", "turning"];
+
+/// Names of the built-in scenarios of a model: [`BUILTINS`] and its own
+/// ([`crate::builtins::own_names`]).
+pub fn builtin_names(model: &str) -> Vec<&'static str> {
+    let mut v = BUILTINS.to_vec();
+    v.extend(crate::builtins::own_names(model));
+    v
+}
 
 impl Scenario {
     /// A built-in scenario of the default model (the boxfish).
@@ -208,7 +216,7 @@ impl Scenario {
                 location: at("base"),
                 message: format!(
                     "unknown base scenario `{base}`; built-ins are {}",
-                    BUILTINS.join(", ")
+                    builtin_names(&model).join(", ")
                 ),
             })?;
         sc.name = std::path::Path::new(path)
@@ -665,7 +673,7 @@ pub fn load(arg: Option<&str>, model: Option<&str>) -> Result<Scenario, Scenario
             location: arg.to_string(),
             message: format!(
                 "no such scenario file, and not a built-in scenario ({})",
-                BUILTINS.join(", ")
+                builtin_names(wanted).join(", ")
             ),
         });
     }

@@ -118,3 +118,17 @@ fn bad_controller_tables_are_errors_with_their_line() {
     let e = error_of("duration = 2000\n[controller]\nheading = 1\nperiod = 0.001\n");
     assert!(e.contains("control ticks"), "{e}");
 }
+
+#[test]
+fn heading_is_the_boxfish_own_built_in() {
+    for name in boxfish_studies::builtins::own_names("boxfish") {
+        assert!(Scenario::builtin(name).is_some(), "{name}");
+    }
+    assert!(
+        Scenario::builtin_of("carangiform", "heading")
+            .unwrap()
+            .is_none()
+    );
+    let e = boxfish_studies::scenario::load(Some("headin"), None).unwrap_err();
+    assert!(e.message.contains("forward, turning, heading"), "{e}");
+}

@@ -111,7 +111,9 @@ fn constraints_and_failures_are_penalised_points() {
             v => panic!("verdict {v}"),
         }
     }
-    let (best, cost, _) = r.best.unwrap_or_else(|| panic!("no feasible point: {rows:?}"));
+    let (best, cost, _) = r
+        .best
+        .unwrap_or_else(|| panic!("no feasible point: {rows:?}"));
     assert!(best[0] > 0.0 && -cost <= 0.12, "{best:?} {cost}");
     assert!(rows.iter().any(|r| verdict(r) == "infeasible"), "{rows:?}");
 }
