@@ -96,13 +96,55 @@ pub enum Command {
     Equations(EquationsArgs),
     /// Run a scenario over a grid of parameter values, one CSV row per run.
     Sweep(SweepCliArgs),
+    /// Search a box of gait or model values for the best objective (particle swarm), one CSV row per run.
+    Optimize(OptimizeCliArgs),
     /// Write the paper's figures (PNG and SVG).
     Figures(FiguresArgs),
 }
 
+#[derive(Args, Debug, Clone)]
+pub struct OptimizeCliArgs {
+    /// Built-in scenario or scenario file every evaluation starts from.
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: Option<String>,
+    /// The model to run; default: a scenario file's own, else boxfish.
+    #[arg(long, value_name = "NAME")]
+    pub model: Option<String>,
+    /// A named model preset (as for `simulate`), applied before every `--set`.
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// Override the base scenario first (as for `simulate`); repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Simulated time of each run, s (default as for `sweep`: 300 s for a built-in).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// One searched name and its bounds, e.g. `f=0.5:3`; repeatable.
+    #[arg(long, value_name = "NAME=LOW:HIGH", required = true)]
+    pub vary: Vec<String>,
+    /// `speed` (maximise mean_speed), `cost-of-transport`, `radius=R` (m), or `max:KEY`, `min:KEY`, `KEY=VALUE`.
+    #[arg(long, value_name = "GOAL", required = true)]
+    pub objective: String,
+    /// A bound on a measure, `KEY<=VALUE` or `KEY>=VALUE`; repeatable.
+    #[arg(long, value_name = "KEY<=VALUE")]
+    pub constraint: Vec<String>,
+    /// Most simulations (whole generations of the swarm).
+    #[arg(long, value_name = "N", default_value_t = 60)]
+    pub budget: usize,
+    /// Runs at a time within a generation (default and 0: one per CPU core).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Seed of the swarm (a rerun with the same seed reuses the folder's rows).
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder: evaluations.csv, best.toml, convergence.png/.svg, optimize.toml.
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: PathBuf,
+}
+
 #[derive(Args, Debug, Default, Clone)]
 pub struct SimulateArgs {
-    /// Built-in scenario (`forward`: Fig. 4, `turning`: Fig. 5) or the path of a scenario file (TOML).
+    /// Built-in scenario (`forward`: Fig. 4, `turning`: Fig. 5, `heading`: a closed-loop 90 deg heading step) or the path of a scenario file (TOML).
     #[arg(value_name = "SCENARIO")]
     pub scenario: Option<String>,
     /// The model to run (a spec of model-spec/specs); default: a scenario file's own, else boxfish.
@@ -123,7 +165,8 @@ pub struct SimulateArgs {
     /// Override one setting, gait or model parameter; repeatable, applied in order (`--help` lists the names).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    /// Write every output sample to this CSV file (and the scenario to STEM.scenario.toml beside it).
+    /// Write every output sample to this CSV file (and the scenario to STEM.scenario.toml beside it;
+    /// a closed-loop run also plots its heading to STEM.heading.png and .svg).
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
     /// Write the run's summary as JSON to this file, or to standard output with `-`.
@@ -264,6 +307,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Verify(a)) => verify_command(&a),
         Some(Command::Equations(a)) => equations_command(&a),
         Some(Command::Sweep(a)) => sweep_command(&a),
+        Some(Command::Optimize(a)) => optimize_command(&a),
         Some(Command::Figures(a)) => figures_command(&a),
     }
 }
@@ -450,6 +494,28 @@ pub fn human_summary(s: &Summary) -> String {
             m.window_s
         ));
     }
+    if let Some(c) = &s.control {
+        let settle = c.settling_time_s.map_or_else(
+            || format!("not within +-{} deg by the end", c.band_deg),
+            |t| format!("{t:.2} s to within +-{} deg", c.band_deg),
+        );
+        out.push_str(&format!(
+            "  {} control      set-point {:.2} deg from t = {} s: settling {settle} (heading averaged over each beat), overshoot {:.2} deg ({:.1} %), final error {:.2} deg, peak output {:.1} deg\n",
+            c.kind, c.setpoint_deg, c.start_s, c.overshoot_deg, c.overshoot_pct, c.final_error_deg, c.peak_output_deg
+        ));
+        if let Some(r) = &c.waypoints_reached_s {
+            let times: Vec<String> = r.iter().map(|t| format!("{t:.1} s")).collect();
+            out.push_str(&format!(
+                "  waypoints reached    {} at {}\n",
+                r.len(),
+                if times.is_empty() {
+                    "-".to_string()
+                } else {
+                    times.join(", ")
+                }
+            ));
+        }
+    }
     out.push_str(&format!(
         "  solver               {} steps ({} rejected), {} evaluations, rtol {:e}, atol {:e}\n",
         s.steps, s.rejected_steps, s.evaluations, s.rtol, s.atol
@@ -568,11 +634,20 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         Err(RunError::Internal(m)) => return Err(CliError::Failed(m)),
         Err(RunError::Input(m)) => return Err(CliError::Input(m)),
     };
-    let (rows, summary) = (out.rows, out.summary);
+    let (rows, summary) = (&out.rows, &out.summary);
     let mut wrote = Vec::new();
-    if let Some(out) = &a.out {
-        write_file(out, "CSV file", |w| output::write_csv(w, &sc.model, &rows))?;
-        wrote.push(format!("{} ({} rows)", out.display(), rows.len()));
+    if let Some(path) = &a.out {
+        write_file(path, "CSV file", |w| output::write_csv(w, &sc.model, rows))?;
+        wrote.push(format!("{} ({} rows)", path.display(), rows.len()));
+        // A closed-loop run: its heading against the set-point, beside the CSV.
+        if let Some(c) = &out.controller {
+            let stem = output::beside(path, "heading");
+            let beat = boxfish::metrics::beat_frequency(schedule.gait_at(st.duration));
+            let files =
+                boxfish::figures::heading_figure(&stem, &sc.model, &out.run.samples, c, beat)
+                    .map_err(CliError::Failed)?;
+            wrote.extend(files.iter().map(|f| f.display().to_string()));
+        }
     }
     if let Some(sp) = &scenario_path {
         write_file(sp, "scenario file", |w| {
@@ -580,7 +655,7 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         })?;
         wrote.push(sp.display().to_string());
     }
-    let human = human_summary(&summary);
+    let human = human_summary(summary);
     match &summary_target {
         Some(SummaryTarget::Stdout) => {
             print_out(&(summary.to_json() + "\n"))?;
@@ -866,6 +941,90 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         report.failed,
         report.unsettled
     ))
+}
+
+fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
+    use boxfish::optimize;
+    let base = sweep::base_scenario(
+        a.scenario.as_deref(),
+        a.model.as_deref(),
+        a.duration,
+        &with_preset(a.preset.as_deref(), &a.set),
+    )
+    .map_err(CliError::Input)?;
+    let vary = a
+        .vary
+        .iter()
+        .map(|v| optimize::parse_vary(v))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(CliError::Input)?;
+    let objective = optimize::parse_objective(&a.objective).map_err(CliError::Input)?;
+    let constraints = a
+        .constraint
+        .iter()
+        .map(|c| optimize::parse_constraint(c))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(CliError::Input)?;
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(CliError::Input(format!(
+            "--out {}: exists and is not a folder",
+            a.out.display()
+        )));
+    }
+    let args = optimize::OptimizeArgs {
+        base,
+        vary,
+        objective,
+        constraints,
+        budget: a.budget,
+        jobs: a.jobs.unwrap_or(0),
+        seed: a.seed,
+        out: a.out.clone(),
+    };
+    optimize::check(&args).map_err(CliError::Input)?;
+    let r = optimize::run_optimize(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;
+    let mut text = format!(
+        "optimize: {} evaluations ({} particles x {} generations), {} simulated, {} reused from {}, {} proposed twice, {} failed, {:.1} s\n",
+        r.evaluations,
+        r.particles,
+        r.generations,
+        r.evaluations - r.reused - r.repeated,
+        r.reused,
+        r.csv.display(),
+        r.repeated,
+        r.failed,
+        r.wall_s
+    );
+    let files: Vec<String> = r
+        .best_scenario
+        .iter()
+        .chain(&r.figures)
+        .map(|p| p.display().to_string())
+        .collect();
+    match &r.best {
+        Some((values, cost, index)) => {
+            let point: Vec<String> = args
+                .vary
+                .iter()
+                .zip(values)
+                .map(|(v, x)| format!("{} = {x:.6}", v.name))
+                .collect();
+            text.push_str(&format!(
+                "  best: evaluation {index}, {}, cost {cost:.6} ({})\n  wrote {}\n",
+                point.join(", "),
+                args.objective.describe(),
+                files.join(", ")
+            ));
+            print_out(&text)
+        }
+        None => {
+            print_out(&text)?;
+            Err(CliError::Failed(format!(
+                "no evaluation was feasible (every run failed, did not settle or broke a constraint; see {})",
+                r.csv.display()
+            )))
+        }
+    }
 }
 
 fn figures_command(a: &FiguresArgs) -> Result<(), CliError> {

@@ -3,6 +3,7 @@
 //! robot by its names; every other model gets the generic built-ins of
 //! [`crate::scenario::Scenario::builtin_of`].
 
+use crate::control::ControllerSpec;
 use crate::scenario::{Scenario, input_short_names};
 use boxfish_sim::model::Model;
 use boxfish_sim::simulate::{Initial, Settings};
@@ -13,6 +14,15 @@ pub fn scenario(m: &Model, name: &str) -> Option<Scenario> {
         "boxfish" => boxfish(m, name),
         "carangiform" => carangiform(m, name),
         _ => None,
+    }
+}
+
+/// The built-in scenarios a model has beyond every model's `forward` and
+/// `turning`.
+pub fn own_names(model: &str) -> &'static [&'static str] {
+    match model {
+        "boxfish" => &["heading"],
+        _ => &[],
     }
 }
 
@@ -64,6 +74,7 @@ fn boxfish(m: &Model, name: &str) -> Option<Scenario> {
             initial,
             model: m.clone(),
             preset: None,
+            controller: None,
         }),
         "turning" => Some(Scenario {
             name: "turning".into(),
@@ -76,11 +87,36 @@ fn boxfish(m: &Model, name: &str) -> Option<Scenario> {
             changes: Vec::new(),
             initial,
             model: m.clone(),
+            controller: None,
+            preset: None,
+        }),
+        "heading" => Some(Scenario {
+            name: "heading".into(),
+            description: format!(
+                "Heading control: the forward gait for {HEADING_START} s, then a PI law on the tail offset X_T turns to {HEADING_STEP} deg and holds it"
+            ),
+            settings: Settings {
+                duration: HEADING_DURATION,
+                ..Settings::default()
+            },
+            gait: beating(1.0),
+            changes: Vec::new(),
+            initial,
+            model: m.clone(),
+            controller: Some(ControllerSpec::heading(m, HEADING_STEP, HEADING_START)),
             preset: None,
         }),
         _ => None,
     }
 }
+
+/// The heading step of the built-in `heading` scenario: straight for
+/// [`HEADING_START`] s, then a set-point [`HEADING_STEP`] deg away, held
+/// until [`HEADING_DURATION`] s (a 90 deg turn at the offset limit of 30 deg
+/// takes about 40 s at 1 Hz).
+pub const HEADING_START: f64 = 30.0;
+pub const HEADING_STEP: f64 = 90.0;
+pub const HEADING_DURATION: f64 = 120.0;
 
 /// The multi-link fish: a travelling wave down the three tail joints
 /// (amplitude growing towards the caudal fin, each joint trailing the one
@@ -126,5 +162,6 @@ fn carangiform(m: &Model, name: &str) -> Option<Scenario> {
         initial,
         model: m.clone(),
         preset: None,
+        controller: None,
     })
 }

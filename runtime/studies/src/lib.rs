@@ -8,8 +8,10 @@
 
 pub mod analysis;
 pub mod builtins;
+pub mod control;
 pub mod figures;
 pub mod metrics;
+pub mod optimize;
 pub mod output;
 pub mod run;
 pub mod scenario;

@@ -16,6 +16,8 @@ use boxfish_sim::cpg::{Gait, Schedule};
 use boxfish_sim::model::Model;
 use boxfish_sim::simulate::{Initial, Settings};
 
+use crate::control::ControllerSpec;
+
 /// The model a scenario runs when it names none.
 pub const DEFAULT_MODEL: &str = "boxfish";
 
@@ -33,6 +35,8 @@ pub struct Scenario {
     /// The model preset applied last by name, if any (its values are in
     /// `model`; later overrides may have changed some of them).
     pub preset: Option<String>,
+    /// A controller that closes the loop during the run (`[controller]`).
+    pub controller: Option<ControllerSpec>,
 }
 
 /// A mistake in a scenario or an override.
@@ -126,6 +130,14 @@ pub fn settable_names() -> Vec<String> {
 /// Names of the built-in scenarios of every model.
 pub const BUILTINS: &[&str] = &["forward", "turning"];
 
+/// Names of the built-in scenarios of a model: [`BUILTINS`] and its own
+/// ([`crate::builtins::own_names`]).
+pub fn builtin_names(model: &str) -> Vec<&'static str> {
+    let mut v = BUILTINS.to_vec();
+    v.extend(crate::builtins::own_names(model));
+    v
+}
+
 impl Scenario {
     /// A built-in scenario of the default model (the boxfish).
     pub fn builtin(name: &str) -> Option<Scenario> {
@@ -162,6 +174,7 @@ impl Scenario {
             initial,
             model: m,
             preset: None,
+            controller: None,
         }))
     }
 
@@ -212,7 +225,7 @@ impl Scenario {
                 location: at("base"),
                 message: format!(
                     "unknown base scenario `{base}`; built-ins are {}",
-                    BUILTINS.join(", ")
+                    builtin_names(&model).join(", ")
                 ),
             })?;
         sc.name = std::path::Path::new(path)
@@ -274,6 +287,19 @@ impl Scenario {
                         })?;
                         changes.push((t, sets));
                     }
+                }
+                ("controller", toml::Value::Table(t)) => {
+                    let within = |k: &str| match key_line_in(text, "controller", k) {
+                        Some(l) => format!("{path}:{l}"),
+                        None => loc.clone(),
+                    };
+                    sc.controller = Some(ControllerSpec::from_table(&sc.model, t, &within)?);
+                }
+                ("controller", _) => {
+                    return Err(ScenarioError {
+                        location: loc,
+                        message: "`controller` must be a table ([controller])".into(),
+                    });
                 }
                 ("gait_change", _) => {
                     return Err(ScenarioError {
@@ -475,6 +501,11 @@ impl Scenario {
                 }
             }
         }
+        if let Some(c) = &self.controller
+            && let Err(m) = c.check_duration(s.duration)
+        {
+            return err(m);
+        }
         let gains = &self.model.gains;
         if gains.gamma.is_nan() || gains.gamma <= 0.0 || gains.eta.is_nan() || gains.eta <= 0.0 {
             return err("the CPG gains `gamma` and `eta` must be positive".into());
@@ -573,6 +604,9 @@ impl Scenario {
         for (i, p) in info.parameters.iter().enumerate() {
             let _ = writeln!(s, "{} = {:?}", p.name, self.model.equations.parameter(i));
         }
+        if let Some(c) = &self.controller {
+            let _ = write!(s, "\n{}", c.to_toml(&self.model));
+        }
         s
     }
 }
@@ -616,6 +650,25 @@ fn key_line(text: &str, key: &str) -> Option<usize> {
                 || l.trim() == format!("[[{key}]]")
         })
         .map(|i| i + 1)
+}
+
+/// The 1-based line of `key = ...` inside the table `[table]`, for messages.
+fn key_line_in(text: &str, table: &str, key: &str) -> Option<usize> {
+    let mut inside = false;
+    for (i, l) in text.lines().enumerate() {
+        let l = l.trim_start();
+        if l.starts_with('[') {
+            inside = l.trim_end().split('#').next().map(str::trim) == Some(&format!("[{table}]"));
+            continue;
+        }
+        if inside
+            && l.strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        {
+            return Some(i + 1);
+        }
+    }
+    key_line(text, table)
 }
 
 fn unknown(location: &str, name: &str, known: &[String], context: &str) -> ScenarioError {
@@ -670,7 +723,7 @@ pub fn load(arg: Option<&str>, model: Option<&str>) -> Result<Scenario, Scenario
             location: arg.to_string(),
             message: format!(
                 "no such scenario file, and not a built-in scenario ({})",
-                BUILTINS.join(", ")
+                builtin_names(wanted).join(", ")
             ),
         });
     }

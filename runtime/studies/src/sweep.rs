@@ -45,7 +45,6 @@ use std::time::Instant;
 
 use crate::metrics::{self, Metrics};
 use crate::scenario::{Scenario, settable_names_of};
-use boxfish_sim::simulate;
 
 /// Run length for speed sweeps, s **\[choice\]**: from the built-in 0.1 m/s
 /// start the speed approaches its final value slowly when that value is
@@ -289,7 +288,7 @@ fn one_line(s: &str) -> String {
 }
 
 /// Run one grid point from the base scenario.
-fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
+pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Outcome {
     let mut sc = base.clone();
     for (n, v) in names.iter().zip(point) {
         if let Err(e) = sc.set(n, v) {
@@ -299,8 +298,8 @@ fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
     let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let schedule = sc.schedule();
         let f = metrics::beat_frequency(schedule.gait_at(sc.settings.duration));
-        match simulate::run(&sc.model, &schedule, &sc.initial, &sc.settings, |_| {}) {
-            Ok(run) => match metrics::metrics(&run.samples, f) {
+        match crate::run::integrate(&sc, &schedule, |_| {}) {
+            Ok((run, _)) => match metrics::metrics(&run.samples, f) {
                 Ok(m) => Outcome::Ok(m),
                 Err(e) => Outcome::Failed(one_line(&e)),
             },
@@ -318,7 +317,7 @@ fn run_point(base: &Scenario, names: &[&str], point: &Point) -> Outcome {
 }
 
 /// The CSV row (with its newline) of one finished run.
-fn csv_row(point: &Point, outcome: &Outcome, wall_s: f64) -> String {
+pub(crate) fn csv_row(point: &[String], outcome: &Outcome, wall_s: f64) -> String {
     let mut cols: Vec<String> = point.iter().map(|v| csv_field(v)).collect();
     match outcome {
         Outcome::Ok(m) => {
@@ -346,6 +345,22 @@ fn csv_row(point: &Point, outcome: &Outcome, wall_s: f64) -> String {
     cols.push(format!("{wall_s:.3}"));
     cols.join(",") + "\n"
 }
+
+/// The numeric metric columns of a finished run's sweep row, by column
+/// name, as the row writes them (`None` for an empty cell): what
+/// `boxfish optimize` reads a sweep-row key from.
+pub fn row_values(m: &Metrics) -> Vec<(&'static str, Option<f64>)> {
+    let line = csv_row(&[], &Outcome::Ok(*m), 0.0);
+    METRIC_COLUMNS
+        .iter()
+        .zip(split_csv_line(line.trim_end()))
+        .filter(|(c, _)| !NON_METRIC_COLUMNS.contains(c))
+        .map(|(c, v)| (*c, v.parse::<f64>().ok()))
+        .collect()
+}
+
+/// The columns of a sweep row that are not measures of the run.
+pub const NON_METRIC_COLUMNS: [&str; 3] = ["status", "error", "wall_s"];
 
 /// Open the output for appending: create it with its header, or check the
 /// header of an existing file, drop a partial last line, and return the
