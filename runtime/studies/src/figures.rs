@@ -10,6 +10,9 @@
 //!   30 deg, in m/s and body lengths per second.
 //! - `fig7_yaw_accel`: yaw and body-frame accelerations a_x, a_y at 1 to 3 Hz
 //!   over a few seconds of steady swimming, offset like the paper's Fig. 7.
+//! - `presets`: the fluid models of docs/model.md 3d (the boxfish's
+//!   presets): speed from rest and turning paths, with the comparison and
+//!   sensitivity tables in `summary.txt` and `presets.csv`.
 //! - `paper_law`: the yaw rate of the `paper` law running away, and starts
 //!   from rest under both laws.
 //!
@@ -29,6 +32,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rayon::prelude::*;
+
+mod presets;
 
 use crate::Progress;
 use crate::analysis;
@@ -1686,7 +1691,8 @@ fn sensitivity(progress: &dyn Progress, summary: &mut String, csv: &mut String) 
 ///
 /// Also writes `summary.txt` (the numbers quoted in
 /// `docs/paper-comparison.md`, with the turning-radius sensitivity table),
-/// `fig6_speed.csv` (the data of Fig. 6) and `sensitivity.csv`.
+/// `fig6_speed.csv` (the data of Fig. 6), `sensitivity.csv` and
+/// `presets.csv` (the fluid models of docs/model.md 3d side by side).
 /// The runs are spread over rayon's current thread pool.
 pub fn write_figures(out_dir: &Path, progress: &dyn Progress) -> Result<Vec<PathBuf>, String> {
     register_font();
@@ -1697,7 +1703,7 @@ pub fn write_figures(out_dir: &Path, progress: &dyn Progress) -> Result<Vec<Path
     );
     let mut files = Vec::new();
     let points = fig6_points(progress);
-    let step = progress_bar(progress, 6, "figures");
+    let step = progress_bar(progress, 7, "figures");
     let mut csv = String::new();
     let mut figs = Vec::new();
     figs.push(fig4(&mut summary)?);
@@ -1712,6 +1718,9 @@ pub fn write_figures(out_dir: &Path, progress: &dyn Progress) -> Result<Vec<Path
     step.inc(1);
     figs.push(carangiform_figure(&mut summary)?);
     step.inc(1);
+    let mut presets_csv = String::new();
+    figs.push(presets::presets_study(&mut summary, &mut presets_csv)?);
+    step.inc(1);
     for fig in &figs {
         files.extend(render(out_dir, fig)?);
     }
@@ -1722,6 +1731,7 @@ pub fn write_figures(out_dir: &Path, progress: &dyn Progress) -> Result<Vec<Path
         ("summary.txt", &summary),
         ("fig6_speed.csv", &csv),
         ("sensitivity.csv", &sens),
+        ("presets.csv", &presets_csv),
     ] {
         let p = out_dir.join(name);
         std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
