@@ -341,6 +341,63 @@ fn scenario_file_written_beside_the_csv_reproduces_the_run() {
 }
 
 #[test]
+fn a_preset_run_is_recorded_and_reproduced_and_set_after_it_wins() {
+    // The reactive preset from rest, with one of its values overridden.
+    let d = tmp();
+    let first = boxfish(
+        &[
+            "simulate",
+            "forward",
+            "--preset",
+            "reactive",
+            "--set",
+            "Xd0=0",
+            "--set",
+            "Ca_T=0.8",
+            "--duration",
+            "2",
+            "--out",
+            "a.csv",
+        ],
+        d.path(),
+    );
+    assert_eq!(status(&first), 0, "{}", stderr(&first));
+    let toml = std::fs::read_to_string(d.path().join("a.scenario.toml")).unwrap();
+    for line in [
+        "preset = \"reactive\"",
+        "force_law = \"none\"",
+        "wake_law = \"lighthill\"",
+        "added_mass = 1.0",
+        "Ca_T = 0.8",
+    ] {
+        assert!(toml.contains(line), "`{line}` missing:\n{toml}");
+    }
+    let again = boxfish(&["simulate", "a.scenario.toml", "--out", "b.csv"], d.path());
+    assert_eq!(status(&again), 0, "{}", stderr(&again));
+    let a = std::fs::read(d.path().join("a.csv")).unwrap();
+    let b = std::fs::read(d.path().join("b.csv")).unwrap();
+    assert!(
+        a == b,
+        "the written scenario does not reproduce the preset run"
+    );
+    // From rest, the wake force moves the robot forward (the default model
+    // would barely move in 2 s).
+    let (h, rows) = read_csv(&d.path().join("a.csv"));
+    let x = rows.last().unwrap()[column(&h, "X")];
+    assert!(x > 0.005, "X = {x}");
+}
+
+#[test]
+fn an_unknown_preset_suggests_the_nearest() {
+    let d = tmp();
+    let err = assert_input_error(&boxfish(&["simulate", "--preset", "reactiv"], d.path()));
+    assert!(
+        err.contains("--preset reactiv") && err.contains("did you mean `reactive`"),
+        "{err}"
+    );
+}
+
+#[test]
 fn summary_to_stdout_is_json_and_the_human_summary_goes_to_stderr() {
     let d = tmp();
     let o = boxfish(&["simulate", "--duration", "1", "--summary", "-"], d.path());

@@ -38,7 +38,12 @@ pub fn apply_sets(sc: &mut Scenario, sets: &[String]) -> Result<(), ScenarioErro
             });
         };
         sc.set(name.trim(), value.trim()).map_err(|mut e| {
-            e.location = format!("--set {item}");
+            // `--preset NAME` arrives as the first item `preset=NAME`.
+            e.location = if name.trim() == crate::scenario::PRESET {
+                format!("--preset {}", value.trim())
+            } else {
+                format!("--set {item}")
+            };
             e
         })?;
     }
