@@ -208,6 +208,45 @@ pub fn render(model: &Model<'_>) -> String {
             );
         }
     }
+    if !spec.fluid_energies.is_empty() {
+        let scale = spec
+            .fluid_energy_scale
+            .as_deref()
+            .map_or(String::new(), |p| format!(" times `{p}`"));
+        let _ = writeln!(
+            s,
+            "## Fluid kinetic energy\n\nEach term below is added to the Lagrangian{scale} and differentiated with it. \
+             $v$ is the velocity of the frame's origin and $w$ its angular velocity, both in the frame's own axes.\n"
+        );
+        for (law, src) in model.energy_laws.iter().zip(&spec.energy_laws) {
+            let _ = writeln!(s, "### `{}`\n\n{}\n", law.name, src.doc);
+            for d in &law.definitions {
+                let _ = writeln!(
+                    s,
+                    "$${} = {}$$\n",
+                    name_latex(&d.name),
+                    latex(&d.expression, model)
+                );
+            }
+        }
+        let _ = writeln!(s, "| term | frame | law | arguments |\n|---|---|---|---|");
+        for e in &spec.fluid_energies {
+            let args: Vec<String> = e
+                .arguments
+                .iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect();
+            let _ = writeln!(
+                s,
+                "| {} | {} | `{}` | {} |",
+                e.name,
+                spec.frames[e.frame].name,
+                spec.energy_laws[e.law].name,
+                args.join(", ")
+            );
+        }
+        let _ = writeln!(s);
+    }
     let _ = writeln!(
         s,
         "## Applied forces\n\n| force | frame | point | law | arguments |\n|---|---|---|---|---|"

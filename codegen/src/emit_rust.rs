@@ -25,6 +25,8 @@ pub struct Model<'a> {
     pub kin: &'a Kinematics,
     pub eqs: &'a Equations,
     pub laws: &'a [ParsedLaw],
+    /// The fluid-energy laws, in the spec's order (docs/model.md 3d).
+    pub energy_laws: &'a [ParsedLaw],
 }
 
 /// Operation counts of each emitted function.

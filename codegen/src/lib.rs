@@ -108,6 +108,7 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
         kin: &kin,
         eqs: &eqs,
         laws: &laws,
+        energy_laws: &energy_laws,
     };
     let (tokens, stats) = model.emit().map_err(CodegenError::Internal)?;
     let math = emit_math::render(&model);
