@@ -26,6 +26,8 @@ pub fn rate_name(name: &str, order: usize) -> String {
 pub struct Symbols {
     pub q: Vec<Symbol>,
     pub qd: Vec<Symbol>,
+    /// The coordinates' accelerations (only the joint torques read them).
+    pub qdd: Vec<Symbol>,
     pub u: Vec<Symbol>,
     pub ud: Vec<Symbol>,
     pub udd: Vec<Symbol>,
@@ -45,6 +47,7 @@ impl Symbols {
         Symbols {
             q: mk(coords.clone()),
             qd: mk(coords.iter().map(|n| rate_name(n, 1)).collect()),
+            qdd: mk(coords.iter().map(|n| rate_name(n, 2)).collect()),
             u: mk(inputs.clone()),
             ud: mk(inputs.iter().map(|n| rate_name(n, 1)).collect()),
             udd: mk(inputs.iter().map(|n| rate_name(n, 2)).collect()),
@@ -197,6 +200,8 @@ pub struct PointKinematics {
     pub velocity: Vec3,
     /// d position / d q_k, one vector per coordinate.
     pub jacobian: Vec<Vec3>,
+    /// d position / d u_j, one vector per input.
+    pub input_jacobian: Vec<Vec3>,
 }
 
 pub struct Kinematics {
@@ -257,10 +262,16 @@ impl Kinematics {
             .iter()
             .map(|x| std::array::from_fn(|i| position[i].derivative(*x)))
             .collect();
+        let input_jacobian = sym
+            .u
+            .iter()
+            .map(|x| std::array::from_fn(|i| position[i].derivative(*x)))
+            .collect();
         PointKinematics {
             position,
             velocity,
             jacobian,
+            input_jacobian,
         }
     }
 }
@@ -274,6 +285,11 @@ pub struct Equations {
     pub mass_matrix: Vec<Vec<Atom>>,
     /// dL/dq_k - sum_l d2L/dqd_k dq_l qd_l - sum_j (d2L/dqd_k du_j ud_j + d2L/dqd_k dud_j udd_j).
     pub forcing: Vec<Atom>,
+    /// The Euler-Lagrange expression of each input: the joint torque less the
+    /// applied forces' load, `tau_j + Q_uj = d/dt(dL/dud_j) - dL/du_j` with
+    /// the time derivative expanded by the chain rule,
+    /// `sum_k (d2L/dud_j dqd_k qdd_k + d2L/dud_j dq_k qd_k) + sum_i (d2L/dud_j du_i ud_i + d2L/dud_j dud_i udd_i) - dL/du_j`.
+    pub torques: Vec<Atom>,
 }
 
 /// One fluid-energy term (docs/model.md 3d) as a function of (q, qd, u, ud):
@@ -322,13 +338,18 @@ pub fn lagrangian(spec: &Spec, sym: &Symbols, kin: &Kinematics, potential: Atom)
     l
 }
 
-/// The Euler-Lagrange terms of one Lagrangian: momenta, mass matrix and
-/// forcing, each passed through `normal` (a normal form, or nothing).
-fn euler_lagrange(
-    sym: &Symbols,
-    lagrangian: &Atom,
-    normal: impl Fn(&Atom) -> Atom,
-) -> (Vec<Atom>, Vec<Vec<Atom>>, Vec<Atom>) {
+/// The Euler-Lagrange terms of one Lagrangian.
+struct Terms {
+    momenta: Vec<Atom>,
+    mass_matrix: Vec<Vec<Atom>>,
+    forcing: Vec<Atom>,
+    torques: Vec<Atom>,
+}
+
+/// The Euler-Lagrange terms of one Lagrangian: momenta, mass matrix,
+/// forcing and the inputs' torque terms, each passed through `normal` (a
+/// normal form, or nothing).
+fn euler_lagrange(sym: &Symbols, lagrangian: &Atom, normal: impl Fn(&Atom) -> Atom) -> Terms {
     let momenta: Vec<Atom> = sym
         .qd
         .iter()
@@ -349,7 +370,28 @@ fn euler_lagrange(
         }
         forcing.push(normal(&f));
     }
-    (momenta, mass_matrix, forcing)
+    // d/dt(dL/dud_j) by the chain rule, less dL/du_j.
+    let mut torques = Vec::with_capacity(sym.u.len());
+    for (j, ud) in sym.ud.iter().enumerate() {
+        let p = lagrangian.derivative(*ud);
+        let mut t = -lagrangian.derivative(sym.u[j]);
+        for ((x, xd), xdd) in sym
+            .q
+            .iter()
+            .zip(&sym.qd)
+            .zip(&sym.qdd)
+            .chain(sym.u.iter().zip(&sym.ud).zip(&sym.udd))
+        {
+            t = t + p.derivative(*xd) * Atom::var(*xdd) + p.derivative(*x) * Atom::var(*xd);
+        }
+        torques.push(normal(&t));
+    }
+    Terms {
+        momenta,
+        mass_matrix,
+        forcing,
+        torques,
+    }
 }
 
 impl Equations {
@@ -361,26 +403,30 @@ impl Equations {
     /// derivatives share their rotations and velocities through the
     /// optimizer's subexpression elimination.
     pub fn derive(sym: &Symbols, bodies: Atom, fluid: Atom) -> Equations {
-        let (mut momenta, mut mass_matrix, mut forcing) = euler_lagrange(sym, &bodies, trig_reduce);
+        let mut t = euler_lagrange(sym, &bodies, trig_reduce);
         if !fluid.is_zero() {
-            let (p, m, f) = euler_lagrange(sym, &fluid, Atom::clone);
-            for (a, b) in momenta.iter_mut().zip(p) {
+            let f = euler_lagrange(sym, &fluid, Atom::clone);
+            for (a, b) in t.momenta.iter_mut().zip(f.momenta) {
                 *a += b;
             }
-            for (row, extra) in mass_matrix.iter_mut().zip(m) {
+            for (row, extra) in t.mass_matrix.iter_mut().zip(f.mass_matrix) {
                 for (a, b) in row.iter_mut().zip(extra) {
                     *a += b;
                 }
             }
-            for (a, b) in forcing.iter_mut().zip(f) {
+            for (a, b) in t.forcing.iter_mut().zip(f.forcing) {
+                *a += b;
+            }
+            for (a, b) in t.torques.iter_mut().zip(f.torques) {
                 *a += b;
             }
         }
         Equations {
             lagrangian: bodies + fluid,
-            momenta,
-            mass_matrix,
-            forcing,
+            momenta: t.momenta,
+            mass_matrix: t.mass_matrix,
+            forcing: t.forcing,
+            torques: t.torques,
         }
     }
 }

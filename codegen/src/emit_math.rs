@@ -186,6 +186,21 @@ pub fn render(model: &Model<'_>) -> String {
             latex(f, model)
         );
     }
+    let _ = writeln!(
+        s,
+        "## Joint torques\n\nThe torque of input $j$ is $\\tau_j = e_j - Q_{{u_j}}$, with \
+         $e_j = \\frac{{d}}{{dt}}\\frac{{\\partial L}}{{\\partial \\dot u_j}} - \\frac{{\\partial L}}{{\\partial u_j}}$ \
+         (the time derivative by the chain rule, $\\ddot q$ from the equations of motion) and \
+         $Q_{{u_j}} = \\sum_i F_i \\cdot \\partial r_i/\\partial u_j$.\n"
+    );
+    for (j, e) in eqs.torques.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "$$e_{{{}}} = {}$$\n",
+            name_latex(&spec.inputs[j].name),
+            latex(e, model)
+        );
+    }
     let _ = writeln!(s, "## Force laws\n");
     let _ = writeln!(
         s,

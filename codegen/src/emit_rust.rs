@@ -1,7 +1,8 @@
 //! Emission: the derived equations as a formatted Rust module.
 //!
 //! Each symbolic result has its emitter here: `mass_matrix`, `forcing`,
-//! `momenta`, `lagrangian`, `generalized_forces` and `observe`. Parameters
+//! `momenta`, `lagrangian`, `generalized_forces`, `joint_torques` and
+//! `observe`. Parameters
 //! are fields of a generated `Parameters` struct, never folded constants, so
 //! a sweep over any of them needs no rebuild.
 
@@ -86,6 +87,7 @@ impl Model<'_> {
         let groups = [
             &self.sym.q,
             &self.sym.qd,
+            &self.sym.qdd,
             &self.sym.u,
             &self.sym.ud,
             &self.sym.udd,
@@ -202,6 +204,27 @@ impl Model<'_> {
         stats.push("observe", ops, default_ops);
         let (eom_body, ops, default_ops) = self.forces_fn(&leaves, &variants, Purpose::Fused)?;
         stats.push("equations_of_motion", ops, default_ops);
+        let (tau_body, ops, default_ops) =
+            self.forces_fn(&leaves, &variants, Purpose::JointTorques)?;
+        stats.push("joint_torques", ops, default_ops);
+        let unpack_torques = self.unpack(&[
+            ("q", &self.sym.q),
+            ("qd", &self.sym.qd),
+            ("qdd", &self.sym.qdd),
+            ("u", &self.sym.u),
+            ("ud", &self.sym.ud),
+            ("udd", &self.sym.udd),
+        ]);
+        let qdd_names: Vec<String> = self
+            .spec
+            .coordinates
+            .iter()
+            .map(|c| rate_name(&c.name, 2))
+            .collect();
+        let qdd_doc = doc(&format!(
+            "- `qdd = [{}]`: the accelerations the equations of motion give at this point",
+            qdd_names.join(", ")
+        ));
         let observed_struct = self.emit_observed_struct();
         let interface = self.emit_interface();
 
@@ -272,6 +295,20 @@ impl Model<'_> {
                 #eom_body
             }
 
+            /// The torque (force, for a sliding input) each input's motor supplies
+            /// to follow the prescribed motion, in input order: the input's
+            /// Euler-Lagrange equation
+            /// `tau_j = d/dt(dL/dud_j) - dL/du_j - Q_uj`, with the time derivative
+            /// expanded by the chain rule and `Q_uj = sum_i F_i . d r_i / d u_j` the
+            /// applied forces' load on the input.
+            #order
+            #qdd_doc
+            /// - `laws`: the force law chosen for each selector
+            pub fn joint_torques(q: &[f64; #nl], qd: &[f64; #nl], qdd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> [f64; #ml] {
+                #unpack_torques
+                #tau_body
+            }
+
             /// Everything a user may plot besides the state: each applied force, its
             /// point's position and velocity, each law's observed quantities, each
             /// frame's origin velocity and angular velocity, and Q.
@@ -319,11 +356,13 @@ impl Model<'_> {
         &self,
         leaves: &HashMap<Symbol, TokenStream>,
         udd: bool,
+        qdd: bool,
     ) -> Vec<(Symbol, TokenStream)> {
         let sym = self.sym;
         let empty = Vec::new();
         let udd = if udd { &sym.udd } else { &empty };
-        [&sym.q, &sym.qd, &sym.u, &sym.ud, udd, &sym.params]
+        let qdd = if qdd { &sym.qdd } else { &empty };
+        [&sym.q, &sym.qd, qdd, &sym.u, &sym.ud, udd, &sym.params]
             .into_iter()
             .flatten()
             .map(|s| (*s, leaves[s].clone()))
@@ -339,7 +378,7 @@ impl Model<'_> {
         leaves: &HashMap<Symbol, TokenStream>,
         exprs: &[Atom],
     ) -> Result<((Vec<TokenStream>, Vec<Term>), OpCount), String> {
-        let o = optimize(exprs, &self.inputs(leaves, true))?;
+        let o = optimize(exprs, &self.inputs(leaves, true, false))?;
         Ok(((o.statements, o.outputs), o.ops))
     }
 
@@ -619,6 +658,12 @@ impl Model<'_> {
                 .collect()
         };
         let (ud_names, udd_names) = (input_rate(1), input_rate(2));
+        let body_masses: Vec<Literal> = spec.bodies.iter().map(|b| lit_str(&b.mass)).collect();
+        let torque_names: Vec<Literal> = spec
+            .inputs
+            .iter()
+            .map(|c| lit_str(&torque_name(&c.name)))
+            .collect();
         let params = spec.parameters.iter().map(|p| {
             let (pn, pu, pd) = (lit_str(&p.name), lit_str(p.si_unit), lit_str(&p.doc));
             let v = Literal::f64_unsuffixed(p.value.abs());
@@ -748,6 +793,8 @@ impl Model<'_> {
                 input_units: &[#(#u_units),*],
                 input_rates: &[#(#ud_names),*],
                 input_accelerations: &[#(#udd_names),*],
+                torques: &[#(#torque_names),*],
+                body_masses: &[#(#body_masses),*],
                 parameters: &[#(#params),*],
                 selectors: &[#(#selectors),*],
                 presets: &[#(#presets),*],
@@ -832,6 +879,12 @@ impl Model<'_> {
                     let (q, qd, u, ud, _) = arrays(x);
                     let o = observe(q, qd, u, ud, &self.params, &self.laws);
                     #(#flatten)*
+                }
+
+                fn joint_torques(&self, x: &boxfish_model::Point, qdd: &[f64], out: &mut [f64]) {
+                    let (q, qd, u, ud, udd) = arrays(x);
+                    let qdd = qdd.try_into().expect("qdd of the wrong size for this model");
+                    out.copy_from_slice(&joint_torques(q, qd, qdd, u, ud, udd, &self.params, &self.laws));
                 }
 
                 fn lagrangian(&self, x: &boxfish_model::Point) -> f64 {
@@ -1116,12 +1169,14 @@ impl Model<'_> {
         let n = self.n();
         let observe = purpose == Purpose::Observe;
         let fused = purpose == Purpose::Fused;
+        let torques = purpose == Purpose::JointTorques;
         let mut block = Collector::default();
         let mut ops = OpCount::default();
         // The laws' share of `ops`: the costliest option of each selector
         // (as counted), and the default options.
         let (mut worst_extra, mut default_extra) = (OpCount::default(), OpCount::default());
 
+        // The forcing (fused), or the inputs' Euler-Lagrange terms (torques).
         let (upper, forcing) = if fused {
             let upper = self
                 .mass_upper()
@@ -1135,18 +1190,32 @@ impl Model<'_> {
                 .map(|a| block.emit(a))
                 .collect::<Result<Vec<_>, _>>()?;
             (upper, forcing)
+        } else if torques {
+            let t = self
+                .eqs
+                .torques
+                .iter()
+                .map(|a| block.emit(a))
+                .collect::<Result<Vec<_>, _>>()?;
+            (Vec::new(), t)
         } else {
             (Vec::new(), Vec::new())
         };
 
         let mut stmts: Vec<TokenStream> = Vec::new();
         let mut q_pairs: Vec<Vec<(Term, Term)>> = vec![Vec::new(); n];
+        // tau_j = (the input's Euler-Lagrange terms) - sum F . d r / d u_j
+        let mut tau_pairs: Vec<Vec<(Term, Term)>> = vec![Vec::new(); self.m()];
         let mut observed_inits = Vec::new();
         for f in &spec.forces {
             let name = &f.name;
             let frame = &spec.frames[f.frame];
             let fk = &self.kin.frames[f.frame];
             let pk = self.kin.point(sym, f.frame, &vector(&f.point));
+            if torques && pk.input_jacobian.iter().flatten().all(|a| a.is_zero()) {
+                // A force whose point no input moves loads no input.
+                continue;
+            }
             let laws: Vec<&ParsedLaw> = f.laws.iter().map(|&li| &self.laws[li]).collect();
             for law in &laws {
                 if law.uses_joint && frame.rotations.len() != 1 {
@@ -1354,15 +1423,27 @@ impl Model<'_> {
                 &mut rot_named,
             );
             force_stmts.push(quote! { let #f_id = #earth_f; });
-            // Q_k += F . d r / d q_k
-            for (k, jac) in pk.jacobian.iter().enumerate() {
+            // Q_k += F . d r / d q_k; for the torques, tau_j -= F . d r / d u_j.
+            let (jacobian, pairs) = if torques {
+                (&pk.input_jacobian, &mut tau_pairs)
+            } else {
+                (&pk.jacobian, &mut q_pairs)
+            };
+            for (k, jac) in jacobian.iter().enumerate() {
                 for (i, a) in jac.iter().enumerate() {
-                    let t = block.emit(a)?;
+                    if a.is_zero() {
+                        continue;
+                    }
+                    let t = if torques {
+                        block.emit(&-a)?
+                    } else {
+                        block.emit(a)?
+                    };
                     if t.is_zero() {
                         continue;
                     }
                     let il = Literal::usize_unsuffixed(i);
-                    q_pairs[k].push((Term::code(quote! { #f_id[#il] }), t));
+                    pairs[k].push((Term::code(quote! { #f_id[#il] }), t));
                 }
             }
             if rot_named {
@@ -1424,7 +1505,7 @@ impl Model<'_> {
             }
         }
 
-        let rhs: Vec<TokenStream> = (0..n)
+        let rhs: Vec<TokenStream> = (0..if torques { 0 } else { n })
             .map(|k| {
                 let mut pairs = Vec::new();
                 if fused {
@@ -1434,8 +1515,20 @@ impl Model<'_> {
                 dot(&pairs, &mut ops).tokens()
             })
             .collect();
+        let tau: Vec<TokenStream> = if torques {
+            (0..self.m())
+                .map(|j| {
+                    let mut pairs = vec![(Term::Num(1.0), forcing[j].clone())];
+                    pairs.extend(tau_pairs[j].iter().cloned());
+                    dot(&pairs, &mut ops).tokens()
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let tail = match purpose {
             Purpose::GeneralizedForces => quote! { [#(#rhs),*] },
+            Purpose::JointTorques => quote! { [#(#tau),*] },
             Purpose::Observe => quote! {
                 let Q = [#(#rhs),*];
                 Observed { Q, #(#observed_inits)* }
@@ -1449,7 +1542,7 @@ impl Model<'_> {
                 }
             }
         };
-        let finished = block.finish(&self.inputs(leaves, fused))?;
+        let finished = block.finish(&self.inputs(leaves, fused || torques, torques))?;
         ops.add(finished.optimized.ops);
         let default_ops = OpCount {
             additions: ops.additions + default_extra.additions - worst_extra.additions,
@@ -1482,6 +1575,9 @@ enum Purpose {
     Observe,
     /// M, and forcing + Q, in one pass.
     Fused,
+    /// The joint torques, from the inputs' Euler-Lagrange terms and the
+    /// applied forces' load on the inputs.
+    JointTorques,
 }
 
 /// The built-in vectors a force law may read, by prefix (`v_x`, ...).
@@ -1521,6 +1617,15 @@ fn variant_key(law: &ParsedLaw, f: &boxfish_model_spec::Force) -> Vec<Option<Str
             text.parse::<f64>().ok().map(|x| format!("{x}"))
         })
         .collect()
+}
+
+/// The name of an input's torque: `theta_L -> tau_L` (the suffix after the
+/// first `_`, as the rates keep it), `s -> tau_s`.
+pub fn torque_name(input: &str) -> String {
+    match input.split_once('_') {
+        Some((_, tail)) => format!("tau_{tail}"),
+        None => format!("tau_{input}"),
+    }
 }
 
 fn snake(name: &str) -> String {

@@ -84,6 +84,9 @@ pub struct ModelInfo {
     pub input_rates: &'static [&'static str],
     /// The inputs' accelerations (`thetadd_T`), in the order of every `udd`.
     pub input_accelerations: &'static [&'static str],
+    /// The torque (force, for a sliding input) each input's motor supplies,
+    /// `tau_<input suffix>` (`tau_T`), in the order of [`Model::joint_torques`].
+    pub torques: &'static [&'static str],
     /// Parameters, in declaration order.
     pub parameters: &'static [ParameterInfo],
     /// Run-time force-law selectors.
@@ -96,6 +99,8 @@ pub struct ModelInfo {
     pub frames: &'static [&'static str],
     /// Rigid bodies.
     pub bodies: &'static [&'static str],
+    /// The parameter that is each body's mass, in the order of `bodies`.
+    pub body_masses: &'static [&'static str],
     /// How the root frame moves: along earth X, Y, Z its origin is the
     /// coordinate with this index (when the spec's offset is exactly that
     /// coordinate), else fixed.
@@ -223,6 +228,12 @@ pub trait Model: Send + Sync + std::fmt::Debug {
     /// `info().observed` (vectors as x, y, z).
     fn observe(&self, x: &Point, out: &mut [f64]);
 
+    /// The torque each input's motor supplies to follow the prescribed
+    /// motion (`m`, input order, named by `info().torques`):
+    /// `tau_j = d/dt(dL/dud_j) - dL/du_j - Q_uj`, where `qdd` (`n`) are the
+    /// accelerations the equations of motion give at `x` and `Q_uj` is the
+    /// applied forces' load on input j.
+    fn joint_torques(&self, x: &Point, qdd: &[f64], out: &mut [f64]);
     /// The Lagrangian L = T - V.
     fn lagrangian(&self, x: &Point) -> f64;
 

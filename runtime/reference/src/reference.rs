@@ -207,6 +207,8 @@ pub struct AppliedForce {
 pub struct AppliedForces {
     /// `Q_k = sum_forces F . d r / d q_k`.
     pub q_forces: DVector<f64>,
+    /// The load on the inputs, `Q_uj = sum_forces F . d r / d u_j`.
+    pub input_forces: DVector<f64>,
     /// In the spec's order.
     pub forces: Vec<AppliedForce>,
 }
@@ -1013,6 +1015,47 @@ impl Reference {
         (mass, forcing)
     }
 
+    /// The torque each input's motor supplies,
+    /// `tau_j = d/dt(dL/dud_j) - dL/du_j - Q_uj`, from the same Hessian of
+    /// `L` over `z = [q, qd, u, ud]` as [`Self::dynamics`]:
+    /// `d/dt(dL/dud) = (d2L/dud dqd) qdd + (d2L/dud dq) qd + (d2L/dud du) ud + (d2L/dud dud) udd`.
+    /// `input_forces` is `Q_u` ([`AppliedForces::input_forces`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn joint_torques(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        u: &[f64],
+        ud: &[f64],
+        udd: &[f64],
+        input_forces: &DVector<f64>,
+    ) -> DVector<f64> {
+        self.check_sizes(q, Some(qd), u, Some(ud));
+        let (n, m) = (self.n(), self.m());
+        assert_eq!(
+            qdd.len(),
+            n,
+            "qdd has {} entries, the spec has {n} coordinates",
+            qdd.len()
+        );
+        assert_eq!(
+            udd.len(),
+            m,
+            "udd has {} entries, the spec has {m} inputs",
+            udd.len()
+        );
+        let (_, g, h) = self.lagrangian_hessian(q, qd, u, ud);
+        let (iq, iqd, iu, iud) = (0, n, 2 * n, 2 * n + m);
+        let v = |x: &[f64]| DVector::from_column_slice(x);
+        h.view((iud, iqd), (m, n)) * v(qdd)
+            + h.view((iud, iq), (m, n)) * v(qd)
+            + h.view((iud, iu), (m, m)) * v(ud)
+            + h.view((iud, iud), (m, m)) * v(udd)
+            - g.rows(iu, m)
+            - input_forces
+    }
+
     /// Frame poses at `(q, u)`; the rates are zero, so only positions and
     /// rotations are meaningful.
     fn poses(&self, q: &[f64], u: &[f64]) -> Vec<FrameState<f64>> {
@@ -1302,6 +1345,7 @@ impl Reference {
         let states = self.frame_states(&x);
         let n = self.n();
         let mut q_forces = DVector::zeros(n);
+        let mut input_forces = DVector::zeros(self.m());
         let mut forces = Vec::new();
         for (k, f) in self.forces.iter().enumerate() {
             let option = f.selector.map_or(0, |s| options[s]);
@@ -1317,6 +1361,7 @@ impl Reference {
             let fs = &states[f.frame];
             let earth = mat_vec(&fs.rot, &local);
             q_forces += jac.columns(0, n).transpose() * Vector3::from(earth);
+            input_forces += jac.columns(n, self.m()).transpose() * Vector3::from(earth);
             let law = &self.laws[f.laws[option]];
             forces.push(AppliedForce {
                 name: f.name.clone(),
@@ -1334,7 +1379,11 @@ impl Reference {
                 builtins,
             });
         }
-        AppliedForces { q_forces, forces }
+        AppliedForces {
+            q_forces,
+            input_forces,
+            forces,
+        }
     }
 
     // ------------------------------------------------------- boxfish forces

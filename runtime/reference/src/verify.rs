@@ -5,7 +5,8 @@
 //! For each model, through the [`boxfish_model::Model`] trait only, it
 //! compares with the reference evaluated from the model's spec: the
 //! Lagrangian and the momenta, the mass matrix `M`, the right-hand side
-//! `forcing + Q` and the generalized forces `Q` under every option of every
+//! `forcing + Q`, the generalized forces `Q` and the joint torques `tau`
+//! (at the reference's own accelerations) under every option of every
 //! selector, and per applied force its earth-frame force and the scalars its
 //! law observes (the reference evaluates the spec's force laws itself), the
 //! points the forces act at, the frames' motions and the bodies' centres of
@@ -567,6 +568,10 @@ pub fn verify_against(
             &c.name("Q"),
             coords.iter().map(|c| format!("Q_{c}")).collect(),
         ));
+        terms.add(new(
+            &c.name("tau (joint torques)"),
+            info.torques.iter().map(|t| t.to_string()).collect(),
+        ));
     }
     let mut observed_names: Vec<String> = vec!["Q".into()];
     for f in &spec.forces {
@@ -747,6 +752,17 @@ pub fn verify_against(
             let rhs_ref = f_ref + &forces.q_forces;
             terms.push(&c.name("rhs = forcing + Q"), &rhs, rhs_ref.as_slice())?;
             terms.push(&c.name("Q"), observed("Q"), forces.q_forces.as_slice())?;
+            // The torques at the reference's own accelerations.
+            let qdd = m_ref
+                .clone()
+                .lu()
+                .solve(&rhs_ref)
+                .ok_or_else(|| format!("{name}: the reference's mass matrix is singular"))?;
+            let tau_ref =
+                r.joint_torques(&q, &qd, qdd.as_slice(), &u, &ud, &udd, &forces.input_forces);
+            let mut tau = vec![0.0; m];
+            generated.joint_torques(&point, qdd.as_slice(), &mut tau);
+            terms.push(&c.name("tau (joint torques)"), &tau, tau_ref.as_slice())?;
             for f in &forces.forces {
                 let fname = &f.name;
                 terms.push(
