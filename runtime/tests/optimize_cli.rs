@@ -130,16 +130,11 @@ fn bad_optimize_input_exits_2_before_running() {
         "--vary",
         "f=0.5:3",
         "--objective",
-        "cost-of-transport",
+        "min:cost_of_transprt",
         "--out",
         o,
     ]);
-    if !e.contains("did you mean") {
-        assert!(
-            e.contains("`cost_of_transport`") && e.contains("mean_speed"),
-            "{e}"
-        );
-    }
+    assert!(e.contains("did you mean `cost_of_transport`"), "{e}");
     let e = input_error(&[
         "optimize",
         "--vary",

@@ -371,7 +371,7 @@ fn sweep_row<'py>(
         Outcome::Failed(e) => (None, Some(e.as_str())),
     };
     let get = |f: &dyn Fn(&boxfish::metrics::Metrics) -> Option<f64>| m.and_then(f);
-    let values: [(&str, Option<f64>); 9] = [
+    let values: [(&str, Option<f64>); 12] = [
         ("mean_speed_m_s", get(&|m| Some(m.mean_speed))),
         ("mean_speed_bl_s", get(&|m| m.mean_speed_bl)),
         ("yaw_p2p_deg", get(&|m| Some(m.yaw_p2p.to_degrees()))),
@@ -381,6 +381,9 @@ fn sweep_row<'py>(
         ("aoa_max_deg", get(&|m| Some(m.aoa_range.1.to_degrees()))),
         ("mean_thrust_n", get(&|m| Some(m.mean_thrust))),
         ("steady_from_s", get(&|m| m.steady_from)),
+        ("mean_power_w", get(&|m| Some(m.mean_power))),
+        ("peak_torque_nm", get(&|m| Some(m.peak_torque))),
+        ("cost_of_transport", get(&|m| m.cost_of_transport)),
     ];
     for (k, v) in values {
         d.set_item(k, v)?;

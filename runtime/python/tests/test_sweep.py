@@ -19,6 +19,8 @@ DECIMALS = {
     "turning_radius_m": 5, "aoa_min_deg": 3, "aoa_max_deg": 3, "mean_thrust_n": 6,
     "steady_from_s": 2,
 }
+# The columns the CLI writes with 6 significant digits.
+SIGNIFICANT = ["mean_power_w", "peak_torque_nm", "cost_of_transport"]
 
 
 def read_sweep(path, axes):
@@ -45,6 +47,9 @@ def test_rows_equal_the_clis_csv(cli, tmp_path):
         for col, d in DECIMALS.items():
             v = r[col]
             assert ("" if v is None else f"{v:.{d}f}") == e[col], col
+        for col in SIGNIFICANT:
+            assert r[col] is not None and r[col] > 0, col
+            assert float(f"{r[col]:.6e}") == float(e[col]), col
         assert r["error"] is None and r["wall_s"] > 0
 
 

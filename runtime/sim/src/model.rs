@@ -334,6 +334,27 @@ impl Model {
         (s, out)
     }
 
+    /// The robot's own mass: the sum of its bodies' masses, kg (the water
+    /// it carries along, the added mass, is not the robot's).
+    pub fn mass(&self) -> f64 {
+        self.info()
+            .body_masses
+            .iter()
+            .filter_map(|m| self.parameter(m))
+            .sum()
+    }
+
+    /// The torque each input's motor supplies at state `y` (signals `s`,
+    /// accelerations `qdd` from the equations of motion), in input order
+    /// (see [`boxfish_model::Model::joint_torques`]).
+    pub fn joint_torques(&self, y: &[f64], s: &Signals, qdd: &[f64]) -> Vec<f64> {
+        let l = self.layout();
+        let mut tau = vec![0.0; self.info().m()];
+        self.equations
+            .joint_torques(&point(y, &l, s), qdd, &mut tau);
+        tau
+    }
+
     /// Kinetic energy qd . p - L, which equals T when the potential is
     /// constant (neutral buoyancy, a planar model).
     pub fn energy(&self, q: &[f64], qd: &[f64], s: &Signals) -> f64 {

@@ -67,6 +67,9 @@ pub struct Sample {
     pub signals: Signals,
     /// The observed outputs, flattened in the order of the model's `observed`.
     pub observed: Vec<f64>,
+    /// The torque of each input's motor (input order, `info.torques`), at
+    /// the accelerations `qdd`.
+    pub torques: Vec<f64>,
     /// The model's names and sizes, so a sample can be read by name
     /// (see `boxfish_studies::metrics`).
     pub info: &'static ModelInfo,
@@ -199,12 +202,15 @@ fn sample(model: &Model, gait: &Gait, t: f64, y: Vec<f64>) -> Result<Sample, Dyn
     let mut dy = vec![0.0; y.len()];
     model.derivative(&y, gait, &mut dy)?;
     let (signals, observed) = model.observe(&y, gait);
+    let qdd = dy[l.qd()].to_vec();
+    let torques = model.joint_torques(&y, &signals, &qdd);
     Ok(Sample {
         t,
-        qdd: dy[l.qd()].to_vec(),
+        qdd,
         y,
         signals,
         observed,
+        torques,
         info: model.info(),
     })
 }

@@ -593,6 +593,7 @@ mod tests {
             qdd: vec![0.0; info.n()],
             signals: boxfish_sim::cpg::Signals::zero(info.m()),
             observed: vec![0.0; info.observed_len()],
+            torques: vec![0.0; info.m()],
             info,
         }
     }

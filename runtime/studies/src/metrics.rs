@@ -92,6 +92,43 @@ pub struct Metrics {
     pub window: (f64, f64),
     /// The circle behind [`Self::turning_radius`], when there is one.
     pub circle: Option<Circle>,
+    /// Cycle mean of the power the motors draw ([`motor_power`]), W.
+    pub mean_power: f64,
+    /// The positive work of all motors per beat cycle, J: `mean_power / f`.
+    pub work_per_beat: f64,
+    /// The largest |joint torque| of any input over the window, N m.
+    pub peak_torque: f64,
+    /// Motor energy per metre travelled, J/m: `mean_power / mean_speed`;
+    /// `None` when the body does not move ([`MIN_SPEED`]).
+    pub energy_per_metre: Option<f64>,
+    /// Cost of transport, dimensionless: `energy_per_metre / (mass * g)`
+    /// with the robot's own mass ([`Metrics::with_mass`]); `None` until the
+    /// mass is given, or when the body does not move.
+    pub cost_of_transport: Option<f64>,
+}
+
+/// Standard gravity, m/s^2: the weight in the cost of transport.
+pub const G: f64 = 9.80665;
+
+/// Below this cycle-mean speed, m/s, a run has no energy per metre (nor a
+/// cost of transport): the body hardly moves.
+pub const MIN_SPEED: f64 = 1e-6;
+
+impl Metrics {
+    /// The same with the cost of transport of a robot of `mass` kg, its own
+    /// mass: the sum of its bodies' masses ([`boxfish_sim::model::Model::mass`]).
+    /// The water it carries (the added mass) is left out on purpose: the
+    /// cost of transport compares the energy spent with the weight carried,
+    /// and the added mass is no weight (a neutrally buoyant robot is carried
+    /// by the water), and it changes with the fluid model while the robot
+    /// does not.
+    pub fn with_mass(mut self, mass: f64) -> Metrics {
+        self.cost_of_transport = self
+            .energy_per_metre
+            .filter(|_| mass.is_finite() && mass > 0.0)
+            .map(|e| e / (mass * G));
+        self
+    }
 }
 
 // The quantities a sample is measured by, each defined once here and used
@@ -148,6 +185,26 @@ fn vector_at(s: &Sample, at: Option<usize>) -> [f64; 3] {
     at.map_or([0.0; 3], |a| {
         [s.observed[a], s.observed[a + 1], s.observed[a + 2]]
     })
+}
+
+/// The torque of input `j`'s motor, N m (N for a sliding input): the
+/// reaction of the prescribed motion ([`boxfish_model::Model::joint_torques`]).
+pub fn torque(s: &Sample, j: usize) -> f64 {
+    s.torques[j]
+}
+
+/// The mechanical power of input `j`'s motor, W: `tau_j * ud_j`, positive
+/// while the motor does work on the robot and the water.
+pub fn power(s: &Sample, j: usize) -> f64 {
+    torque(s, j) * s.signals.thetad[j]
+}
+
+/// The power the motors draw, W: the sum over the motors of each one's
+/// positive power. A hobby servo does not regenerate: the work the water or
+/// the robot's inertia does on a motor (its negative power) is lost, not
+/// returned to the battery or passed to another motor.
+pub fn motor_power(s: &Sample) -> f64 {
+    (0..s.torques.len()).map(|j| power(s, j).max(0.0)).sum()
 }
 
 /// The body's position (its root frame's origin), earth coordinates, m;
@@ -393,6 +450,15 @@ pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
         analysis::cycle_mean(&t, &thrust, period, cycles).ok_or_else(|| bad("fin force"))?;
 
     let circle = steady_from.and_then(|ts| turning_circle(samples, ts));
+
+    let drawn: Vec<f64> = samples.iter().map(motor_power).collect();
+    let mean_power =
+        analysis::cycle_mean(&t, &drawn, period, cycles).ok_or_else(|| bad("motor power"))?;
+    let peak_torque = win
+        .iter()
+        .flat_map(|s| s.torques.iter().map(|x| x.abs()))
+        .fold(0.0, f64::max);
+    let energy_per_metre = (mean_speed > MIN_SPEED).then(|| mean_power / mean_speed);
     Ok(Metrics {
         mean_speed,
         mean_speed_bl: crate::builtins::body_length(samples[0].info.name).map(|l| mean_speed / l),
@@ -405,6 +471,11 @@ pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
         steady_from,
         window: (w0, t_end),
         circle,
+        mean_power,
+        work_per_beat: mean_power / f,
+        peak_torque,
+        energy_per_metre,
+        cost_of_transport: None,
     })
 }
 
@@ -447,6 +518,7 @@ mod tests {
             qdd: vec![0.0; 6],
             signals: Signals::zero(3),
             observed,
+            torques: vec![0.0; 3],
             info: &INFO,
         }
     }

@@ -59,6 +59,8 @@ enum Source {
     BodyVelocity(usize),
     BodyAcceleration(usize),
     BodyOmega(usize),
+    Torque(usize),
+    Power(usize),
     Energy,
 }
 
@@ -83,7 +85,8 @@ fn acceleration_unit(u: &str) -> String {
 /// inputs, the fins' angles of attack, total force, body velocity and
 /// acceleration (the required block); then accelerations, body angular
 /// velocity, input rates and accelerations, the laws' other scalars, each
-/// force, Q, the kinetic energy and the CPG states.
+/// force, Q, the joint torques and powers, the kinetic energy and the CPG
+/// states.
 pub fn columns(model: &Model) -> Vec<Column> {
     let info: &ModelInfo = model.info();
     let layout = model.layout();
@@ -274,6 +277,24 @@ pub fn columns(model: &Model) -> Vec<Column> {
             Source::Observed(q_at + i),
         );
     }
+    let short = input_short_names(model);
+    for (j, (name, u)) in info.inputs.iter().zip(info.input_units).enumerate() {
+        let unit = if *u == "rad" { "N m" } else { "N" };
+        push(
+            format!("tau_{}", short[j]),
+            unit,
+            format!("torque of the motor of input {name} (the reaction of the prescribed motion)"),
+            Source::Torque(j),
+        );
+    }
+    for (j, name) in info.inputs.iter().enumerate() {
+        push(
+            format!("P_{}", short[j]),
+            "W",
+            format!("mechanical power of the motor of input {name}: tau * rate"),
+            Source::Power(j),
+        );
+    }
     push(
         "E_kin".into(),
         "J",
@@ -323,6 +344,8 @@ pub fn row(sample: &Sample, model: &Model, columns: &[Column]) -> Vec<f64> {
             Source::BodyVelocity(k) => v[k],
             Source::BodyAcceleration(k) => a[k],
             Source::BodyOmega(k) => w[k],
+            Source::Torque(j) => metrics::torque(sample, j),
+            Source::Power(j) => metrics::power(sample, j),
             Source::Energy => model.energy(&sample.y[l.q()], &sample.y[l.qd()], s),
         })
         .collect()
@@ -580,11 +603,24 @@ pub struct Steady {
     pub mean_yaw_rate: f64,
     /// When the speed settled, s; absent if it never did in the run.
     pub steady_from: Option<f64>,
+    /// Cycle mean of the power the motors draw (each motor's positive
+    /// `tau * ud`, summed), W.
+    pub mean_power: f64,
+    /// The motors' positive work per beat cycle, J.
+    pub work_per_beat: f64,
+    /// The largest |joint torque| over the window, N m.
+    pub peak_torque: f64,
+    /// Motor energy per metre travelled, J/m; absent when the body does not move.
+    pub energy_per_metre: Option<f64>,
+    /// Energy per metre over the robot's own weight (`mass * g`),
+    /// dimensionless; absent when the body does not move.
+    pub cost_of_transport: Option<f64>,
 }
 
 impl Steady {
-    fn of(samples: &[Sample], f: f64) -> Option<Steady> {
-        let m = crate::metrics::metrics(samples, f).ok()?;
+    /// The measures of a run of a robot of `mass` kg (its own mass).
+    fn of(samples: &[Sample], f: f64, mass: f64) -> Option<Steady> {
+        let m = crate::metrics::metrics(samples, f).ok()?.with_mass(mass);
         Some(Steady::from_metrics(&m))
     }
 
@@ -601,6 +637,11 @@ impl Steady {
             mean_thrust: m.mean_thrust,
             mean_yaw_rate: m.mean_yaw_rate,
             steady_from: m.steady_from,
+            mean_power: m.mean_power,
+            work_per_beat: m.work_per_beat,
+            peak_torque: m.peak_torque,
+            energy_per_metre: m.energy_per_metre,
+            cost_of_transport: m.cost_of_transport,
         }
     }
 
@@ -698,7 +739,11 @@ impl Summary {
             evaluations: counts.evaluations,
             wall_time_s,
             metrics: metrics(samples),
-            steady: Steady::of(samples, crate::metrics::beat_frequency(&scenario.gait)),
+            steady: Steady::of(
+                samples,
+                crate::metrics::beat_frequency(&scenario.gait),
+                model.mass(),
+            ),
             control: None,
             scenario_toml: scenario.to_toml(),
         })

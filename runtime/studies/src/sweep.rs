@@ -88,7 +88,7 @@ pub struct SweepReport {
 }
 
 /// The metric columns after the grid's, in order.
-pub const METRIC_COLUMNS: [&str; 12] = [
+pub const METRIC_COLUMNS: [&str; 15] = [
     "mean_speed_m_s",
     "mean_speed_bl_s",
     "yaw_p2p_deg",
@@ -98,6 +98,9 @@ pub const METRIC_COLUMNS: [&str; 12] = [
     "aoa_max_deg",
     "mean_thrust_n",
     "steady_from_s",
+    "mean_power_w",
+    "peak_torque_nm",
+    "cost_of_transport",
     "status",
     "error",
     "wall_s",
@@ -300,7 +303,7 @@ pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Ou
         let f = metrics::beat_frequency(schedule.gait_at(sc.settings.duration));
         match crate::run::integrate(&sc, &schedule, |_| {}) {
             Ok((run, _)) => match metrics::metrics(&run.samples, f) {
-                Ok(m) => Outcome::Ok(m),
+                Ok(m) => Outcome::Ok(m.with_mass(sc.model.mass())),
                 Err(e) => Outcome::Failed(one_line(&e)),
             },
             Err(failure) => Outcome::Failed(one_line(&failure.to_string())),
@@ -333,11 +336,20 @@ pub(crate) fn csv_row(point: &[String], outcome: &Outcome, wall_s: f64) -> Strin
             cols.push(format!("{:.3}", m.aoa_range.1.to_degrees()));
             cols.push(format!("{:.6}", m.mean_thrust));
             cols.push(m.steady_from.map_or(String::new(), |t| format!("{t:.2}")));
+            cols.push(format!("{:.6e}", m.mean_power));
+            cols.push(format!("{:.6e}", m.peak_torque));
+            cols.push(
+                m.cost_of_transport
+                    .map_or(String::new(), |c| format!("{c:.6e}")),
+            );
             cols.push("ok".into());
             cols.push(String::new());
         }
         Outcome::Failed(msg) => {
-            cols.extend(std::iter::repeat_n(String::new(), 9));
+            cols.extend(std::iter::repeat_n(
+                String::new(),
+                METRIC_COLUMNS.len() - NON_METRIC_COLUMNS.len(),
+            ));
             cols.push("failed".into());
             cols.push(quoted(msg));
         }
@@ -1007,9 +1019,11 @@ mod tests {
         let fields = split_csv_line(line.trim_end());
         assert_eq!(fields.len(), 2 + METRIC_COLUMNS.len());
         assert_eq!(fields[0], "0.5");
-        assert_eq!(fields[2 + 9], "failed");
-        assert_eq!(fields[2 + 10], "it \"blew\" up, at t = 1 s");
-        assert_eq!(fields[2 + 11], "0.250");
+        let at = |c: &str| 2 + METRIC_COLUMNS.iter().position(|x| *x == c).unwrap();
+        assert_eq!(fields[at("status")], "failed");
+        assert_eq!(fields[at("error")], "it \"blew\" up, at t = 1 s");
+        assert_eq!(fields[at("wall_s")], "0.250");
+        assert_eq!(fields[at("cost_of_transport")], "");
         assert_eq!(split_csv_line("a,\"b,c\",,d"), ["a", "b,c", "", "d"]);
     }
 }

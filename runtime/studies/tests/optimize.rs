@@ -121,16 +121,13 @@ fn constraints_and_failures_are_penalised_points() {
 #[test]
 fn unknown_keys_name_the_available_ones() {
     let tmp = tempfile::tempdir().unwrap();
-    let a = args(tmp.path(), &["f=0.5:2"], "cost-of-transport", 12);
     let known = optimize::available_keys();
-    if known.iter().any(|k| k == "cost_of_transport") {
-        return; // the key exists (issue 12 item 2): nothing to refuse
+    for k in ["cost_of_transport", "mean_power", "peak_torque"] {
+        assert!(known.iter().any(|x| x == k), "{k} in {known:?}");
     }
+    let a = args(tmp.path(), &["f=0.5:2"], "min:cost_of_transprt", 12);
     let e = optimize::run_optimize(&a, &Silent).unwrap_err();
-    assert!(
-        e.contains("`cost_of_transport`") && e.contains("mean_speed"),
-        "{e}"
-    );
+    assert!(e.contains("did you mean `cost_of_transport`"), "{e}");
     let mut a = args(tmp.path(), &["f=0.5:2"], "speed", 12);
     a.constraints = vec![optimize::parse_constraint("mean_sped<=1").unwrap()];
     let e = optimize::run_optimize(&a, &Silent).unwrap_err();
@@ -139,4 +136,42 @@ fn unknown_keys_name_the_available_ones() {
     let e = optimize::run_optimize(&a, &Silent).unwrap_err();
     assert!(e.contains("did you mean `K_T`"), "{e}");
     assert!(!tmp.path().join("evaluations.csv").exists());
+}
+
+#[test]
+fn cost_of_transport_is_an_objective_and_power_and_torque_are_constraints() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut a = args(tmp.path(), &["f=0.5:2"], "cost-of-transport", 6);
+    a.constraints = vec![
+        optimize::parse_constraint("peak_torque<=1").unwrap(),
+        optimize::parse_constraint("mean_power<=1").unwrap(),
+    ];
+    let r = optimize::run_optimize(&a, &Silent).unwrap();
+    let (best, cost, _) = r.best.clone().expect("a feasible point");
+    // The cost is the best point's cost of transport, as its replay measures it.
+    let mut sc = a.base.clone();
+    sc.set("f", &format!("{}", best[0])).unwrap();
+    let steady = boxfish_studies::run::simulate_scenario(&sc)
+        .unwrap()
+        .summary
+        .steady
+        .unwrap();
+    let cot = steady.cost_of_transport.unwrap();
+    assert!(cot > 0.0 && steady.mean_power > 0.0 && steady.peak_torque > 0.0);
+    assert!(
+        (cost - cot).abs() <= 1e-6 * cot,
+        "cost {cost} vs replayed CoT {cot}"
+    );
+
+    // A power limit no gait meets leaves no feasible point.
+    let tmp = tempfile::tempdir().unwrap();
+    let mut a = args(tmp.path(), &["f=0.5:2"], "cost-of-transport", 6);
+    a.constraints = vec![optimize::parse_constraint("mean_power<=1e-9").unwrap()];
+    let r = optimize::run_optimize(&a, &Silent).unwrap();
+    assert!(r.best.is_none(), "{:?}", r.best);
+    let tmp = tempfile::tempdir().unwrap();
+    let mut a = args(tmp.path(), &["f=0.5:2"], "speed", 6);
+    a.constraints = vec![optimize::parse_constraint("peak_torque<=1e-9").unwrap()];
+    let r = optimize::run_optimize(&a, &Silent).unwrap();
+    assert!(r.best.is_none(), "{:?}", r.best);
 }

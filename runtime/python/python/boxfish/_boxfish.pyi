@@ -139,6 +139,13 @@ class SweepRow(TypedDict, total=False):
     aoa_max_deg: Optional[float]
     mean_thrust_n: Optional[float]
     steady_from_s: Optional[float]
+    mean_power_w: Optional[float]
+    """Cycle mean of the power the motors draw (each motor's positive
+    ``tau * ud``), W."""
+    peak_torque_nm: Optional[float]
+    cost_of_transport: Optional[float]
+    """Motor energy per metre over the robot's own weight (its bodies'
+    mass times g)."""
     status: str
     """``ok`` or ``failed``."""
     error: Optional[str]
