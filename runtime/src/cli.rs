@@ -75,6 +75,10 @@ Fin force laws (`--set force_law=...`, docs/model.md 3):
                 agrees with the paper's eqs. 6-9 where the paper's assumptions hold, well-posed everywhere.
   paper         eqs. 6-10 as printed. The robot cannot start from rest under it, and the turning gait
                 diverges within about a second (docs/model.md 9): the run then fails cleanly with status 1.
+  none          no circulatory fin force (docs/model.md 3d), for the `reactive` preset.
+
+The water's inertia and the wake force (docs/model.md 3d) are off by default; `--preset NAME`
+switches them on: added-mass, reactive, added-mass-wake (and default, the paper's model).
 
 Exit status: 0 success; 1 a run failed (numerically or writing a file) or verify found a mismatch; \
 2 bad input (flag, name, value, scenario file, output folder).";
