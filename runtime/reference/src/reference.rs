@@ -393,33 +393,48 @@ fn f64_slice<T: DualNum<Primitive = f64>>(x: &[f64]) -> Vec<T> {
     x.iter().map(|&v| T::from(v)).collect()
 }
 
-/// Parse a force law's definitions, each name resolved to its slot (see
-/// [`LawProgram`]): a definition sees the built-ins, the arguments, the
-/// parameters and the definitions above it.
-fn compile_law(spec: &Spec, law: &boxfish_model_spec::ForceLaw) -> Result<LawProgram, String> {
-    let n_arguments = law.arguments.len();
-    let first_parameter = BUILTINS.len() + n_arguments;
+/// Parse a law's definitions, each name resolved to its slot in a value
+/// table laid out as `builtins`, the arguments, the model parameters, then
+/// one slot per definition: a definition sees all of those above it.
+fn compile_definitions(
+    spec: &Spec,
+    law: &str,
+    builtins: &[&str],
+    arguments: &[String],
+    lines: &[boxfish_model_spec::Definition],
+) -> Result<Vec<expr::Expr>, String> {
+    let first_parameter = builtins.len() + arguments.len();
     let first_definition = first_parameter + spec.parameters.len();
     let mut definitions = Vec::new();
-    for (k, d) in law.definitions.iter().enumerate() {
+    for (k, d) in lines.iter().enumerate() {
         let resolve = |name: &str| -> Option<usize> {
-            if let Some(i) = BUILTINS.iter().position(|b| *b == name) {
+            if let Some(i) = builtins.iter().position(|b| *b == name) {
                 Some(i)
-            } else if let Some(i) = law.arguments.iter().position(|a| a == name) {
-                Some(BUILTINS.len() + i)
+            } else if let Some(i) = arguments.iter().position(|a| a == name) {
+                Some(builtins.len() + i)
             } else if let Some(i) = spec.parameters.iter().position(|p| p.name == name) {
                 Some(first_parameter + i)
             } else {
-                law.definitions[..k]
+                lines[..k]
                     .iter()
                     .rposition(|e| e.name == name)
                     .map(|i| first_definition + i)
             }
         };
         let e = expr::parse(&d.expression, &resolve)
-            .map_err(|e| format!("law `{}`, `{} = {}`: {e}", law.name, d.name, d.expression))?;
+            .map_err(|e| format!("law `{law}`, `{} = {}`: {e}", d.name, d.expression))?;
         definitions.push(e);
     }
+    Ok(definitions)
+}
+
+/// Parse a force law's definitions (see [`LawProgram`] and
+/// [`compile_definitions`]).
+fn compile_law(spec: &Spec, law: &boxfish_model_spec::ForceLaw) -> Result<LawProgram, String> {
+    let n_arguments = law.arguments.len();
+    let first_definition = BUILTINS.len() + n_arguments + spec.parameters.len();
+    let definitions =
+        compile_definitions(spec, &law.name, &BUILTINS, &law.arguments, &law.definitions)?;
     let slot = |name: &str| -> Result<usize, String> {
         if let Some(i) = law.definitions.iter().rposition(|d| d.name == name) {
             Ok(first_definition + i)
@@ -457,28 +472,14 @@ fn compile_energy(
     arguments: Vec<Argument>,
 ) -> Result<EnergyDef, String> {
     let law = &spec.energy_laws[term.law];
-    let first_parameter = ENERGY_SLOTS.len() + law.arguments.len();
-    let first_definition = first_parameter + spec.parameters.len();
-    let mut definitions = Vec::new();
-    for (k, d) in law.definitions.iter().enumerate() {
-        let resolve = |name: &str| -> Option<usize> {
-            if let Some(i) = ENERGY_SLOTS.iter().position(|b| *b == name) {
-                Some(i)
-            } else if let Some(i) = law.arguments.iter().position(|a| a == name) {
-                Some(ENERGY_SLOTS.len() + i)
-            } else if let Some(i) = spec.parameters.iter().position(|p| p.name == name) {
-                Some(first_parameter + i)
-            } else {
-                law.definitions[..k]
-                    .iter()
-                    .rposition(|e| e.name == name)
-                    .map(|i| first_definition + i)
-            }
-        };
-        let e = expr::parse(&d.expression, &resolve)
-            .map_err(|e| format!("law `{}`, `{} = {}`: {e}", law.name, d.name, d.expression))?;
-        definitions.push(e);
-    }
+    let first_definition = ENERGY_SLOTS.len() + law.arguments.len() + spec.parameters.len();
+    let definitions = compile_definitions(
+        spec,
+        &law.name,
+        &ENERGY_SLOTS,
+        &law.arguments,
+        &law.definitions,
+    )?;
     let energy = law
         .definitions
         .iter()
@@ -573,22 +574,32 @@ impl Reference {
             .iter()
             .map(|law| compile_law(spec, law))
             .collect::<Result<Vec<_>, String>>()?;
-        let mut forces = Vec::new();
-        for f in &spec.forces {
-            let first = &spec.force_laws[f.laws[0]];
-            let arguments = first
-                .arguments
+        // The value an applied force or a fluid-energy term gives each argument.
+        let argument = |given: &std::collections::BTreeMap<String, String>,
+                        names: &[String],
+                        what: &str|
+         -> Result<Vec<Argument>, String> {
+            names
                 .iter()
                 .map(|a| {
-                    let text = f.arguments.get(a).ok_or_else(|| {
-                        format!("force `{}` does not give the argument `{a}`", f.name)
-                    })?;
+                    let text = given
+                        .get(a)
+                        .ok_or_else(|| format!("{what} does not give the argument `{a}`"))?;
                     match text.trim().parse::<f64>() {
                         Ok(x) => Ok(Argument::Number(x)),
                         Err(_) => parameter(text.trim()).map(Argument::Parameter),
                     }
                 })
-                .collect::<Result<Vec<_>, String>>()?;
+                .collect()
+        };
+        let mut forces = Vec::new();
+        for f in &spec.forces {
+            let first = &spec.force_laws[f.laws[0]];
+            let arguments = argument(
+                &f.arguments,
+                &first.arguments,
+                &format!("force `{}`", f.name),
+            )?;
             for &l in &f.laws {
                 if spec.force_laws[l].arguments != first.arguments {
                     return Err(format!(
@@ -624,23 +635,6 @@ impl Reference {
                 arguments,
             });
         }
-        let argument = |given: &std::collections::BTreeMap<String, String>,
-                        names: &[String],
-                        what: &str|
-         -> Result<Vec<Argument>, String> {
-            names
-                .iter()
-                .map(|a| {
-                    let text = given
-                        .get(a)
-                        .ok_or_else(|| format!("{what} does not give the argument `{a}`"))?;
-                    match text.trim().parse::<f64>() {
-                        Ok(x) => Ok(Argument::Number(x)),
-                        Err(_) => parameter(text.trim()).map(Argument::Parameter),
-                    }
-                })
-                .collect()
-        };
         let energies = spec
             .fluid_energies
             .iter()
@@ -868,22 +862,34 @@ impl Reference {
         out
     }
 
+    /// The value table of a law (see [`compile_definitions`]): `builtins`,
+    /// the arguments, the parameters, then each definition in turn.
+    fn evaluate<T: DualNum<Primitive = f64>>(
+        &self,
+        builtins: Vec<T>,
+        arguments: &[Argument],
+        definitions: &[expr::Expr],
+    ) -> Vec<T> {
+        let mut table = builtins;
+        table.extend(arguments.iter().map(|a| match *a {
+            Argument::Number(x) => T::from(x),
+            Argument::Parameter(i) => T::from(self.values[i]),
+        }));
+        table.extend(self.values.iter().map(|&v| T::from(v)));
+        for d in definitions {
+            let value = d.eval(&table);
+            table.push(value);
+        }
+        table
+    }
+
     /// The kinetic energy of the water term `k` carries (docs/model.md 3d),
     /// from its frame's motion in its own axes.
     fn fluid_energy_of<T: DualNum<Primitive = f64>>(&self, k: usize, fs: &FrameState<T>) -> T {
         let e = &self.energies[k];
         let v = mat_t_vec(&fs.rot, &fs.velocity);
-        let mut table: Vec<T> = v.into_iter().chain(fs.omega.iter().cloned()).collect();
-        table.extend(e.arguments.iter().map(|a| match *a {
-            Argument::Number(x) => T::from(x),
-            Argument::Parameter(i) => T::from(self.values[i]),
-        }));
-        table.extend(self.values.iter().map(|&v| T::from(v)));
-        for d in &e.definitions {
-            let value = d.eval(&table);
-            table.push(value);
-        }
-        table[e.energy].clone()
+        let builtins: Vec<T> = v.into_iter().chain(fs.omega.iter().cloned()).collect();
+        self.evaluate(builtins, &e.arguments, &e.definitions)[e.energy].clone()
     }
 
     /// `L = sum_bodies 1/2 m v_cm.v_cm + 1/2 omega.(I omega)` (docs/model.md 4)
@@ -1250,17 +1256,8 @@ impl Reference {
     ) -> ([T; 3], Vec<T>) {
         let f = &self.forces[force];
         let law = &self.laws[f.laws[option]];
-        let mut table: Vec<T> = builtins.to_vec();
-        table.extend(f.arguments.iter().map(|a| match *a {
-            Argument::Number(x) => T::from(x),
-            Argument::Parameter(i) => T::from(self.values[i]),
-        }));
-        debug_assert_eq!(table.len(), BUILTINS.len() + law.n_arguments);
-        table.extend(self.values.iter().map(|&v| T::from(v)));
-        for d in &law.definitions {
-            let value = d.eval(&table);
-            table.push(value);
-        }
+        debug_assert_eq!(f.arguments.len(), law.n_arguments);
+        let table = self.evaluate(builtins.to_vec(), &f.arguments, &law.definitions);
         (
             law.force.map(|s| table[s].clone()),
             law.observed
