@@ -4,8 +4,30 @@
 //! the kinematics below are written by hand from docs/model.md sections 1-2, so
 //! that a test can hold the generated functions against them.
 
+use boxfish::cpg::{Gait, Schedule};
+use boxfish::model::Model;
+use boxfish::simulate::{Initial, Run, Settings, run};
 use boxfish_generated::boxfish::{Observed, Parameters};
 use nalgebra::{Matrix3, Vector3};
+
+/// One degree in radians.
+pub const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// Solver settings for the tight conservation runs.
+pub fn tight(duration: f64) -> Settings {
+    Settings {
+        duration,
+        rtol: 1e-10,
+        atol: 1e-12,
+        output_interval: 0.01,
+    }
+}
+
+/// A run of a constant gait that must succeed.
+pub fn simulate(model: &Model, gait: Gait, init: &Initial, settings: &Settings) -> Run {
+    run(model, &Schedule::constant(gait), init, settings, |_| {})
+        .unwrap_or_else(|f| panic!("the run failed: {f}"))
+}
 
 /// A deterministic xorshift64* generator: the tests draw the same states on
 /// every run and every machine.

@@ -6,31 +6,13 @@
 //! added; never an output of the code under test. Measured numbers are
 //! printed (`cargo test -p boxfish-tests --test fluid_inertia -- --nocapture`).
 
-use boxfish::cpg::{Gait, Schedule};
+use boxfish::cpg::Gait;
 use boxfish::model::Model;
-use boxfish::simulate::{Initial, Run, Sample, Settings, run};
+use boxfish::simulate::{Initial, Sample, Settings, run};
 use boxfish_generated::boxfish as generated;
 use boxfish_tests::boxfish_view::{self, LEFT, N, RIGHT, TAIL, at_rest, forward, params, qv};
-use boxfish_tests::{Rng, assert_close, body_rotation};
+use boxfish_tests::{DEG, Rng, assert_close, body_rotation, simulate, tight};
 use nalgebra::{Matrix2, Matrix6, Vector3};
-
-const DEG: f64 = std::f64::consts::PI / 180.0;
-
-fn tight(duration: f64) -> Settings {
-    Settings {
-        duration,
-        rtol: 1e-10,
-        atol: 1e-12,
-        output_interval: 0.01,
-    }
-}
-
-fn simulate(model: &Model, gait: Gait, init: &Initial, settings: &Settings) -> Run {
-    match run(model, &Schedule::constant(gait), init, settings, |_| {}) {
-        Ok(r) => r,
-        Err(f) => panic!("the run failed: {f}"),
-    }
-}
 
 /// The boxfish under one of its presets (set by name, as the spec lists them).
 fn with_preset(name: &str) -> Model {

@@ -3,16 +3,13 @@
 //! interface only (no typed access: what any new spec gets). Every expected
 //! value is a law of mechanics, never an output of the code under test.
 
-use boxfish::cpg::{Gait, Schedule};
 use boxfish::model::Model;
-use boxfish::simulate::{Initial, Run, Sample, Settings, run};
+use boxfish::simulate::{Initial, Sample, run};
 use boxfish_model::Point;
 use boxfish_model_spec::Spec;
-use boxfish_tests::Rng;
+use boxfish_tests::{DEG, Rng, simulate, tight};
 
 const MODEL: &str = "carangiform";
-const DEG: f64 = std::f64::consts::PI / 180.0;
-
 fn model() -> Model {
     Model::new(MODEL).expect("the carangiform spec is shipped")
 }
@@ -22,20 +19,6 @@ fn dry() -> Model {
     let mut m = model();
     m.set_parameter("rho", 0.0).unwrap();
     m
-}
-
-fn tight(duration: f64) -> Settings {
-    Settings {
-        duration,
-        rtol: 1e-10,
-        atol: 1e-12,
-        output_interval: 0.01,
-    }
-}
-
-fn go(model: &Model, gait: Gait, init: &Initial, settings: &Settings) -> Run {
-    run(model, &Schedule::constant(gait), init, settings, |_| {})
-        .unwrap_or_else(|f| panic!("the run failed: {f}"))
 }
 
 fn index(model: &Model, name: &str) -> usize {
@@ -99,7 +82,7 @@ fn fluid_off_joints_still_conserve_energy_and_momenta() {
                 .collect(),
             qd: (0..n).map(|_| rng.sym(0.3)).collect(),
         };
-        let r = go(&m, m.still_gait(), &init, &tight(3.0));
+        let r = simulate(&m, m.still_gait(), &init, &tight(3.0));
         let energy = |s: &Sample| m.energy(&s.y[..n], &s.y[n..2 * n], &s.signals);
         let noether = |s: &Sample| {
             let p = momenta(&m, s);
@@ -143,7 +126,7 @@ fn fluid_off_wave_from_rest_keeps_momenta_zero_and_the_centre_of_mass_still() {
         wave.lag[i] = 60.0 * i as f64 * DEG;
     }
     let n = m.info().n();
-    let r = go(&m, wave, &Initial::zero(n), &tight(3.0));
+    let r = simulate(&m, wave, &Initial::zero(n), &tight(3.0));
     let cm0 = system_cm(&m, &spec, &r.samples[0]);
     let (mut p_max, mut cm_drift, mut head_move) = (0.0f64, 0.0f64, 0.0f64);
     for s in &r.samples {
@@ -183,8 +166,8 @@ fn mirrored_wave_gives_the_mirrored_path() {
         mirror.amplitude[i] = -base.amplitude[i];
         mirror.offset[i] = -base.offset[i];
     }
-    let a = go(&m, base, &sc.initial, &tight(4.0));
-    let b = go(&m, mirror, &sc.initial, &tight(4.0));
+    let a = simulate(&m, base, &sc.initial, &tight(4.0));
+    let b = simulate(&m, mirror, &sc.initial, &tight(4.0));
     let sign = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
     let n = m.info().n();
     let (mut worst, mut turned) = (0.0f64, 0.0f64);

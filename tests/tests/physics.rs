@@ -6,36 +6,17 @@
 //!
 //! Measured numbers are printed (`cargo test -p boxfish-tests -- --nocapture`).
 
-use boxfish::cpg::{Gait, Schedule};
+use boxfish::cpg::Gait;
 use boxfish::model::Model;
 use boxfish::scenario::Scenario;
 use boxfish::simulate::{Initial, Run, Sample, Settings, run};
 use boxfish_generated::boxfish::{self as generated, FinLaw, Laws, Parameters};
 use boxfish_tests::boxfish_view::{self, LEFT, N, RIGHT, TAIL, at_rest, forward, params, qv};
 use boxfish_tests::{
-    Rng, angular_momentum, assert_close, body_rotation, linear_momentum, observed_bodies,
-    system_cm, total_mass,
+    DEG, Rng, angular_momentum, assert_close, body_rotation, linear_momentum, observed_bodies,
+    simulate, system_cm, tight, total_mass,
 };
 use nalgebra::Vector3;
-
-const DEG: f64 = std::f64::consts::PI / 180.0;
-
-/// Settings for the tight conservation runs.
-fn tight(duration: f64) -> Settings {
-    Settings {
-        duration,
-        rtol: 1e-10,
-        atol: 1e-12,
-        output_interval: 0.01,
-    }
-}
-
-fn simulate(model: &Model, gait: Gait, init: &Initial, settings: &Settings) -> Run {
-    match run(model, &Schedule::constant(gait), init, settings, |_| {}) {
-        Ok(r) => r,
-        Err(f) => panic!("the run failed: {f}"),
-    }
-}
 
 /// A model with every fluid force off (docs/model.md: rho = 0 switches them off).
 fn dry_model() -> Model {
