@@ -106,23 +106,45 @@ pub enum Command {
     Figures(FiguresArgs),
 }
 
+/// The scenario every run of a sweep or an optimisation starts from.
 #[derive(Args, Debug, Clone)]
-pub struct OptimizeCliArgs {
-    /// Built-in scenario or scenario file every evaluation starts from.
+pub struct BaseArgs {
+    /// Built-in scenario or scenario file every run starts from.
     #[arg(value_name = "SCENARIO")]
     pub scenario: Option<String>,
     /// The model to run; default: a scenario file's own, else boxfish.
     #[arg(long, value_name = "NAME")]
     pub model: Option<String>,
-    /// A named model preset (as for `simulate`), applied before every `--set`.
+    /// A named model preset (docs/model.md 3d: `added-mass`, `reactive`, `added-mass-wake`, `default`), applied before every `--set`.
     #[arg(long, value_name = "NAME")]
     pub preset: Option<String>,
     /// Override the base scenario first (as for `simulate`); repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    /// Simulated time of each run, s (default as for `sweep`: 300 s for a built-in).
+    /// Simulated time of each run, s. Default: a scenario file's own duration,
+    /// or 300 s for a built-in scenario (long enough for the speed to settle
+    /// at 0.5 Hz; rows that never settle say so).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
+}
+
+impl BaseArgs {
+    /// The base scenario, every override applied (`sweep::base_scenario`).
+    fn scenario(&self) -> Result<boxfish::scenario::Scenario, CliError> {
+        sweep::base_scenario(
+            self.scenario.as_deref(),
+            self.model.as_deref(),
+            self.duration,
+            &with_preset(self.preset.as_deref(), &self.set),
+        )
+        .map_err(CliError::Input)
+    }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct OptimizeCliArgs {
+    #[command(flatten)]
+    pub base: BaseArgs,
     /// One searched name and its bounds, e.g. `f=0.5:3`; repeatable.
     #[arg(long, value_name = "NAME=LOW:HIGH", required = true)]
     pub vary: Vec<String>,
@@ -214,23 +236,8 @@ pub struct EquationsArgs {
 pub struct SweepCliArgs {
     #[command(subcommand)]
     pub action: Option<SweepAction>,
-    /// Built-in scenario or scenario file every run starts from.
-    #[arg(value_name = "SCENARIO")]
-    pub scenario: Option<String>,
-    /// The model to run; default: a scenario file's own, else boxfish.
-    #[arg(long, value_name = "NAME")]
-    pub model: Option<String>,
-    /// A named model preset (docs/model.md 3d: `added-mass`, `reactive`, `added-mass-wake`, `default`), applied before every `--set`.
-    #[arg(long, value_name = "NAME")]
-    pub preset: Option<String>,
-    /// Override the base scenario before the sweep (as for `simulate`); repeatable.
-    #[arg(long = "set", value_name = "NAME=VALUE")]
-    pub set: Vec<String>,
-    /// Simulated time of each run, s. Default: a scenario file's own duration,
-    /// or 300 s for a built-in scenario (long enough for the speed to settle
-    /// at 0.5 Hz; rows that never settle say so).
-    #[arg(long, value_name = "S")]
-    pub duration: Option<f64>,
+    #[command(flatten)]
+    pub base: BaseArgs,
     /// One axis of the grid: `NAME=start:stop:step` or `NAME=a,b,c`; repeatable (the grid is their product).
     #[arg(long, value_name = "NAME=VALUES", required = true)]
     pub grid: Vec<String>,
@@ -915,13 +922,7 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
     let Some(out) = a.out.clone() else {
         return Err(CliError::Input("sweep needs --out FILE.csv".into()));
     };
-    let base = sweep::base_scenario(
-        a.scenario.as_deref(),
-        a.model.as_deref(),
-        a.duration,
-        &with_preset(a.preset.as_deref(), &a.set),
-    )
-    .map_err(CliError::Input)?;
+    let base = a.base.scenario()?;
     // Unknown names are input errors here; a bad value becomes a failed row
     // of the sweep, which goes on.
     let grid = sweep::grid_axes(&a.grid, &base).map_err(CliError::Input)?;
@@ -949,13 +950,7 @@ fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
 
 fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
     use boxfish::optimize;
-    let base = sweep::base_scenario(
-        a.scenario.as_deref(),
-        a.model.as_deref(),
-        a.duration,
-        &with_preset(a.preset.as_deref(), &a.set),
-    )
-    .map_err(CliError::Input)?;
+    let base = a.base.scenario()?;
     let vary = a
         .vary
         .iter()
