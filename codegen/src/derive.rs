@@ -290,6 +290,21 @@ pub struct Equations {
     /// the time derivative expanded by the chain rule,
     /// `sum_k (d2L/dud_j dqd_k qdd_k + d2L/dud_j dq_k qd_k) + sum_i (d2L/dud_j du_i ud_i + d2L/dud_j dud_i udd_i) - dL/du_j`.
     pub torques: Vec<Atom>,
+    /// The bodies' and the water's shares of M and the forcing, kept apart
+    /// when the water is scaled by a parameter (docs/model.md 3d), so that
+    /// the fused evaluation can skip the water's share while the scale is 0.
+    pub split: Option<Split>,
+}
+
+/// M and the forcing as `bodies + scale * water`.
+pub struct Split {
+    /// The spec's `fluid_energy_scale` parameter.
+    pub scale: Symbol,
+    pub bodies_mass_matrix: Vec<Vec<Atom>>,
+    pub bodies_forcing: Vec<Atom>,
+    /// The water's share per unit scale.
+    pub water_mass_matrix: Vec<Vec<Atom>>,
+    pub water_forcing: Vec<Atom>,
 }
 
 /// One fluid-energy term (docs/model.md 3d) as a function of (q, qd, u, ud):
@@ -395,53 +410,68 @@ fn euler_lagrange(sym: &Symbols, lagrangian: &Atom, normal: impl Fn(&Atom) -> At
 }
 
 impl Equations {
-    /// The equations of `L = bodies + fluid`. The bodies' terms are brought
-    /// to the trigonometric normal form (in it the Horner optimizer finds the
-    /// most sharing). The fluid terms are not: their velocities are rotated
-    /// into the frames' own axes, and expanding those products multiplies
-    /// the size of the equations more than tenfold, while the factored
-    /// derivatives share their rotations and velocities through the
+    /// The equations of `L = bodies + scale * water`, where `water` is the
+    /// sum of the fluid-energy terms and `scale` the spec's
+    /// `fluid_energy_scale` (1 when it has none). The bodies' terms are
+    /// brought to the trigonometric normal form (in it the Horner optimizer
+    /// finds the most sharing). The water's are not: their velocities are
+    /// rotated into the frames' own axes, and expanding those products
+    /// multiplies the size of the equations more than tenfold, while the
+    /// factored derivatives share their rotations and velocities through the
     /// optimizer's subexpression elimination.
-    pub fn derive(sym: &Symbols, bodies: Atom, fluid: Atom) -> Equations {
-        let mut t = euler_lagrange(sym, &bodies, trig_reduce);
-        if !fluid.is_zero() {
-            let f = euler_lagrange(sym, &fluid, Atom::clone);
-            for (a, b) in t.momenta.iter_mut().zip(f.momenta) {
-                *a += b;
-            }
-            for (row, extra) in t.mass_matrix.iter_mut().zip(f.mass_matrix) {
-                for (a, b) in row.iter_mut().zip(extra) {
-                    *a += b;
-                }
-            }
-            for (a, b) in t.forcing.iter_mut().zip(f.forcing) {
-                *a += b;
-            }
-            for (a, b) in t.torques.iter_mut().zip(f.torques) {
-                *a += b;
-            }
+    pub fn derive(sym: &Symbols, bodies: Atom, water: Atom, scale: Option<Symbol>) -> Equations {
+        let t = euler_lagrange(sym, &bodies, trig_reduce);
+        if water.is_zero() {
+            return Equations {
+                lagrangian: bodies,
+                momenta: t.momenta,
+                mass_matrix: t.mass_matrix,
+                forcing: t.forcing,
+                torques: t.torques,
+                split: None,
+            };
         }
+        let w = euler_lagrange(sym, &water, Atom::clone);
+        let k = scale.map_or(Atom::num(1), Atom::var);
+        let total = |a: &Atom, b: &Atom| a + &k * b;
+        let totals = |a: &[Atom], b: &[Atom]| -> Vec<Atom> {
+            a.iter().zip(b).map(|(a, b)| total(a, b)).collect()
+        };
+        let mass_matrix = t
+            .mass_matrix
+            .iter()
+            .zip(&w.mass_matrix)
+            .map(|(a, b)| totals(a, b))
+            .collect();
         Equations {
-            lagrangian: bodies + fluid,
-            momenta: t.momenta,
-            mass_matrix: t.mass_matrix,
-            forcing: t.forcing,
-            torques: t.torques,
+            lagrangian: &bodies + &k * &water,
+            momenta: totals(&t.momenta, &w.momenta),
+            mass_matrix,
+            forcing: totals(&t.forcing, &w.forcing),
+            torques: totals(&t.torques, &w.torques),
+            split: scale.map(|scale| Split {
+                scale,
+                bodies_mass_matrix: t.mass_matrix,
+                bodies_forcing: t.forcing,
+                water_mass_matrix: w.mass_matrix,
+                water_forcing: w.forcing,
+            }),
         }
     }
 }
 
-/// `scale * sum of the fluid-energy terms` (docs/model.md 3d), with the
-/// spec's `fluid_energy_scale` parameter (1 when it has none).
-pub fn fluid_lagrangian(spec: &Spec, fluid: &[Atom]) -> Atom {
+/// The sum of the fluid-energy terms (docs/model.md 3d) and the symbol of
+/// the spec's `fluid_energy_scale` parameter, if it has one.
+pub fn water_lagrangian(spec: &Spec, fluid: &[Atom]) -> (Atom, Option<Symbol>) {
     let mut sum = Atom::num(0);
     for t in fluid {
         sum += t;
     }
-    match &spec.fluid_energy_scale {
-        Some(scale) if !sum.is_zero() => Atom::var(symbol!(scale.as_str())) * sum,
-        _ => sum,
-    }
+    let scale = spec
+        .fluid_energy_scale
+        .as_ref()
+        .map(|s| symbol!(s.as_str()));
+    (sum, scale)
 }
 
 /// Brings a polynomial in sines and cosines to a normal form: every

@@ -1,9 +1,9 @@
 //! Emission: the derived equations as a formatted Rust module.
 //!
 //! Each symbolic result has its emitter here: `mass_matrix`, `forcing`,
-//! `momenta`, `lagrangian`, `generalized_forces`, `joint_torques` and
-//! `observe`. Parameters
-//! are fields of a generated `Parameters` struct, never folded constants, so
+//! `fluid_equations` (the water's share of both), `momenta`, `lagrangian`,
+//! `generalized_forces`, `joint_torques`, `observe` and the fused
+//! `equations_of_motion`. Parameters are fields of a generated `Parameters` struct, never folded constants, so
 //! a sweep over any of them needs no rebuild.
 
 use std::collections::{HashMap, HashSet};
@@ -155,6 +155,8 @@ impl Model<'_> {
         let laws = self.emit_law_selection();
         let order = self.order_doc();
         let leaves = self.leaves();
+        let nl = Literal::usize_unsuffixed(n);
+        let ml = Literal::usize_unsuffixed(m);
 
         // lagrangian
         let (lag, ops) = self.scalar_fn(&leaves, std::slice::from_ref(&self.eqs.lagrangian))?;
@@ -194,6 +196,34 @@ impl Model<'_> {
             ("udd", &self.sym.udd),
         ]);
 
+        // the water's share of M and the forcing, per unit of its scale
+        let fluid_fn = match &self.eqs.split {
+            None => TokenStream::new(),
+            Some(split) => {
+                let mut exprs = upper_triangle(&split.water_mass_matrix);
+                exprs.extend(split.water_forcing.iter().cloned());
+                let (wa, ops) = self.scalar_fn(&leaves, &exprs)?;
+                stats.functions.push(("fluid_equations".into(), ops));
+                let (w_stmts, w_values) = wa;
+                let (w_upper, w_forcing) = w_values.split_at(n * (n + 1) / 2);
+                let w_mass = self.symmetric(w_upper);
+                let w_forcing: Vec<TokenStream> = w_forcing.iter().map(Term::tokens).collect();
+                let scale = split.scale.get_stripped_name();
+                let summary = doc(&format!(
+                    "The water's share of the equations of motion (docs/model.md 3d) per unit of `{scale}`: M and the forcing are the bodies' plus `{scale}` times these. [`equations_of_motion`] calls it only while `{scale}` is not 0."
+                ));
+                quote! {
+                    #summary
+                    #order
+                    pub fn fluid_equations(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters) -> ([[f64; #nl]; #nl], [f64; #nl]) {
+                        #unpack_all
+                        #(#w_stmts)*
+                        (#w_mass, [#(#w_forcing),*])
+                    }
+                }
+            }
+        };
+
         // the force laws, each variant once, then the functions that call them
         let variants = self.law_variants()?;
         let law_fns: Vec<&TokenStream> = variants.iter().map(|v| &v.function).collect();
@@ -227,12 +257,9 @@ impl Model<'_> {
         ));
         let observed_struct = self.emit_observed_struct();
         let interface = self.emit_interface();
-
-        let nl = Literal::usize_unsuffixed(n);
-        let ml = Literal::usize_unsuffixed(m);
         let tokens = quote! {
             #![allow(non_snake_case, unused_variables, unused_imports, clippy::all)]
-            use boxfish_model::support::{atan_folded, cos_2atan2, dot, rotate, rotate_back, sgn, sin_2atan2};
+            use boxfish_model::support::{add_scaled, atan_folded, cos_2atan2, dot, rotate, rotate_back, sgn, sin_2atan2};
 
             #header
             #params
@@ -272,6 +299,8 @@ impl Model<'_> {
                 #(#fo_stmts)*
                 [#(#fo_values),*]
             }
+
+            #fluid_fn
 
             #(#law_fns)*
 
@@ -326,11 +355,17 @@ impl Model<'_> {
 
     /// The upper triangle of M, row by row.
     fn mass_upper(&self) -> Vec<Atom> {
-        let n = self.n();
-        (0..n)
-            .flat_map(|i| (i..n).map(move |j| (i, j)))
-            .map(|(i, j)| self.eqs.mass_matrix[i][j].clone())
-            .collect()
+        upper_triangle(&self.eqs.mass_matrix)
+    }
+
+    /// The upper triangle of M and the forcing that the fused evaluation
+    /// computes in its main pass: the bodies' share when the water's is
+    /// scaled by a parameter (and emitted apart), else the whole.
+    fn fused_terms(&self) -> (Vec<Atom>, &[Atom]) {
+        match &self.eqs.split {
+            Some(s) => (upper_triangle(&s.bodies_mass_matrix), &s.bodies_forcing),
+            None => (self.mass_upper(), &self.eqs.forcing),
+        }
     }
 
     /// The symmetric matrix literal from its upper triangle, row by row.
@@ -1178,14 +1213,12 @@ impl Model<'_> {
 
         // The forcing (fused), or the inputs' Euler-Lagrange terms (torques).
         let (upper, forcing) = if fused {
-            let upper = self
-                .mass_upper()
+            let (upper, forcing) = self.fused_terms();
+            let upper = upper
                 .iter()
                 .map(|a| block.emit(a))
                 .collect::<Result<Vec<_>, _>>()?;
-            let forcing = self
-                .eqs
-                .forcing
+            let forcing = forcing
                 .iter()
                 .map(|a| block.emit(a))
                 .collect::<Result<Vec<_>, _>>()?;
@@ -1535,10 +1568,25 @@ impl Model<'_> {
             },
             Purpose::Fused => {
                 let mass = self.symmetric(&upper);
-                quote! {
-                    let mass = #mass;
-                    let rhs = [#(#rhs),*];
-                    (mass, rhs)
+                match &self.eqs.split {
+                    None => quote! {
+                        let mass = #mass;
+                        let rhs = [#(#rhs),*];
+                        (mass, rhs)
+                    },
+                    Some(split) => {
+                        // The water's share only where it is switched on.
+                        let scale = &leaves[&split.scale];
+                        quote! {
+                            let mut mass = #mass;
+                            let mut rhs = [#(#rhs),*];
+                            if #scale != 0.0 {
+                                let water = fluid_equations(q, qd, u, ud, udd, p);
+                                add_scaled(&mut mass, &mut rhs, #scale, &water);
+                            }
+                            (mass, rhs)
+                        }
+                    }
                 }
             }
         };
@@ -1686,4 +1734,12 @@ fn rotated(
         dot(&pairs, ops).tokens()
     });
     quote! { [#(#entries),*] }
+}
+
+/// The upper triangle of a symmetric matrix, row by row.
+fn upper_triangle(m: &[Vec<Atom>]) -> Vec<Atom> {
+    let n = m.len();
+    (0..n)
+        .flat_map(|i| (i..n).map(move |j| m[i][j].clone()))
+        .collect()
 }

@@ -100,7 +100,8 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
         .collect::<Result<Vec<_>, _>>()
         .map_err(CodegenError::Internal)?;
     let bodies = lagrangian(&spec, &sym, &kin, potential);
-    let eqs = Equations::derive(&sym, bodies, derive::fluid_lagrangian(&spec, &fluid));
+    let (water, scale) = derive::water_lagrangian(&spec, &fluid);
+    let eqs = Equations::derive(&sym, bodies, water, scale);
     derive::check_definite(&spec, &sym, &eqs.mass_matrix, &fluid)?;
     let model = Model {
         spec: &spec,

@@ -48,6 +48,25 @@ fn equations(c: &mut Criterion) {
                 )
             })
         });
+        // With the water's inertia on (docs/model.md 3d): the fused function
+        // adds its share, which it skips while added_mass = 0.
+        let wet = g::Parameters {
+            added_mass: 1.0,
+            ..g::Parameters::default()
+        };
+        group.bench_function("fused equations_of_motion, added_mass = 1", |b| {
+            b.iter(|| {
+                g::equations_of_motion(
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&u),
+                    &ud,
+                    &udd,
+                    &wet,
+                    &laws,
+                )
+            })
+        });
         group.bench_function(
             "three functions (mass_matrix, forcing, generalized_forces)",
             |b| {

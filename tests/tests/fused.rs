@@ -2,11 +2,14 @@
 //! `equations_of_motion` (M and `forcing + Q` from one optimizer pass)
 //! against its three separate functions `mass_matrix`, `forcing` and
 //! `generalized_forces`, through the model trait, for every model and every
-//! combination of its selectors' options. The two are different orders of
-//! the same arithmetic, so they agree to rounding.
+//! combination of its selectors' options, and for a model whose water is
+//! scaled by a parameter (docs/model.md 3d) with the water off and on (the
+//! fused function skips the water's share while its scale is 0). The two
+//! are different orders of the same arithmetic, so they agree to rounding.
 
-use boxfish_generated::{MODEL_NAMES, new_model};
+use boxfish_generated::{MODEL_NAMES, TEXTS, new_model};
 use boxfish_model::{Model, Point};
+use boxfish_model_spec::Spec;
 use boxfish_tests::Rng;
 
 /// Relative agreement required, of each entry against the largest entry of
@@ -50,13 +53,39 @@ fn fused_equations_of_motion_equal_the_three_separate_functions() {
         let mut model = new_model(name).expect("a listed model");
         let info = model.info();
         let (n, m) = (info.n(), info.m());
-        for combination in combinations(model.as_ref()) {
+        let texts = TEXTS.iter().find(|t| t.name == *name).expect("texts");
+        let spec = Spec::parse(texts.spec_path, texts.spec).expect("a shipped spec parses");
+        let scales: Vec<(usize, f64)> = match spec.fluid_energy_scale.as_deref() {
+            Some(s) => {
+                let i = info.parameter(s).expect("the scale is a parameter");
+                vec![(i, 0.0), (i, 1.0)]
+            }
+            None => Vec::new(),
+        };
+        let settings = combinations(model.as_ref())
+            .into_iter()
+            .flat_map(|c| {
+                let with: Vec<_> = scales.iter().map(|s| (c.clone(), Some(*s))).collect();
+                if with.is_empty() {
+                    vec![(c, None)]
+                } else {
+                    with
+                }
+            })
+            .collect::<Vec<_>>();
+        for (combination, scale) in settings {
             for (i, &o) in combination.iter().enumerate() {
                 model.set_selector(i, o);
             }
-            let chosen: Vec<&str> = (0..combination.len())
-                .map(|i| info.selectors[i].options[model.selector(i)])
+            if let Some((i, v)) = scale {
+                model.set_parameter(i, v);
+            }
+            let mut chosen: Vec<String> = (0..combination.len())
+                .map(|i| info.selectors[i].options[model.selector(i)].to_string())
                 .collect();
+            if let Some((i, v)) = scale {
+                chosen.push(format!("{} = {v}", info.parameters[i].name));
+            }
             let mut rng = Rng::new(0x5eed ^ combination.len() as u64);
             let mut worst = (0.0f64, 0.0f64);
             for case in 0..CASES {
