@@ -10,7 +10,7 @@
 # (it writes /etc/slurm/slurm.conf and starts munged, slurmctld and slurmd
 # directly, without systemd). CI does not run it.
 #
-#   cargo build --release -p boxfish-runtime   # or any built boxfish
+#   cargo build --release -p boxfish   # or any built boxfish
 #   sudo scripts/slurm-sweep-demo.sh
 #
 # Environment:

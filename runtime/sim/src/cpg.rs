@@ -266,14 +266,15 @@ pub fn evaluate(
     d: Option<&mut [f64]>,
 ) {
     let n = gait.len();
+    // n x n coupling angles, then the n phases.
     if n <= STACK_OSCILLATORS {
-        let mut sin = [0.0; STACK_OSCILLATORS * STACK_OSCILLATORS];
-        let mut cos = [0.0; STACK_OSCILLATORS * STACK_OSCILLATORS];
+        let mut sin = [0.0; STACK_OSCILLATORS * (STACK_OSCILLATORS + 1)];
+        let mut cos = [0.0; STACK_OSCILLATORS * (STACK_OSCILLATORS + 1)];
         evaluate_with(
             state, gait, gains, theta, thetad, thetadd, d, &mut sin, &mut cos,
         );
     } else {
-        let (mut sin, mut cos) = (vec![0.0; n * n], vec![0.0; n * n]);
+        let (mut sin, mut cos) = (vec![0.0; n * (n + 1)], vec![0.0; n * (n + 1)]);
         evaluate_with(
             state, gait, gains, theta, thetad, thetadd, d, &mut sin, &mut cos,
         );
@@ -293,13 +294,24 @@ fn evaluate_with(
     cos: &mut [f64],
 ) {
     let n = gait.len();
+    // The sine and cosine of each phase zeta_i, once (after the n x n block).
+    let (sin, sin_zeta) = sin.split_at_mut(n * n);
+    let (cos, cos_zeta) = cos.split_at_mut(n * n);
+    for i in 0..n {
+        (sin_zeta[i], cos_zeta[i]) = osc(state, i).zeta.sin_cos();
+    }
     // sin and cos of a_ij = zeta_j - zeta_i - phi_ij = w_j - w_i (eq. 1c,
     // phi_ij = lag_i - lag_j), row-major, from the sine and cosine of each
-    // w_i = zeta_i + lag_i: n sin/cos pairs instead of n^2.
+    // w_i = zeta_i + lag_i: n sin/cos pairs instead of n^2 (none where the
+    // lag is 0, as for the boxfish: then w_i = zeta_i).
     // The diagonal is a_ii = 0; it holds sin and cos of w_i until the
     // off-diagonal entries have been formed.
     for i in 0..n {
-        let (sw, cw) = (osc(state, i).zeta + gait.lag[i]).sin_cos();
+        let (sw, cw) = if gait.lag[i] == 0.0 {
+            (sin_zeta[i], cos_zeta[i])
+        } else {
+            (osc(state, i).zeta + gait.lag[i]).sin_cos()
+        };
         sin[i * n + i] = sw;
         cos[i * n + i] = cw;
     }
@@ -345,7 +357,7 @@ fn evaluate_with(
                     * (oj.kd * sin[i * n + j] + oj.k * cos[i * n + j] * (thetad[j] - zd_i))
             })
             .sum();
-        let (s, c) = o.zeta.sin_cos();
+        let (s, c) = (sin_zeta[i], cos_zeta[i]);
         let kdd = filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
         let xdd = filter_accel(o.x, o.xd, gait.offset[i], gains.eta);
         theta[i] = o.x + o.k * s;
@@ -353,7 +365,7 @@ fn evaluate_with(
     }
     for (i, rate) in thetad.iter_mut().enumerate().take(n) {
         let o = osc(state, i);
-        let (s, c) = o.zeta.sin_cos();
+        let (s, c) = (sin_zeta[i], cos_zeta[i]);
         *rate = o.xd + o.kd * s + o.k * c * *rate;
     }
 }

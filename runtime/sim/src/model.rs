@@ -325,13 +325,17 @@ impl Model {
         })
     }
 
-    /// The joint signals and the observed outputs at one state.
-    pub fn observe(&self, y: &[f64], gait: &Gait) -> (Signals, Vec<f64>) {
-        let l = self.layout();
-        let s = cpg::signals(&y[l.cpg()], gait, &self.gains);
+    /// The joint signals at state `y` under `gait`.
+    pub fn signals(&self, y: &[f64], gait: &Gait) -> Signals {
+        cpg::signals(&y[self.layout().cpg()], gait, &self.gains)
+    }
+
+    /// The observed outputs at state `y` with joint signals `s`.
+    pub fn observe(&self, y: &[f64], s: &Signals) -> Vec<f64> {
         let mut out = vec![0.0; self.info().observed_len()];
-        self.equations.observe(&point(y, &l, &s), &mut out);
-        (s, out)
+        self.equations
+            .observe(&point(y, &self.layout(), s), &mut out);
+        out
     }
 
     /// The robot's own mass: the sum of its bodies' masses, kg (the water

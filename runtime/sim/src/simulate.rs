@@ -13,7 +13,7 @@ use ode_solvers::dop_shared::IntegrationError;
 use ode_solvers::{DVector, Dopri5, System};
 
 use crate::cpg::{self, Gait, Schedule, Signals};
-use crate::model::{DynamicsError, Model};
+use crate::model::{DynamicsError, Model, point};
 use boxfish_model::ModelInfo;
 
 type State = DVector<f64>;
@@ -198,11 +198,13 @@ impl System<f64, State> for Segment<'_> {
 }
 
 fn sample(model: &Model, gait: &Gait, t: f64, y: Vec<f64>) -> Result<Sample, DynamicsError> {
-    let l = model.layout();
-    let mut dy = vec![0.0; y.len()];
-    model.derivative(&y, gait, &mut dy)?;
-    let (signals, observed) = model.observe(&y, gait);
-    let qdd = dy[l.qd()].to_vec();
+    if !y.iter().all(|v| v.is_finite()) {
+        return Err(DynamicsError::NonFinite { what: "the state" });
+    }
+    // The signals once, for the accelerations, the outputs and the torques.
+    let signals = model.signals(&y, gait);
+    let qdd = model.accelerations(&point(&y, &model.layout(), &signals))?;
+    let observed = model.observe(&y, &signals);
     let torques = model.joint_torques(&y, &signals, &qdd);
     Ok(Sample {
         t,
