@@ -286,24 +286,24 @@ pub struct BoxfishForces {
 type V3<T> = [T; 3];
 type M3<T> = [[T; 3]; 3];
 
-fn zero3<T: DualNum<Primitive = f64>>() -> V3<T> {
+fn zero3<T: DualNum<f64>>() -> V3<T> {
     [T::zero(), T::zero(), T::zero()]
 }
 
-fn identity<T: DualNum<Primitive = f64>>() -> M3<T> {
+fn identity<T: DualNum<f64>>() -> M3<T> {
     let (o, z) = (T::one, T::zero);
     [[o(), z(), z()], [z(), o(), z()], [z(), z(), o()]]
 }
 
-fn add<T: DualNum<Primitive = f64>>(a: &V3<T>, b: &V3<T>) -> V3<T> {
+fn add<T: DualNum<f64>>(a: &V3<T>, b: &V3<T>) -> V3<T> {
     std::array::from_fn(|i| a[i].clone() + &b[i])
 }
 
-fn dot<T: DualNum<Primitive = f64>>(a: &V3<T>, b: &V3<T>) -> T {
+fn dot<T: DualNum<f64>>(a: &V3<T>, b: &V3<T>) -> T {
     a[0].clone() * &b[0] + a[1].clone() * &b[1] + a[2].clone() * &b[2]
 }
 
-fn cross<T: DualNum<Primitive = f64>>(a: &V3<T>, b: &V3<T>) -> V3<T> {
+fn cross<T: DualNum<f64>>(a: &V3<T>, b: &V3<T>) -> V3<T> {
     [
         a[1].clone() * &b[2] - a[2].clone() * &b[1],
         a[2].clone() * &b[0] - a[0].clone() * &b[2],
@@ -312,18 +312,18 @@ fn cross<T: DualNum<Primitive = f64>>(a: &V3<T>, b: &V3<T>) -> V3<T> {
 }
 
 /// `m * v`.
-fn mat_vec<T: DualNum<Primitive = f64>>(m: &M3<T>, v: &V3<T>) -> V3<T> {
+fn mat_vec<T: DualNum<f64>>(m: &M3<T>, v: &V3<T>) -> V3<T> {
     std::array::from_fn(|i| dot(&m[i], v))
 }
 
 /// `m^T * v`.
-fn mat_t_vec<T: DualNum<Primitive = f64>>(m: &M3<T>, v: &V3<T>) -> V3<T> {
+fn mat_t_vec<T: DualNum<f64>>(m: &M3<T>, v: &V3<T>) -> V3<T> {
     std::array::from_fn(|i| {
         m[0][i].clone() * &v[0] + m[1][i].clone() * &v[1] + m[2][i].clone() * &v[2]
     })
 }
 
-fn mat_mul<T: DualNum<Primitive = f64>>(a: &M3<T>, b: &M3<T>) -> M3<T> {
+fn mat_mul<T: DualNum<f64>>(a: &M3<T>, b: &M3<T>) -> M3<T> {
     std::array::from_fn(|i| {
         std::array::from_fn(|j| {
             a[i][0].clone() * &b[0][j] + a[i][1].clone() * &b[1][j] + a[i][2].clone() * &b[2][j]
@@ -333,7 +333,7 @@ fn mat_mul<T: DualNum<Primitive = f64>>(a: &M3<T>, b: &M3<T>) -> M3<T> {
 
 /// The elementary rotations of the spec (frame coordinates to parent
 /// coordinates), as docs/model.md and the spec's header define them.
-fn elementary<T: DualNum<Primitive = f64>>(axis: Axis, angle: &T) -> M3<T> {
+fn elementary<T: DualNum<f64>>(axis: Axis, angle: &T) -> M3<T> {
     let (s, c) = angle.sin_cos();
     let (o, z) = (T::one, T::zero);
     match axis {
@@ -364,7 +364,7 @@ struct FrameState<T> {
     omega: V3<T>,
 }
 
-impl<T: DualNum<Primitive = f64>> FrameState<T> {
+impl<T: DualNum<f64>> FrameState<T> {
     fn earth() -> Self {
         FrameState {
             rot: identity(),
@@ -389,7 +389,7 @@ impl<T: DualNum<Primitive = f64>> FrameState<T> {
     }
 }
 
-fn f64_slice<T: DualNum<Primitive = f64>>(x: &[f64]) -> Vec<T> {
+fn f64_slice<T: DualNum<f64>>(x: &[f64]) -> Vec<T> {
     x.iter().map(|&v| T::from(v)).collect()
 }
 
@@ -777,7 +777,7 @@ impl Reference {
 
     // ------------------------------------------------------------ kinematics
 
-    fn value<T: DualNum<Primitive = f64>>(&self, s: &Scaled, x: &Args<T>) -> T {
+    fn value<T: DualNum<f64>>(&self, s: &Scaled, x: &Args<T>) -> T {
         match s.symbol {
             None => T::from(s.coefficient),
             Some(Symbol::Parameter(i)) => T::from(s.coefficient * self.values[i]),
@@ -787,7 +787,7 @@ impl Reference {
     }
 
     /// Time derivative of a term: only coordinates and inputs move.
-    fn rate<T: DualNum<Primitive = f64>>(&self, s: &Scaled, x: &Args<T>) -> T {
+    fn rate<T: DualNum<f64>>(&self, s: &Scaled, x: &Args<T>) -> T {
         match s.symbol {
             None | Some(Symbol::Parameter(_)) => T::zero(),
             Some(Symbol::Coordinate(i)) => x.qd[i].clone() * s.coefficient,
@@ -795,7 +795,7 @@ impl Reference {
         }
     }
 
-    fn symbol_value<T: DualNum<Primitive = f64>>(&self, s: Symbol, x: &Args<T>) -> T {
+    fn symbol_value<T: DualNum<f64>>(&self, s: Symbol, x: &Args<T>) -> T {
         self.value(
             &Scaled {
                 coefficient: 1.0,
@@ -805,7 +805,7 @@ impl Reference {
         )
     }
 
-    fn symbol_rate<T: DualNum<Primitive = f64>>(&self, s: Symbol, x: &Args<T>) -> T {
+    fn symbol_rate<T: DualNum<f64>>(&self, s: Symbol, x: &Args<T>) -> T {
         self.rate(
             &Scaled {
                 coefficient: 1.0,
@@ -821,7 +821,7 @@ impl Reference {
     /// `a_j`: `R_F = R_P R`, `o_F = o_P + R_P o`,
     /// `v_F = v_P + R_P (omega_P x o + do/dt)` and
     /// `omega_F = R^T omega_P + sum_j (R_{j+1} ... R_k)^T e_j da_j/dt`.
-    fn frame_states<T: DualNum<Primitive = f64>>(&self, x: &Args<T>) -> Vec<FrameState<T>> {
+    fn frame_states<T: DualNum<f64>>(&self, x: &Args<T>) -> Vec<FrameState<T>> {
         let mut out: Vec<FrameState<T>> = Vec::with_capacity(self.frames.len());
         let earth = FrameState::earth();
         for f in &self.frames {
@@ -864,7 +864,7 @@ impl Reference {
 
     /// The value table of a law (see [`compile_definitions`]): `builtins`,
     /// the arguments, the parameters, then each definition in turn.
-    fn evaluate<T: DualNum<Primitive = f64>>(
+    fn evaluate<T: DualNum<f64>>(
         &self,
         builtins: Vec<T>,
         arguments: &[Argument],
@@ -885,7 +885,7 @@ impl Reference {
 
     /// The kinetic energy of the water term `k` carries (docs/model.md 3d),
     /// from its frame's motion in its own axes.
-    fn fluid_energy_of<T: DualNum<Primitive = f64>>(&self, k: usize, fs: &FrameState<T>) -> T {
+    fn fluid_energy_of<T: DualNum<f64>>(&self, k: usize, fs: &FrameState<T>) -> T {
         let e = &self.energies[k];
         let v = mat_t_vec(&fs.rot, &fs.velocity);
         let builtins: Vec<T> = v.into_iter().chain(fs.omega.iter().cloned()).collect();
@@ -895,7 +895,7 @@ impl Reference {
     /// `L = sum_bodies 1/2 m v_cm.v_cm + 1/2 omega.(I omega)` (docs/model.md 4)
     /// plus the scale times every fluid-energy term (docs/model.md 3d),
     /// generic so that one function gives values and every derivative.
-    fn lagrangian_of<T: DualNum<Primitive = f64>>(&self, x: &Args<T>) -> T {
+    fn lagrangian_of<T: DualNum<f64>>(&self, x: &Args<T>) -> T {
         let states = self.frame_states(x);
         let mut l = T::zero();
         let scale = self.energy_scale.map_or(1.0, |i| self.values[i]);
@@ -1248,7 +1248,7 @@ impl Reference {
     /// vp_x, vp_y, vp_z, joint_angle, joint_rate`), for any dual number: the
     /// force in the frame's axes and the observed values, in the order of
     /// the law's `observed`.
-    pub fn law_force<T: DualNum<Primitive = f64>>(
+    pub fn law_force<T: DualNum<f64>>(
         &self,
         force: usize,
         option: usize,

@@ -104,7 +104,7 @@ impl Expr {
     }
 
     /// Evaluate with `values[slot]` for each name.
-    pub fn eval<T: DualNum<Primitive = f64>>(&self, values: &[T]) -> T {
+    pub fn eval<T: DualNum<f64>>(&self, values: &[T]) -> T {
         match self {
             Expr::Number(x) => T::from(*x),
             Expr::Slot(s) => values[*s].clone(),
