@@ -89,7 +89,14 @@ fn speed_at(speeds: &[(f64, f64)], t: f64) -> Option<f64> {
 }
 
 fn cell(x: Option<f64>, digits: usize) -> String {
-    x.map_or("-".into(), |v| format!("{v:.digits$}"))
+    x.map_or("-".into(), |v| {
+        let text = format!("{v:.digits$}");
+        // A value that rounds to zero prints as 0, whatever its sign.
+        match text.strip_prefix('-') {
+            Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+            _ => text,
+        }
+    })
 }
 
 /// Everything measured for one preset.
@@ -381,4 +388,18 @@ pub(super) fn presets_study(summary: &mut String, csv: &mut String) -> Result<Fi
             path_panel,
         ],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cell;
+
+    #[test]
+    fn a_cell_that_rounds_to_zero_has_no_sign() {
+        assert_eq!(cell(Some(-2.6e-7), 3), "0.000");
+        assert_eq!(cell(Some(-0.0), 1), "0.0");
+        assert_eq!(cell(Some(-0.0005), 3), "-0.001");
+        assert_eq!(cell(Some(-1.25), 2), "-1.25");
+        assert_eq!(cell(None, 2), "-");
+    }
 }
