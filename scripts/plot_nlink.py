@@ -18,7 +18,7 @@ series = [
     ("20 s forward (s)", "forward_20s_ms", "#9467bd", 1e-3),
 ]
 W, H, L, R, T, B = 720, 440, 70, 250, 40, 50
-lo, hi = -2.0, 2.0  # log10 range
+lo, hi = -2.0, 3.0  # log10 range
 def x(n): return L + (n - 1) / 4 * (W - L - R)
 def y(v): return T + (hi - math.log10(v)) / (hi - lo) * (H - T - B)
 out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
