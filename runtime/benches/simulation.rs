@@ -1,11 +1,17 @@
 //! Whole runs: the 20 s forward gait (Fig. 4) at two tolerances, and a sweep
-//! of 32 gaits of 20 s with one and with two threads.
+//! of 32 gaits of 20 s with one and with two threads: once as a plain rayon
+//! iterator over the grid (which splits the list into halves, the cheap
+//! low-frequency half on one thread), and once through the sweep's own
+//! scheduler (`sweep_rows`: longest run first, each worker taking the next
+//! run when it is free), as `boxfish sweep` runs it.
 
 use boxfish::scenario::Scenario;
 use boxfish::simulate::{Settings, run};
+use boxfish::sweep::sweep_rows;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rayon::prelude::*;
 use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
 
 fn forward(rtol: f64) -> Scenario {
     let mut s = Scenario::builtin("forward").expect("built-in");
@@ -51,6 +57,35 @@ fn gaits() -> Vec<Scenario> {
     out
 }
 
+fn scheduled_sweep(c: &mut Criterion) {
+    let base = forward(1e-6);
+    let grid = vec![
+        (
+            "f".to_string(),
+            (0..8)
+                .map(|i| format!("{}", 0.75 + 0.25 * i as f64))
+                .collect(),
+        ),
+        (
+            "K_T".to_string(),
+            ["10", "15", "20", "25"].map(String::from).to_vec(),
+        ),
+    ];
+    let stop = AtomicBool::new(false);
+    let mut group = c.benchmark_group("sweep of 32 gaits, 20 s each, longest first");
+    group.sample_size(10);
+    for jobs in [1, 2] {
+        group.bench_function(format!("{jobs} job(s)"), |b| {
+            b.iter(|| {
+                let rows = sweep_rows(&base, &grid, jobs, None, &stop, |_, _| {}).unwrap();
+                assert_eq!(rows.len(), 32);
+                rows.len()
+            })
+        });
+    }
+    group.finish();
+}
+
 fn sweep(c: &mut Criterion) {
     let scenarios = gaits();
     let mut group = c.benchmark_group("sweep of 32 gaits, 20 s each");
@@ -67,5 +102,5 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, forward_gait, sweep);
+criterion_group!(benches, forward_gait, sweep, scheduled_sweep);
 criterion_main!(benches);
