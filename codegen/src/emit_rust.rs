@@ -224,6 +224,14 @@ impl Model<'_> {
             }
         };
 
+        let water_doc = match &self.eqs.split {
+            None => TokenStream::new(),
+            Some(split) => doc(&format!(
+                "The water's share, [`fluid_equations`], is a pass of its own, added only while `{}` is not 0.",
+                split.scale.get_stripped_name()
+            )),
+        };
+
         // the force laws, each variant once, then the functions that call them
         let variants = self.law_variants()?;
         let law_fns: Vec<&TokenStream> = variants.iter().map(|v| &v.function).collect();
@@ -317,6 +325,7 @@ impl Model<'_> {
             /// [`forcing`] plus [`generalized_forces`] to rounding. One optimizer
             /// pass over all of them shares every common subexpression (each sine
             /// and cosine is computed once); the force laws are the same functions.
+            #water_doc
             #order
             /// - `laws`: the force law chosen for each selector
             pub fn equations_of_motion(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
