@@ -3,8 +3,9 @@
 //! Each symbolic result has its emitter here: `mass_matrix`, `forcing`,
 //! `fluid_equations` (the water's share of both), `momenta`, `lagrangian`,
 //! `generalized_forces`, `joint_torques`, `observe` and the fused
-//! `equations_of_motion`. Parameters are fields of a generated `Parameters` struct, never folded constants, so
-//! a sweep over any of them needs no rebuild.
+//! `equations_of_motion`. Parameters are fields of a generated `Parameters`
+//! struct, never folded constants, so a sweep over any of them needs no
+//! rebuild.
 
 use std::collections::{HashMap, HashSet};
 
