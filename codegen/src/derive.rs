@@ -290,21 +290,19 @@ pub struct Equations {
     /// the time derivative expanded by the chain rule,
     /// `sum_k (d2L/dud_j dqd_k qdd_k + d2L/dud_j dq_k qd_k) + sum_i (d2L/dud_j du_i ud_i + d2L/dud_j dud_i udd_i) - dL/du_j`.
     pub torques: Vec<Atom>,
-    /// The bodies' and the water's shares of M and the forcing, kept apart
-    /// when the water is scaled by a parameter (docs/model.md 3d), so that
-    /// the fused evaluation can skip the water's share while the scale is 0.
+    /// The bodies' share of M and the forcing, kept when the water is
+    /// scaled by a parameter (docs/model.md 3d), so that the fused
+    /// evaluation can leave the water out while the scale is 0.
     pub split: Option<Split>,
 }
 
-/// M and the forcing as `bodies + scale * water`.
+/// M and the forcing are `bodies + scale * water`: the scale and the bodies'
+/// share.
 pub struct Split {
     /// The spec's `fluid_energy_scale` parameter.
     pub scale: Symbol,
     pub bodies_mass_matrix: Vec<Vec<Atom>>,
     pub bodies_forcing: Vec<Atom>,
-    /// The water's share per unit scale.
-    pub water_mass_matrix: Vec<Vec<Atom>>,
-    pub water_forcing: Vec<Atom>,
 }
 
 /// One fluid-energy term (docs/model.md 3d) as a function of (q, qd, u, ud):
@@ -453,8 +451,6 @@ impl Equations {
                 scale,
                 bodies_mass_matrix: t.mass_matrix,
                 bodies_forcing: t.forcing,
-                water_mass_matrix: w.mass_matrix,
-                water_forcing: w.forcing,
             }),
         }
     }

@@ -1,9 +1,9 @@
 //! Emission: the derived equations as a formatted Rust module.
 //!
 //! Each symbolic result has its emitter here: `mass_matrix`, `forcing`,
-//! `fluid_equations` (the water's share of both), `momenta`, `lagrangian`,
-//! `generalized_forces`, `joint_torques`, `observe` and the fused
-//! `equations_of_motion`. Parameters are fields of a generated `Parameters`
+//! `momenta`, `lagrangian`, `generalized_forces`, `joint_torques`, `observe`
+//! and the fused `equations_of_motion` (with the water's terms in a pass of
+//! their own when a parameter scales them). Parameters are fields of a generated `Parameters`
 //! struct, never folded constants, so a sweep over any of them needs no
 //! rebuild.
 
@@ -197,42 +197,6 @@ impl Model<'_> {
             ("udd", &self.sym.udd),
         ]);
 
-        // the water's share of M and the forcing, per unit of its scale
-        let fluid_fn = match &self.eqs.split {
-            None => TokenStream::new(),
-            Some(split) => {
-                let mut exprs = upper_triangle(&split.water_mass_matrix);
-                exprs.extend(split.water_forcing.iter().cloned());
-                let (wa, ops) = self.scalar_fn(&leaves, &exprs)?;
-                stats.functions.push(("fluid_equations".into(), ops));
-                let (w_stmts, w_values) = wa;
-                let (w_upper, w_forcing) = w_values.split_at(n * (n + 1) / 2);
-                let w_mass = self.symmetric(w_upper);
-                let w_forcing: Vec<TokenStream> = w_forcing.iter().map(Term::tokens).collect();
-                let scale = split.scale.get_stripped_name();
-                let summary = doc(&format!(
-                    "The water's share of the equations of motion (docs/model.md 3d) per unit of `{scale}`: M and the forcing are the bodies' plus `{scale}` times these. [`equations_of_motion`] calls it only while `{scale}` is not 0."
-                ));
-                quote! {
-                    #summary
-                    #order
-                    pub fn fluid_equations(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters) -> ([[f64; #nl]; #nl], [f64; #nl]) {
-                        #unpack_all
-                        #(#w_stmts)*
-                        (#w_mass, [#(#w_forcing),*])
-                    }
-                }
-            }
-        };
-
-        let water_doc = match &self.eqs.split {
-            None => TokenStream::new(),
-            Some(split) => doc(&format!(
-                "The water's share, [`fluid_equations`], is a pass of its own, added only while `{}` is not 0.",
-                split.scale.get_stripped_name()
-            )),
-        };
-
         // the force laws, each variant once, then the functions that call them
         let variants = self.law_variants()?;
         let law_fns: Vec<&TokenStream> = variants.iter().map(|v| &v.function).collect();
@@ -243,6 +207,68 @@ impl Model<'_> {
         stats.push("observe", ops, default_ops);
         let (eom_body, ops, default_ops) = self.forces_fn(&leaves, &variants, Purpose::Fused)?;
         stats.push("equations_of_motion", ops, default_ops);
+        // With a scaled water share: the pass above is the bodies' alone, and
+        // a second pass has bodies and water together; the entry point picks
+        // one by the scale.
+        let eom = match &self.eqs.split {
+            None => quote! {
+                /// The equations of motion `M qdd = rhs` in one pass: the mass matrix
+                /// and the right-hand side `forcing + Q`, equal to [`mass_matrix`],
+                /// [`forcing`] plus [`generalized_forces`] to rounding. One optimizer
+                /// pass over all of them shares every common subexpression (each sine
+                /// and cosine is computed once); the force laws are the same functions.
+                #order
+                /// - `laws`: the force law chosen for each selector
+                pub fn equations_of_motion(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
+                    #unpack_all
+                    #eom_body
+                }
+            },
+            Some(split) => {
+                let (wet_body, ops, default_ops) =
+                    self.forces_fn(&leaves, &variants, Purpose::FusedWithWater)?;
+                stats.push("equations_of_motion (water on)", ops, default_ops);
+                let scale = &leaves[&split.scale];
+                let name = split.scale.get_stripped_name();
+                let entry = doc(&format!(
+                    "The equations of motion `M qdd = rhs` in one pass: the mass matrix and the right-hand side `forcing + Q`, equal to [`mass_matrix`], [`forcing`] plus [`generalized_forces`] to rounding. While `{name}` is 0 the water's terms vanish and [`equations_of_motion_dry`] computes the bodies' alone; otherwise [`equations_of_motion_wet`] computes bodies and water in one pass."
+                ));
+                let dry = doc(&format!(
+                    "[`equations_of_motion`] with `{name} = 0`: the bodies' terms and the applied forces, one optimizer pass over all of them (each sine and cosine once)."
+                ));
+                let wet = doc(&format!(
+                    "[`equations_of_motion`] with `{name}` not 0: bodies, water and applied forces in one optimizer pass."
+                ));
+                quote! {
+                    #entry
+                    #order
+                    /// - `laws`: the force law chosen for each selector
+                    pub fn equations_of_motion(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
+                        if #scale == 0.0 {
+                            equations_of_motion_dry(q, qd, u, ud, udd, p, laws)
+                        } else {
+                            equations_of_motion_wet(q, qd, u, ud, udd, p, laws)
+                        }
+                    }
+
+                    #dry
+                    #order
+                    /// - `laws`: the force law chosen for each selector
+                    pub fn equations_of_motion_dry(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
+                        #unpack_all
+                        #eom_body
+                    }
+
+                    #wet
+                    #order
+                    /// - `laws`: the force law chosen for each selector
+                    pub fn equations_of_motion_wet(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
+                        #unpack_all
+                        #wet_body
+                    }
+                }
+            }
+        };
         let (tau_body, ops, default_ops) =
             self.forces_fn(&leaves, &variants, Purpose::JointTorques)?;
         stats.push("joint_torques", ops, default_ops);
@@ -268,7 +294,7 @@ impl Model<'_> {
         let interface = self.emit_interface();
         let tokens = quote! {
             #![allow(non_snake_case, unused_variables, unused_imports, clippy::all)]
-            use boxfish_model::support::{add_scaled, atan_folded, cos_2atan2, dot, rotate, rotate_back, sgn, sin_2atan2};
+            use boxfish_model::support::{atan_folded, cos_2atan2, dot, rotate, rotate_back, sgn, sin_2atan2};
 
             #header
             #params
@@ -309,8 +335,6 @@ impl Model<'_> {
                 [#(#fo_values),*]
             }
 
-            #fluid_fn
-
             #(#law_fns)*
 
             /// Generalized forces `Q_k = sum_j F_j . d r_j / d q_k` (eq. 16) of every applied force.
@@ -321,18 +345,7 @@ impl Model<'_> {
                 #gf_body
             }
 
-            /// The equations of motion `M qdd = rhs` in one pass: the mass matrix
-            /// and the right-hand side `forcing + Q`, equal to [`mass_matrix`],
-            /// [`forcing`] plus [`generalized_forces`] to rounding. One optimizer
-            /// pass over all of them shares every common subexpression (each sine
-            /// and cosine is computed once); the force laws are the same functions.
-            #water_doc
-            #order
-            /// - `laws`: the force law chosen for each selector
-            pub fn equations_of_motion(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
-                #unpack_all
-                #eom_body
-            }
+            #eom
 
             /// The torque (force, for a sliding input) each input's motor supplies
             /// to follow the prescribed motion, in input order: the input's
@@ -1213,7 +1226,7 @@ impl Model<'_> {
         let sym = self.sym;
         let n = self.n();
         let observe = purpose == Purpose::Observe;
-        let fused = purpose == Purpose::Fused;
+        let fused = matches!(purpose, Purpose::Fused | Purpose::FusedWithWater);
         let torques = purpose == Purpose::JointTorques;
         let mut block = Collector::default();
         let mut ops = OpCount::default();
@@ -1223,7 +1236,11 @@ impl Model<'_> {
 
         // The forcing (fused), or the inputs' Euler-Lagrange terms (torques).
         let (upper, forcing) = if fused {
-            let (upper, forcing) = self.fused_terms();
+            let (upper, forcing) = if purpose == Purpose::FusedWithWater {
+                (self.mass_upper(), &self.eqs.forcing[..])
+            } else {
+                self.fused_terms()
+            };
             let upper = upper
                 .iter()
                 .map(|a| block.emit(a))
@@ -1576,27 +1593,12 @@ impl Model<'_> {
                 let Q = [#(#rhs),*];
                 Observed { Q, #(#observed_inits)* }
             },
-            Purpose::Fused => {
+            Purpose::Fused | Purpose::FusedWithWater => {
                 let mass = self.symmetric(&upper);
-                match &self.eqs.split {
-                    None => quote! {
-                        let mass = #mass;
-                        let rhs = [#(#rhs),*];
-                        (mass, rhs)
-                    },
-                    Some(split) => {
-                        // The water's share only where it is switched on.
-                        let scale = &leaves[&split.scale];
-                        quote! {
-                            let mut mass = #mass;
-                            let mut rhs = [#(#rhs),*];
-                            if #scale != 0.0 {
-                                let water = fluid_equations(q, qd, u, ud, udd, p);
-                                add_scaled(&mut mass, &mut rhs, #scale, &water);
-                            }
-                            (mass, rhs)
-                        }
-                    }
+                quote! {
+                    let mass = #mass;
+                    let rhs = [#(#rhs),*];
+                    (mass, rhs)
                 }
             }
         };
@@ -1631,8 +1633,11 @@ impl Model<'_> {
 enum Purpose {
     GeneralizedForces,
     Observe,
-    /// M, and forcing + Q, in one pass.
+    /// M, and forcing + Q, in one pass (the bodies' share alone when the
+    /// water's is scaled by a parameter).
     Fused,
+    /// The same with the water's share, when a parameter scales it.
+    FusedWithWater,
     /// The joint torques, from the inputs' Euler-Lagrange terms and the
     /// applied forces' load on the inputs.
     JointTorques,

@@ -85,25 +85,6 @@ pub fn cos_2atan2(y: f64, x: f64) -> f64 {
     if r2 > 0.0 { (x * x - y * y) / r2 } else { 1.0 }
 }
 
-/// `M += k * M_w` and `rhs += k * forcing_w`: a share of the equations of
-/// motion (the water's, docs/model.md 3d) added with its scale.
-#[inline]
-pub fn add_scaled<const N: usize>(
-    mass: &mut [[f64; N]; N],
-    rhs: &mut [f64; N],
-    k: f64,
-    share: &([[f64; N]; N], [f64; N]),
-) {
-    for (row, extra) in mass.iter_mut().zip(&share.0) {
-        for (a, b) in row.iter_mut().zip(extra) {
-            *a += k * b;
-        }
-    }
-    for (a, b) in rhs.iter_mut().zip(&share.1) {
-        *a += k * b;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
