@@ -5,8 +5,8 @@
 //! combination of its selectors' options, and for a model whose water is
 //! scaled by a parameter (docs/model.md 3d) with the water off and on (the
 //! fused function has a pass without the water, used while its scale is
-//! 0, and one with it). The two
-//! are different orders of the same arithmetic, so they agree to rounding.
+//! 0, and one with it). The two are different orders of the same
+//! arithmetic, so they agree to rounding.
 
 use boxfish_generated::{MODEL_NAMES, TEXTS, new_model};
 use boxfish_model::{Model, Point};
