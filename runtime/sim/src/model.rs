@@ -295,9 +295,7 @@ impl Model {
 
     /// The time derivative of the whole state under one gait, into `dy`.
     pub fn derivative(&self, y: &[f64], gait: &Gait, dy: &mut [f64]) -> Result<(), DynamicsError> {
-        if !y.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFinite { what: "the state" });
-        }
+        finite_state(y)?;
         let l = self.layout();
         SIGNALS.with(|cell| {
             let mut s = cell.borrow_mut();
@@ -372,6 +370,15 @@ impl Model {
         let mut p = vec![0.0; q.len()];
         self.equations.momenta(&x, &mut p);
         qd.iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() - self.equations.lagrangian(&x)
+    }
+}
+
+/// A state with a NaN or an infinity is refused before any evaluation.
+pub fn finite_state(y: &[f64]) -> Result<(), DynamicsError> {
+    if y.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(DynamicsError::NonFinite { what: "the state" })
     }
 }
 

@@ -198,9 +198,7 @@ impl System<f64, State> for Segment<'_> {
 }
 
 fn sample(model: &Model, gait: &Gait, t: f64, y: Vec<f64>) -> Result<Sample, DynamicsError> {
-    if !y.iter().all(|v| v.is_finite()) {
-        return Err(DynamicsError::NonFinite { what: "the state" });
-    }
+    crate::model::finite_state(&y)?;
     // The signals once, for the accelerations, the outputs and the torques.
     let signals = model.signals(&y, gait);
     let qdd = model.accelerations(&point(&y, &model.layout(), &signals))?;
