@@ -411,6 +411,13 @@ pub mod boxfish_view {
         Model::boxfish()
     }
 
+    /// The boxfish under one of its presets (by name, as the spec lists them).
+    pub fn with_preset(name: &str) -> Model {
+        let mut m = model();
+        m.apply_preset(name).unwrap();
+        m
+    }
+
     /// Straight swimming: only the tail beats (`K_T = k`), all three
     /// oscillators at `f` Hz.
     pub fn forward(f: f64, k: f64) -> Gait {

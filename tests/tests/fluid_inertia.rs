@@ -10,27 +10,11 @@ use boxfish::cpg::Gait;
 use boxfish::model::Model;
 use boxfish::simulate::{Initial, Sample, Settings, run};
 use boxfish_generated::boxfish as generated;
-use boxfish_tests::boxfish_view::{self, LEFT, N, RIGHT, TAIL, at_rest, forward, params, qv};
+use boxfish_tests::boxfish_view::{
+    self, LEFT, N, RIGHT, TAIL, at_rest, forward, params, qv, with_preset,
+};
 use boxfish_tests::{DEG, Rng, assert_close, body_rotation, simulate, tight};
 use nalgebra::{Matrix2, Matrix6, Vector3};
-
-/// The boxfish under one of its presets (set by name, as the spec lists them).
-fn with_preset(name: &str) -> Model {
-    let mut m = boxfish_view::model();
-    let preset = m
-        .info()
-        .presets
-        .iter()
-        .find(|p| p.name == name)
-        .unwrap_or_else(|| panic!("no preset `{name}`"));
-    for (p, v) in preset.parameters {
-        m.set_parameter(p, *v).unwrap();
-    }
-    for (s, o) in preset.selectors {
-        m.set_selector(s, o).unwrap();
-    }
-    m
-}
 
 /// Added mass on, every fluid force off: no fin force, no wake, no body
 /// drag. What is left is the water's inertia alone (potential flow).

@@ -9,7 +9,7 @@
 //! arithmetic, so they agree to rounding.
 
 use boxfish_generated::{MODEL_NAMES, TEXTS, new_model};
-use boxfish_model::{Model, Point};
+use boxfish_model::Point;
 use boxfish_model_spec::Spec;
 use boxfish_tests::Rng;
 
@@ -19,24 +19,6 @@ const TOLERANCE: f64 = 1e-12;
 
 /// Random states per model and option combination.
 const CASES: usize = 200;
-
-/// Every combination of the selectors' options, as option indices.
-fn combinations(model: &dyn Model) -> Vec<Vec<usize>> {
-    let mut out = vec![Vec::new()];
-    for s in model.info().selectors {
-        out = out
-            .into_iter()
-            .flat_map(|c| {
-                (0..s.options.len()).map(move |o| {
-                    let mut c = c.clone();
-                    c.push(o);
-                    c
-                })
-            })
-            .collect();
-    }
-    out
-}
 
 /// The largest difference of `a` and `b`, relative to the largest entry.
 fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
@@ -63,7 +45,8 @@ fn fused_equations_of_motion_equal_the_three_separate_functions() {
             }
             None => Vec::new(),
         };
-        let settings = combinations(model.as_ref())
+        let settings = info
+            .selector_combinations()
             .into_iter()
             .flat_map(|c| {
                 let with: Vec<_> = scales.iter().map(|s| (c.clone(), Some(*s))).collect();

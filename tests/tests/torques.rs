@@ -11,7 +11,7 @@ use boxfish::metrics;
 use boxfish::model::Model;
 use boxfish::simulate::{Sample, Settings, run};
 use boxfish_generated::cart_arm;
-use boxfish_tests::boxfish_view::{self, TAIL, at_rest, forward};
+use boxfish_tests::boxfish_view::{self, TAIL, at_rest, forward, with_preset};
 use boxfish_tests::{Rng, assert_close};
 
 /// The arm's torque in closed form, derived by hand (not by the generator).
@@ -164,24 +164,6 @@ fn energy_balance(model: &Model) -> (f64, f64, f64) {
     };
     let de = kinetic(&s[s.len() - 1]) - kinetic(&s[0]);
     (simpson(dt, &motor), de, simpson(dt, &fluid))
-}
-
-/// The boxfish under one of its presets (set by name, as the spec lists them).
-fn with_preset(name: &str) -> Model {
-    let mut m = boxfish_view::model();
-    let preset = m
-        .info()
-        .presets
-        .iter()
-        .find(|p| p.name == name)
-        .unwrap_or_else(|| panic!("no preset `{name}`"));
-    for (p, v) in preset.parameters {
-        m.set_parameter(p, *v).unwrap();
-    }
-    for (s, o) in preset.selectors {
-        m.set_selector(s, o).unwrap();
-    }
-    m
 }
 
 fn check_balance(preset: &str) {

@@ -143,6 +143,26 @@ impl ModelInfo {
         self.selectors.iter().position(|s| s.name == name)
     }
 
+    /// Every combination of the selectors' options, as option indices in
+    /// selector order, the last selector varying fastest (one empty
+    /// combination for a model without selectors).
+    pub fn selector_combinations(&self) -> Vec<Vec<usize>> {
+        let mut out = vec![Vec::new()];
+        for s in self.selectors {
+            out = out
+                .into_iter()
+                .flat_map(|c| {
+                    (0..s.options.len()).map(move |o| {
+                        let mut c = c.clone();
+                        c.push(o);
+                        c
+                    })
+                })
+                .collect();
+        }
+        out
+    }
+
     /// The coordinate of the root frame's rotation about the vertical (earth
     /// z) axis, when its first rotation is one: the heading.
     pub fn heading(&self) -> Option<usize> {

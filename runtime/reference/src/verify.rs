@@ -486,19 +486,7 @@ pub fn verify_against(
         .fluid_energy_scale
         .as_deref()
         .and_then(|s| info.parameter(s));
-    let mut combos: Vec<Vec<usize>> = vec![Vec::new()];
-    for s in info.selectors {
-        combos = combos
-            .into_iter()
-            .flat_map(|c| {
-                (0..s.options.len()).map(move |o| {
-                    let mut c = c.clone();
-                    c.push(o);
-                    c
-                })
-            })
-            .collect();
-    }
+    let combos = info.selector_combinations();
     let energy_states: Vec<Option<bool>> = match scale {
         None => vec![None],
         Some(_) => vec![Some(false), Some(true)],

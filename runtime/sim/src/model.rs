@@ -230,6 +230,26 @@ impl Model {
         Ok(())
     }
 
+    /// Set every parameter and selector of the model preset `name` (the
+    /// spec's `[preset.NAME]`); `Err` names an unknown preset, or the entry
+    /// of the preset the model refuses.
+    pub fn apply_preset(&mut self, name: &str) -> Result<(), String> {
+        let preset = self
+            .info()
+            .presets
+            .iter()
+            .find(|p| p.name == name)
+            .ok_or_else(|| format!("unknown preset `{name}`"))?;
+        for (p, value) in preset.parameters {
+            self.set_parameter(p, *value)?;
+        }
+        for (s, option) in preset.selectors {
+            self.set_selector(s, option)
+                .map_err(|_| format!("preset `{name}`: `{option}` is not an option of `{s}`"))?;
+        }
+        Ok(())
+    }
+
     /// A still gait for this model's oscillators.
     pub fn still_gait(&self) -> Gait {
         Gait::still(self.info().m())

@@ -443,7 +443,7 @@ impl Scenario {
     /// Set every parameter and selector a model preset names.
     fn apply_preset(&mut self, name: &str) -> Result<(), String> {
         let info = self.model.info();
-        let Some(preset) = info.presets.iter().find(|p| p.name == name) else {
+        if !info.presets.iter().any(|p| p.name == name) {
             let names: Vec<&str> = info.presets.iter().map(|p| p.name).collect();
             if names.is_empty() {
                 return Err(format!("the model `{}` has no presets", info.name));
@@ -453,15 +453,8 @@ impl Scenario {
                 None => format!("the presets are {}", names.join(", ")),
             };
             return Err(format!("unknown preset `{name}`; {hint}"));
-        };
-        for (p, value) in preset.parameters {
-            self.model.set_parameter(p, *value)?;
         }
-        for (s, option) in preset.selectors {
-            self.model
-                .set_selector(s, option)
-                .map_err(|_| format!("preset `{name}`: `{option}` is not an option of `{s}`"))?;
-        }
+        self.model.apply_preset(name)?;
         self.preset = Some(name.to_string());
         Ok(())
     }
