@@ -376,11 +376,28 @@ mod tests {
 /// The boxfish as the tests read it: the runtime's generic model and
 /// samples seen through the generated module's typed items (parameters by
 /// field, the law enum, the `Observed` struct).
+/// The cart-arm's parameters with every value moved away from its spec
+/// default, so that a value baked into the generated code (instead of read
+/// from `p`) shows up in a comparison with a hand derivation.
+pub fn cart_arm_other_parameters() -> boxfish_generated::cart_arm::Parameters {
+    boxfish_generated::cart_arm::Parameters {
+        m_c: 3.7,
+        I_c: 0.21,
+        m_a: 0.85,
+        I_a: 0.013,
+        c: -0.35,
+        l: 0.42,
+        k_d: 2.3,
+    }
+}
+
 pub mod boxfish_view {
     use boxfish::cpg::Gait;
     use boxfish::model::Model;
-    use boxfish::simulate::{Initial, Sample};
+    use boxfish::simulate::{Initial, Sample, Settings};
     use boxfish_generated::boxfish::{self as generated, Boxfish, Laws, Observed, Parameters};
+
+    use crate::{DEG, assert_close, simulate};
 
     /// Oscillator (and input) indices of the boxfish: `theta_L, theta_R, theta_T`.
     pub const LEFT: usize = 0;
@@ -435,6 +452,77 @@ pub mod boxfish_view {
             std::array::from_fn(|i| s.y[i]),
             std::array::from_fn(|i| s.y[N + i]),
         )
+    }
+
+    /// An asymmetric turning gait and its mirror image under the reflection
+    /// Y -> -Y of the earth.
+    ///
+    /// The robot is symmetric about its x_b-z_b plane. The reflection maps
+    /// Rz(psi) Ry(theta) Rx(phi) to Rz(-psi) Ry(theta) Rx(-phi), so
+    /// (X, Y, Z, phi, theta, psi) -> (X, -Y, Z, -phi, theta, -psi); it swaps
+    /// the pectoral fins (Ry is unchanged: theta_L <-> theta_R) and reverses
+    /// the tail (Rz(theta_T) -> Rz(-theta_T)). The mirror of
+    /// theta_T = X_T + K_T sin(2 pi f t) is -X_T - K_T sin(2 pi f t): both the
+    /// offset and the amplitude change sign (flipping X_T alone gives a gait
+    /// half a period out of phase, not the mirror). With equal frequencies the
+    /// CPG phases start equal and stay equal, so the coupling term vanishes
+    /// and a negative K_T has no other effect.
+    pub fn mirrored_gaits() -> (Gait, Gait) {
+        let base = forward(1.0, 20.0 * DEG)
+            .with_offset(TAIL, 10.0 * DEG)
+            .with_amplitude(LEFT, 15.0 * DEG)
+            .with_amplitude(RIGHT, 5.0 * DEG);
+        let mirror = forward(1.0, -20.0 * DEG)
+            .with_offset(TAIL, -10.0 * DEG)
+            .with_amplitude(LEFT, 5.0 * DEG)
+            .with_amplitude(RIGHT, 15.0 * DEG);
+        (base, mirror)
+    }
+
+    /// Runs [`mirrored_gaits`] from 0.1 m/s forward and asserts that the
+    /// second run is the mirror image of the first at every sample (state
+    /// to 1e-6, inputs to 1e-12); `what` names the case in the messages.
+    /// Returns the largest state difference and the largest |Y|, |psi|
+    /// reached (so the caller can check that the run really turned).
+    pub fn assert_mirrored(model: &Model, settings: &Settings, what: &str) -> (f64, f64) {
+        let (base, mirror) = mirrored_gaits();
+        let mut init = at_rest();
+        init.qd[0] = 0.1;
+        let sign = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
+        let a = simulate(model, base, &init, settings);
+        let b = simulate(model, mirror, &init, settings);
+        assert_eq!(a.samples.len(), b.samples.len(), "{what}");
+        let (mut worst, mut turned) = (0.0f64, 0.0f64);
+        for (sa, sb) in a.samples.iter().zip(&b.samples) {
+            assert_eq!(sa.t, sb.t, "{what}");
+            let (qa, qda) = qv(sa);
+            let (qb, qdb) = qv(sb);
+            for k in 0..N {
+                let at = |w: &str| format!("{what}, t = {:.2}: {w}[{k}]", sa.t);
+                assert_close(qa[k], sign[k] * qb[k], 1e-6, 1.0, &at("q"));
+                assert_close(qda[k], sign[k] * qdb[k], 1e-6, 1.0, &at("qd"));
+                worst = worst
+                    .max((qa[k] - sign[k] * qb[k]).abs())
+                    .max((qda[k] - sign[k] * qdb[k]).abs());
+            }
+            // The inputs really are mirrored.
+            assert_close(
+                sa.signals.theta[LEFT],
+                sb.signals.theta[RIGHT],
+                1e-12,
+                1.0,
+                &format!("{what}: theta_L vs mirrored theta_R"),
+            );
+            assert_close(
+                sa.signals.theta[TAIL],
+                -sb.signals.theta[TAIL],
+                1e-12,
+                1.0,
+                &format!("{what}: theta_T vs mirrored -theta_T"),
+            );
+            turned = turned.max(qa[5].abs()).max(qa[1].abs());
+        }
+        (worst, turned)
     }
 
     /// The joint angles and rates of a sample.

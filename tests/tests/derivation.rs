@@ -14,8 +14,8 @@
 use boxfish_generated::boxfish::{self, FinLaw, Laws, Parameters};
 use boxfish_generated::cart_arm;
 use boxfish_tests::{
-    Rng, assert_close, assert_slice_close, hand_kinematics, kinetic_energy, max_abs,
-    observed_bodies, observed_numbers,
+    Rng, assert_close, assert_slice_close, cart_arm_other_parameters, hand_kinematics,
+    kinetic_energy, max_abs, observed_bodies, observed_numbers,
 };
 use nalgebra::{SMatrix, Vector3};
 
@@ -315,17 +315,7 @@ fn cart_arm_matches_closed_form_with_default_parameters() {
 
 #[test]
 fn cart_arm_matches_closed_form_with_other_parameters() {
-    // Every parameter moved away from its spec default, so that a value
-    // baked into the generated code (instead of read from `p`) shows up.
-    let p = cart_arm::Parameters {
-        m_c: 3.7,
-        I_c: 0.21,
-        m_a: 0.85,
-        I_a: 0.013,
-        c: -0.35,
-        l: 0.42,
-        k_d: 2.3,
-    };
+    let p = cart_arm_other_parameters();
     assert_ne!(p.m_c, cart_arm::Parameters::default().m_c);
     check_cart_arm(&p, 4);
 }

@@ -11,7 +11,7 @@ use boxfish::model::Model;
 use boxfish::simulate::{Initial, Sample, Settings, run};
 use boxfish_generated::boxfish as generated;
 use boxfish_tests::boxfish_view::{
-    self, LEFT, N, RIGHT, TAIL, at_rest, forward, params, qv, with_preset,
+    self, LEFT, N, RIGHT, assert_mirrored, at_rest, forward, params, qv, with_preset,
 };
 use boxfish_tests::{DEG, Rng, assert_close, body_rotation, simulate, tight};
 use nalgebra::{Matrix2, Matrix6, Vector3};
@@ -325,38 +325,11 @@ fn the_mass_matrix_with_water_is_symmetric_positive_definite() {
 
 #[test]
 fn every_preset_keeps_the_mirror_symmetry() {
-    // The reflection Y -> -Y (see physics.rs): swap the pectorals, reverse
-    // the tail; the trajectory must mirror under each fluid model.
-    let base = forward(1.0, 20.0 * DEG)
-        .with_offset(TAIL, 10.0 * DEG)
-        .with_amplitude(LEFT, 15.0 * DEG)
-        .with_amplitude(RIGHT, 5.0 * DEG);
-    let mirror = forward(1.0, -20.0 * DEG)
-        .with_offset(TAIL, -10.0 * DEG)
-        .with_amplitude(LEFT, 5.0 * DEG)
-        .with_amplitude(RIGHT, 15.0 * DEG);
-    let mut init = at_rest();
-    init.qd[0] = 0.1;
-    let sign = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
+    // The reflection Y -> -Y (boxfish_view::mirrored_gaits): the trajectory
+    // must mirror under each fluid model.
     for preset in ["default", "added-mass", "reactive", "added-mass-wake"] {
         let model = with_preset(preset);
-        let a = simulate(&model, base.clone(), &init, &tight(3.0));
-        let b = simulate(&model, mirror.clone(), &init, &tight(3.0));
-        assert_eq!(a.samples.len(), b.samples.len());
-        let (mut worst, mut turned) = (0.0f64, 0.0f64);
-        for (sa, sb) in a.samples.iter().zip(&b.samples) {
-            let (qa, qda) = qv(sa);
-            let (qb, qdb) = qv(sb);
-            for k in 0..N {
-                let at = |w: &str| format!("{preset}, t = {:.2}: {w}[{k}]", sa.t);
-                assert_close(qa[k], sign[k] * qb[k], 1e-6, 1.0, &at("q"));
-                assert_close(qda[k], sign[k] * qdb[k], 1e-6, 1.0, &at("qd"));
-                worst = worst
-                    .max((qa[k] - sign[k] * qb[k]).abs())
-                    .max((qda[k] - sign[k] * qdb[k]).abs());
-            }
-            turned = turned.max(qa[5].abs()).max(qa[1].abs());
-        }
+        let (worst, turned) = assert_mirrored(&model, &tight(3.0), preset);
         eprintln!(
             "mirror under `{preset}`: max |state - mirrored| {worst:.2e}, turned {turned:.3}"
         );

@@ -11,7 +11,9 @@ use boxfish::model::Model;
 use boxfish::scenario::Scenario;
 use boxfish::simulate::{Initial, Run, Sample, Settings, run};
 use boxfish_generated::boxfish::{self as generated, FinLaw, Laws, Parameters};
-use boxfish_tests::boxfish_view::{self, LEFT, N, RIGHT, TAIL, at_rest, forward, params, qv};
+use boxfish_tests::boxfish_view::{
+    self, LEFT, N, RIGHT, assert_mirrored, at_rest, forward, params, qv,
+};
 use boxfish_tests::{
     DEG, Rng, angular_momentum, assert_close, body_rotation, linear_momentum, observed_bodies,
     simulate, system_cm, tight, total_mass,
@@ -227,29 +229,9 @@ fn fluid_off_fins_beating_from_rest_keeps_centre_of_mass_and_momenta_zero() {
 
 #[test]
 fn mirrored_gait_gives_mirrored_trajectory() {
-    // The robot is symmetric about its x_b-z_b plane. The reflection Y -> -Y
-    // of the earth maps Rz(psi) Ry(theta) Rx(phi) to Rz(-psi) Ry(theta) Rx(-phi),
-    // so (X, Y, Z, phi, theta, psi) -> (X, -Y, Z, -phi, theta, -psi); it swaps
-    // the pectoral fins (Ry is unchanged: theta_L <-> theta_R) and reverses the
-    // tail (Rz(theta_T) -> Rz(-theta_T)).
-    //
-    // The mirror of theta_T = X_T + K_T sin(2 pi f t) is -X_T - K_T sin(2 pi f t):
-    // both the offset and the amplitude change sign (flipping X_T alone gives
-    // a gait half a period out of phase, not the mirror). With equal
-    // frequencies the CPG phases start equal and stay equal, so the coupling
-    // term vanishes and a negative K_T has no other effect.
-    let base = forward(1.0, 20.0 * DEG)
-        .with_offset(TAIL, 10.0 * DEG)
-        .with_amplitude(LEFT, 15.0 * DEG)
-        .with_amplitude(RIGHT, 5.0 * DEG);
-    let mirror = forward(1.0, -20.0 * DEG)
-        .with_offset(TAIL, -10.0 * DEG)
-        .with_amplitude(LEFT, 5.0 * DEG)
-        .with_amplitude(RIGHT, 15.0 * DEG);
-    let mut init = at_rest();
-    init.qd[0] = 0.1;
+    // The reflection Y -> -Y of the earth (boxfish_view::mirrored_gaits says
+    // which gait is the mirror of which, and why).
     let settings = tight(3.0);
-    let sign = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
     for law in FinLaw::ALL {
         let model = with_law(law);
         // The paper's law diverges under any turning gait within about
@@ -263,39 +245,7 @@ fn mirrored_gait_gives_mirrored_trajectory() {
             duration,
             ..settings
         };
-        let a = simulate(&model, base.clone(), &init, &s);
-        let b = simulate(&model, mirror.clone(), &init, &s);
-        assert_eq!(a.samples.len(), b.samples.len());
-        let (mut worst, mut turned) = (0.0f64, 0.0f64);
-        for (sa, sb) in a.samples.iter().zip(&b.samples) {
-            assert_eq!(sa.t, sb.t);
-            let (qa, qda) = qv(sa);
-            let (qb, qdb) = qv(sb);
-            for k in 0..N {
-                let at = |w: &str| format!("{} law, t = {:.2}: {w}[{k}]", law.name(), sa.t);
-                assert_close(qa[k], sign[k] * qb[k], 1e-6, 1.0, &at("q"));
-                assert_close(qda[k], sign[k] * qdb[k], 1e-6, 1.0, &at("qd"));
-                worst = worst
-                    .max((qa[k] - sign[k] * qb[k]).abs())
-                    .max((qda[k] - sign[k] * qdb[k]).abs());
-            }
-            // The inputs really are mirrored.
-            assert_close(
-                sa.signals.theta[LEFT],
-                sb.signals.theta[RIGHT],
-                1e-12,
-                1.0,
-                "theta_L vs mirrored theta_R",
-            );
-            assert_close(
-                sa.signals.theta[TAIL],
-                -sb.signals.theta[TAIL],
-                1e-12,
-                1.0,
-                "theta_T vs mirrored -theta_T",
-            );
-            turned = turned.max(qa[5].abs()).max(qa[1].abs());
-        }
+        let (worst, turned) = assert_mirrored(&model, &s, &format!("{} law", law.name()));
         eprintln!(
             "mirror ({} law, {duration} s): max |state - mirrored state| {worst:.2e}; max |Y|, |psi| reached {turned:.3}",
             law.name()

@@ -12,7 +12,7 @@ use boxfish::model::Model;
 use boxfish::simulate::{Sample, Settings, run};
 use boxfish_generated::cart_arm;
 use boxfish_tests::boxfish_view::{self, TAIL, at_rest, forward, with_preset};
-use boxfish_tests::{Rng, assert_close};
+use boxfish_tests::{Rng, assert_close, cart_arm_other_parameters};
 
 /// The arm's torque in closed form, derived by hand (not by the generator).
 /// Arm C.M. `r_a = (X + c cos psi + l cos(psi+theta), Y + c sin psi + l sin(psi+theta))`,
@@ -48,18 +48,7 @@ fn cart_arm_torque(
 fn the_cart_arm_torque_matches_the_hand_derivation() {
     let laws = cart_arm::Laws::default();
     let mut rng = Rng::new(12);
-    for p in [
-        cart_arm::Parameters::default(),
-        cart_arm::Parameters {
-            m_c: 3.7,
-            I_c: 0.21,
-            m_a: 0.85,
-            I_a: 0.013,
-            c: -0.35,
-            l: 0.42,
-            k_d: 2.3,
-        },
-    ] {
+    for p in [cart_arm::Parameters::default(), cart_arm_other_parameters()] {
         for case in 0..50 {
             let q = [rng.sym(3.0), rng.sym(3.0), rng.sym(std::f64::consts::PI)];
             let qd = rng.sym_array::<3>(2.0);
