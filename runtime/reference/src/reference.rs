@@ -286,6 +286,16 @@ pub struct BoxfishForces {
 type V3<T> = [T; 3];
 type M3<T> = [[T; 3]; 3];
 
+/// Panics unless `x` has `len` entries: a caller's mistake, not bad input.
+fn check_len(name: &str, x: &[f64], len: usize, what: &str) {
+    assert_eq!(
+        x.len(),
+        len,
+        "{name} has {} entries, the spec has {len} {what}",
+        x.len()
+    );
+}
+
 fn zero3<T: DualNum<f64>>() -> V3<T> {
     [T::zero(), T::zero(), T::zero()]
 }
@@ -745,33 +755,13 @@ impl Reference {
 
     fn check_sizes(&self, q: &[f64], qd: Option<&[f64]>, u: &[f64], ud: Option<&[f64]>) {
         let (n, m) = (self.n(), self.m());
-        assert_eq!(
-            q.len(),
-            n,
-            "q has {} entries, the spec has {n} coordinates",
-            q.len()
-        );
-        assert_eq!(
-            u.len(),
-            m,
-            "u has {} entries, the spec has {m} inputs",
-            u.len()
-        );
+        check_len("q", q, n, "coordinates");
+        check_len("u", u, m, "inputs");
         if let Some(qd) = qd {
-            assert_eq!(
-                qd.len(),
-                n,
-                "qd has {} entries, the spec has {n} coordinates",
-                qd.len()
-            );
+            check_len("qd", qd, n, "coordinates");
         }
         if let Some(ud) = ud {
-            assert_eq!(
-                ud.len(),
-                m,
-                "ud has {} entries, the spec has {m} inputs",
-                ud.len()
-            );
+            check_len("ud", ud, m, "inputs");
         }
     }
 
@@ -1001,12 +991,7 @@ impl Reference {
     ) -> (DMatrix<f64>, DVector<f64>) {
         self.check_sizes(q, Some(qd), u, Some(ud));
         let (n, m) = (self.n(), self.m());
-        assert_eq!(
-            udd.len(),
-            m,
-            "udd has {} entries, the spec has {m} inputs",
-            udd.len()
-        );
+        check_len("udd", udd, m, "inputs");
         let (_, g, h) = self.lagrangian_hessian(q, qd, u, ud);
         // Blocks of z: q at 0, qd at n, u at 2n, ud at 2n + m.
         let (iq, iqd, iu, iud) = (0, n, 2 * n, 2 * n + m);
@@ -1039,18 +1024,8 @@ impl Reference {
     ) -> DVector<f64> {
         self.check_sizes(q, Some(qd), u, Some(ud));
         let (n, m) = (self.n(), self.m());
-        assert_eq!(
-            qdd.len(),
-            n,
-            "qdd has {} entries, the spec has {n} coordinates",
-            qdd.len()
-        );
-        assert_eq!(
-            udd.len(),
-            m,
-            "udd has {} entries, the spec has {m} inputs",
-            udd.len()
-        );
+        check_len("qdd", qdd, n, "coordinates");
+        check_len("udd", udd, m, "inputs");
         let (_, g, h) = self.lagrangian_hessian(q, qd, u, ud);
         let (iq, iqd, iu, iud) = (0, n, 2 * n, 2 * n + m);
         let v = |x: &[f64]| DVector::from_column_slice(x);
