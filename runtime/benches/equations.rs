@@ -35,38 +35,30 @@ fn equations(c: &mut Criterion) {
         let u: [f64; 3] = std::array::from_fn(|i| s.theta[i]);
         let ud: [f64; 3] = std::array::from_fn(|i| s.thetad[i]);
         let udd: [f64; 3] = std::array::from_fn(|i| s.thetadd[i]);
-        group.bench_function("fused equations_of_motion (M, forcing + Q)", |b| {
-            b.iter(|| {
-                g::equations_of_motion(
-                    black_box(&q),
-                    black_box(&qd),
-                    black_box(&u),
-                    &ud,
-                    &udd,
-                    &p,
-                    &laws,
-                )
-            })
-        });
-        // With the water's inertia on (docs/model.md 3d): the fused function
-        // adds its share, which it skips while added_mass = 0.
+        // The default model, and with the water's inertia on (docs/model.md
+        // 3d), where the fused function takes its pass with the water.
         let wet = g::Parameters {
             added_mass: 1.0,
             ..g::Parameters::default()
         };
-        group.bench_function("fused equations_of_motion, added_mass = 1", |b| {
-            b.iter(|| {
-                g::equations_of_motion(
-                    black_box(&q),
-                    black_box(&qd),
-                    black_box(&u),
-                    &ud,
-                    &udd,
-                    &wet,
-                    &laws,
-                )
-            })
-        });
+        for (name, params) in [
+            ("fused equations_of_motion (M, forcing + Q)", &p),
+            ("fused equations_of_motion, added_mass = 1", &wet),
+        ] {
+            group.bench_function(name, |b| {
+                b.iter(|| {
+                    g::equations_of_motion(
+                        black_box(&q),
+                        black_box(&qd),
+                        black_box(&u),
+                        &ud,
+                        &udd,
+                        params,
+                        &laws,
+                    )
+                })
+            });
+        }
         group.bench_function(
             "three functions (mass_matrix, forcing, generalized_forces)",
             |b| {
