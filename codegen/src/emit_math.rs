@@ -246,18 +246,13 @@ pub fn render(model: &Model<'_>) -> String {
         }
         let _ = writeln!(s, "| term | frame | law | arguments |\n|---|---|---|---|");
         for e in &spec.fluid_energies {
-            let args: Vec<String> = e
-                .arguments
-                .iter()
-                .map(|(k, v)| format!("{k} = {v}"))
-                .collect();
             let _ = writeln!(
                 s,
                 "| {} | {} | `{}` | {} |",
                 e.name,
                 spec.frames[e.frame].name,
                 spec.energy_laws[e.law].name,
-                args.join(", ")
+                arguments_text(&e.arguments)
             );
         }
         let _ = writeln!(s);
@@ -272,11 +267,6 @@ pub fn render(model: &Model<'_>) -> String {
             None => format!("`{}`", spec.force_laws[f.laws[0]].name),
         };
         let point: Vec<String> = vector(&f.point).iter().map(plain).collect();
-        let args: Vec<String> = f
-            .arguments
-            .iter()
-            .map(|(k, v)| format!("{k} = {v}"))
-            .collect();
         let _ = writeln!(
             s,
             "| {} | {} | [{}] | {} | {} |",
@@ -284,7 +274,7 @@ pub fn render(model: &Model<'_>) -> String {
             spec.frames[f.frame].name,
             point.join(", "),
             law,
-            args.join(", ")
+            arguments_text(&f.arguments)
         );
     }
     s
@@ -381,4 +371,13 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         }
     }
     s
+}
+
+/// A law's arguments as the tables print them: `name = value, ...`.
+fn arguments_text(arguments: &std::collections::BTreeMap<String, String>) -> String {
+    let args: Vec<String> = arguments
+        .iter()
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect();
+    args.join(", ")
 }
