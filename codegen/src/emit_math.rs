@@ -213,15 +213,7 @@ pub fn render(model: &Model<'_>) -> String {
             .iter()
             .find(|l| l.name == law.name)
             .expect("same laws");
-        let _ = writeln!(s, "### `{}`\n\n{}\n", law.name, src.doc);
-        for d in &law.definitions {
-            let _ = writeln!(
-                s,
-                "$${} = {}$$\n",
-                name_latex(&d.name),
-                latex(&d.expression, model)
-            );
-        }
+        law_section(&mut s, law, &src.doc, model);
     }
     if !spec.fluid_energies.is_empty() {
         let scale = spec
@@ -234,15 +226,7 @@ pub fn render(model: &Model<'_>) -> String {
              $v$ is the velocity of the frame's origin and $w$ its angular velocity, both in the frame's own axes.\n"
         );
         for (law, src) in model.energy_laws.iter().zip(&spec.energy_laws) {
-            let _ = writeln!(s, "### `{}`\n\n{}\n", law.name, src.doc);
-            for d in &law.definitions {
-                let _ = writeln!(
-                    s,
-                    "$${} = {}$$\n",
-                    name_latex(&d.name),
-                    latex(&d.expression, model)
-                );
-            }
+            law_section(&mut s, law, &src.doc, model);
         }
         let _ = writeln!(s, "| term | frame | law | arguments |\n|---|---|---|---|");
         for e in &spec.fluid_energies {
@@ -371,6 +355,19 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         }
     }
     s
+}
+
+/// A law's heading, its doc and each of its definitions as an equation.
+fn law_section(s: &mut String, law: &crate::laws::ParsedLaw, doc: &str, model: &Model) {
+    let _ = writeln!(s, "### `{}`\n\n{}\n", law.name, doc);
+    for d in &law.definitions {
+        let _ = writeln!(
+            s,
+            "$${} = {}$$\n",
+            name_latex(&d.name),
+            latex(&d.expression, model)
+        );
+    }
 }
 
 /// A law's arguments as the tables print them: `name = value, ...`.
