@@ -3,8 +3,8 @@
 //! and with the numeric automatic-differentiation reference, at the same state.
 
 use boxfish::cpg::Signals;
-use boxfish::model::Model;
 use boxfish::reference::{FinLaw as ReferenceLaw, Reference, WakeLaw};
+use boxfish::robot::Robot;
 use boxfish_model::Point;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector};
@@ -24,7 +24,7 @@ fn state() -> ([f64; 6], [f64; 6], Signals) {
 
 fn equations(c: &mut Criterion) {
     let (q, qd, s) = state();
-    let model = Model::boxfish();
+    let model = Robot::new("boxfish").unwrap();
     let reference = Reference::new(&boxfish_model_spec::Spec::boxfish()).expect("the boxfish spec");
     let mut group = c.benchmark_group("equations of motion, one evaluation");
     // The generated boxfish functions alone, without the solve: the fused
@@ -73,7 +73,7 @@ fn equations(c: &mut Criterion) {
         );
     }
     group.bench_function(
-        "generated, with the Cholesky solve (Model::accelerations)",
+        "generated, with the Cholesky solve (Robot::accelerations)",
         |b| {
             b.iter(|| {
                 let x = Point {

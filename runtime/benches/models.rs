@@ -8,10 +8,11 @@
 //!   numeric alternative the symbolic route is weighed against;
 //! - the 20 s `forward` built-in (each model's own gait, or the generic one).
 
+use boxfish::catalog;
 use std::hint::black_box;
 
-use boxfish::model::{Model, point};
 use boxfish::reference::Reference;
+use boxfish::robot::{Robot, point};
 use boxfish::scenario::Scenario;
 use boxfish::simulate::{initial_state, run};
 use boxfish_model_spec::Spec;
@@ -20,7 +21,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 /// A swimming state of the built-in forward run, 2 s in (a moving body,
 /// inputs mid-stroke), for one model.
 fn state(name: &str) -> (Scenario, Vec<f64>) {
-    let mut sc = Scenario::builtin_of(name, "forward")
+    let mut sc = catalog::builtin(name, "forward")
         .expect("a model")
         .expect("every model has a forward run");
     sc.settings.duration = 2.0;
@@ -46,7 +47,7 @@ fn spec_of(name: &str) -> Spec {
 fn models(c: &mut Criterion) {
     for name in boxfish_generated::MODEL_NAMES {
         let (sc, y) = state(name);
-        let model: &Model = &sc.model;
+        let model: &Robot = &sc.model;
         let layout = model.layout();
         let s = boxfish::cpg::signals(&y[layout.cpg()], &sc.gait, &model.gains);
         let x = point(&y, &layout, &s);

@@ -5,6 +5,7 @@
 //! scheduler (`sweep_rows`: longest run first, each worker taking the next
 //! run when it is free), as `boxfish sweep` runs it.
 
+use boxfish::catalog;
 use boxfish::scenario::Scenario;
 use boxfish::simulate::{Settings, run};
 use boxfish::sweep::sweep_rows;
@@ -14,7 +15,7 @@ use std::hint::black_box;
 use std::sync::atomic::AtomicBool;
 
 fn forward(rtol: f64) -> Scenario {
-    let mut s = Scenario::builtin("forward").expect("built-in");
+    let mut s = catalog::default_builtin("forward").expect("built-in");
     s.settings = Settings {
         duration: 20.0,
         rtol,

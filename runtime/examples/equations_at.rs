@@ -1,5 +1,5 @@
 //! Print a model's equations of motion at one state as JSON, through the
-//! Rust API alone (`Model::new`, `set_parameter`, `equations_of_motion`,
+//! Rust API alone (`Robot::new`, `set_parameter`, `equations_of_motion`,
 //! `accelerations`): the reference the Python package's tests compare its
 //! `mass_matrix`, `rhs` and `accelerations` with, bit for bit.
 //!
@@ -13,7 +13,7 @@
 //! Prints `{"mass": [[...]], "rhs": [...], "qdd": [...] | null}` with
 //! every number in its shortest round-trip form.
 
-use boxfish::model::Model;
+use boxfish::robot::Robot;
 use boxfish_model::Point;
 
 fn numbers(text: &str) -> Result<Vec<f64>, String> {
@@ -41,7 +41,7 @@ fn real_main() -> Result<(), String> {
     if args.len() < 6 {
         return Err("usage: equations_at MODEL Q QD U UD UDD [NAME=VALUE]...".into());
     }
-    let mut model = Model::new(&args[0])?;
+    let mut model = Robot::new(&args[0])?;
     let v: Vec<Vec<f64>> = args[1..6]
         .iter()
         .map(|a| numbers(a))

@@ -13,10 +13,10 @@
 //! `sweep_demo --figures DIR` instead writes the figures, as `boxfish
 //! figures` does (`figures::write_figures`).
 
+use boxfish::load;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use boxfish::scenario;
 use boxfish::sweep::{SweepArgs, parse_grid, run_sweep};
 
 fn main() {
@@ -81,7 +81,7 @@ fn real_main() -> Result<(), String> {
             _ => base_name = Some(a),
         }
     }
-    let mut base = scenario::load(base_name.as_deref(), None).map_err(|e| e.to_string())?;
+    let mut base = load::scenario(base_name.as_deref(), None).map_err(|e| e.to_string())?;
     for (k, v) in &sets {
         base.set(k, v).map_err(|e| e.to_string())?;
     }

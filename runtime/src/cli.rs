@@ -15,8 +15,9 @@ use std::time::Duration;
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use boxfish::model::Model;
-use boxfish::output::{self, Summary};
+use boxfish::catalog;
+use boxfish::record::{self, Summary};
+use boxfish::robot::Robot;
 use boxfish::run::{self, RunError};
 use boxfish::scenario::{self, ScenarioError};
 use boxfish::sweep::{self, SweepArgs};
@@ -368,7 +369,7 @@ fn write_file(
     what: &str,
     f: impl FnOnce(&mut io::BufWriter<std::fs::File>) -> io::Result<()>,
 ) -> Result<(), CliError> {
-    output::write_atomically(path, f)
+    record::write_atomically(path, f)
         .map_err(|e| CliError::Failed(format!("cannot write the {what} {}: {e}", path.display())))
 }
 
@@ -593,7 +594,7 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         pb.set_position((t * 1000.0).round() as u64);
     });
     pb.finish_and_clear();
-    let scenario_path = a.out.as_deref().map(|p| output::beside(p, "scenario.toml"));
+    let scenario_path = a.out.as_deref().map(|p| record::beside(p, "scenario.toml"));
 
     // 3. Failure: the samples so far go to STEM.partial.csv, no summary.
     let out = match result {
@@ -601,10 +602,10 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         Err(RunError::Failed(failure)) => {
             let mut msg = failure.to_string();
             if let Some(out) = &a.out {
-                let (rows, _) = output::rows(&failure.partial, &sc.model, st.output_interval);
-                let partial = output::beside(out, "partial.csv");
+                let (rows, _) = record::rows(&failure.partial, &sc.model, st.output_interval);
+                let partial = record::beside(out, "partial.csv");
                 write_file(&partial, "partial CSV", |w| {
-                    output::write_csv(w, &sc.model, &rows)
+                    record::write_csv(w, &sc.model, &rows)
                 })?;
                 msg.push_str(&format!(
                     "\n  the {} samples up to t = {:.3} s were written to {} (not to {}); no summary was written.",
@@ -630,9 +631,9 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
         // 4. Nothing non-finite may reach a file.
         Err(RunError::NonFinite { mut message, rows }) => {
             if let Some(out) = &a.out {
-                let partial = output::beside(out, "partial.csv");
+                let partial = record::beside(out, "partial.csv");
                 write_file(&partial, "partial CSV", |w| {
-                    output::write_csv(w, &sc.model, &rows)
+                    record::write_csv(w, &sc.model, &rows)
                 })?;
                 message.push_str(&format!(
                     "; the {} finite rows before it are in {}",
@@ -648,12 +649,12 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
     let (rows, summary) = (&out.rows, &out.summary);
     let mut wrote = Vec::new();
     if let Some(path) = &a.out {
-        write_file(path, "CSV file", |w| output::write_csv(w, &sc.model, rows))?;
+        write_file(path, "CSV file", |w| record::write_csv(w, &sc.model, rows))?;
         wrote.push(format!("{} ({} rows)", path.display(), rows.len()));
         // A closed-loop run: its heading against the set-point, beside the CSV.
         if let Some(c) = &out.controller {
-            let stem = output::beside(path, "heading");
-            let beat = boxfish::metrics::beat_frequency(schedule.gait_at(st.duration));
+            let stem = record::beside(path, "heading");
+            let beat = boxfish::measure::beat_frequency(schedule.gait_at(st.duration));
             let files =
                 boxfish::figures::heading_figure(&stem, &sc.model, &out.run.samples, c, beat)
                     .map_err(CliError::Failed)?;
@@ -685,106 +686,6 @@ fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// A number with at most 6 significant digits, for help texts.
-fn short(x: f64) -> String {
-    let trim = |m: &str| -> String {
-        if m.contains('.') {
-            m.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            m.to_string()
-        }
-    };
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    if (1e-3..1e6).contains(&x.abs()) {
-        let digits = (5 - x.abs().log10().floor() as i32).max(0) as usize;
-        trim(&format!("{x:.digits$}"))
-    } else {
-        let s = format!("{x:.5e}");
-        match s.split_once('e') {
-            Some((m, e)) => format!("{}e{e}", trim(m)),
-            None => s,
-        }
-    }
-}
-
-/// What a settable name of `model` means, with its unit at the interface.
-fn describe(model: &Model, name: &str) -> String {
-    let info = model.info();
-    if let Some(i) = info.parameter(name) {
-        let p = &info.parameters[i];
-        return format!("{} [{}], default {}", p.doc, p.unit, short(p.default));
-    }
-    let selector = if name == scenario::FIRST_SELECTOR_ALIAS {
-        info.selectors.first()
-    } else {
-        info.selectors.iter().find(|s| s.name == name)
-    };
-    if let Some(sel) = selector {
-        return format!("{}: {}", sel.doc, sel.options.join(" | "));
-    }
-    let short_names = scenario::input_short_names(model);
-    let input = |which: &str| {
-        short_names
-            .iter()
-            .position(|s| s == which)
-            .map(|i| info.inputs[i])
-    };
-    match name {
-        "f" => "frequency of every oscillator, Hz".into(),
-        "duration" => "simulated time, s".into(),
-        "rtol" => "relative tolerance of the solver (Dormand-Prince 5(4))".into(),
-        "atol" => "absolute tolerance of the solver".into(),
-        "output_interval" => "spacing of the output samples, s".into(),
-        "gamma" => "CPG amplitude filter gain, 1/s".into(),
-        "eta" => "CPG offset filter gain, 1/s".into(),
-        "mu" => "CPG phase coupling between every pair of oscillators, 1/s".into(),
-        "preset" => format!(
-            "a named set of model parameters and laws (as --preset): {}",
-            info.presets
-                .iter()
-                .map(|p| p.name)
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        _ => {
-            if let Some((kind, which)) = name.split_once('_')
-                && let Some(u) = input(which)
-            {
-                match kind {
-                    "f" => return format!("frequency of the oscillator of {u}, Hz"),
-                    "K" => return format!("amplitude of {u}, deg"),
-                    "X" => return format!("offset of {u}, deg"),
-                    "lag" => return format!("phase lag of {u} (phi_ij = lag_i - lag_j), deg"),
-                    _ => {}
-                }
-            }
-            let n = info.n();
-            let at = scenario::initial_names(model)
-                .iter()
-                .position(|x| x == name);
-            match at {
-                Some(i) => {
-                    let (what, unit) = if i < n {
-                        (
-                            info.coordinates[i].to_string(),
-                            info.coordinate_units[i].to_string(),
-                        )
-                    } else {
-                        (
-                            format!("rate of {}", info.coordinates[i - n]),
-                            format!("{}/s", info.coordinate_units[i - n]),
-                        )
-                    };
-                    format!("initial {what}, {}", unit.replace("rad", "deg"))
-                }
-                None => String::new(),
-            }
-        }
-    }
-}
-
 fn simulate_help() -> String {
     let mut s = String::new();
     s.push_str(
@@ -803,17 +704,18 @@ fn simulate_help() -> String {
         "Units at the interface: angles in degrees, initial angular rates in deg/s, frequencies in Hz, \
          everything else SI. Names (for --set and scenario files):\n",
     );
-    let model = Model::boxfish();
-    let names = scenario::settable_names_of(&model);
-    let w = names.iter().map(|n| n.len()).max().unwrap_or(8);
-    for n in &names {
-        s.push_str(&format!("  {n:<w$}  {}\n", describe(&model, n)));
+    let model = Robot::new(catalog::DEFAULT_ROBOT).expect("the default robot is shipped");
+    let names = scenario::vocabulary::names(&model);
+    let spelled: Vec<String> = names.iter().map(|n| n.spelling(&model)).collect();
+    let w = spelled.iter().map(|n| n.len()).max().unwrap_or(8);
+    for (n, name) in spelled.iter().zip(&names) {
+        s.push_str(&format!("  {n:<w$}  {}\n", name.help(&model)));
     }
     s.push_str(
         "\nOutputs: one CSV row per output sample (every `output_interval` s, from t = 0), SI units and radians. \
          Upper-case X, Y, Z are earth axes, lower-case x, y, z body axes. Columns:\n",
     );
-    for c in output::columns(&model) {
+    for c in record::columns(&model) {
         s.push_str(&format!("  {:<12} [{}] {}\n", c.name, c.unit, c.doc));
     }
     s.push_str(&format!(
@@ -840,7 +742,7 @@ fn verify_command(a: &VerifyArgs) -> Result<(), CliError> {
     let models: Vec<&str> = match &a.model {
         Some(name) => {
             // An unknown name is bad input, with the same hint as elsewhere.
-            Model::new(name).map_err(CliError::Input)?;
+            Robot::new(name).map_err(CliError::Input)?;
             vec![name.as_str()]
         }
         None => Vec::new(),
@@ -871,7 +773,7 @@ fn equations_command(a: &EquationsArgs) -> Result<(), CliError> {
     let texts = boxfish_generated::TEXTS
         .iter()
         .find(|t| t.name == a.model)
-        .ok_or_else(|| CliError::Input(Model::new(&a.model).err().unwrap_or_default()))?;
+        .ok_or_else(|| CliError::Input(Robot::new(&a.model).err().unwrap_or_default()))?;
     let text = match a.format {
         Format::Rust => texts.rust,
         Format::Latex => texts.markdown,
@@ -1055,39 +957,10 @@ mod tests {
     }
 
     #[test]
-    fn short_numbers() {
-        assert_eq!(short(0.010450000000000001), "0.01045");
-        assert_eq!(short(3.093), "3.093");
-        assert_eq!(short(8.33e-5), "8.33e-5");
-        assert_eq!(short(1000.0), "1000");
-        assert_eq!(short(-0.13), "-0.13");
-        assert_eq!(short(0.0), "0");
-    }
-
-    #[test]
     fn shard_parsing() {
         assert_eq!(parse_shard("2/4"), Ok((2, 4)));
         for bad in ["0/4", "5/4", "2", "a/b", "1/0", ""] {
             assert!(matches!(parse_shard(bad), Err(CliError::Input(_))), "{bad}");
-        }
-    }
-
-    #[test]
-    fn every_settable_name_is_described() {
-        for name in boxfish_generated::MODEL_NAMES {
-            let model = Model::new(name).unwrap();
-            for n in scenario::settable_names_of(&model) {
-                assert!(
-                    !describe(&model, &n).is_empty(),
-                    "{name}: `{n}` has no description in --help"
-                );
-            }
-        }
-        for n in scenario::settable_names() {
-            assert!(
-                !describe(&Model::boxfish(), &n).is_empty(),
-                "`{n}` has no description in --help"
-            );
         }
     }
 }

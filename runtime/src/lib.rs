@@ -3,20 +3,20 @@
 //!
 //! The layers are crates, each in its own folder under `runtime/`:
 //!
-//! - `boxfish-sim` (`runtime/sim`): [`cpg`], [`model`], [`simulate`] — a
+//! - `boxfish-sim` (`runtime/sim`): [`cpg`], [`robot`], [`simulate`] — a
 //!   generated model driven and integrated;
 //! - `boxfish-reference` (`runtime/reference`): [`reference`], [`verify`] —
 //!   the independent numeric check, from the spec alone;
-//! - `boxfish-studies` (`runtime/studies`): [`scenario`], [`builtins`],
-//!   [`metrics`], [`analysis`], [`output`], [`sweep`], [`optimize`],
-//!   [`control`], [`figures`], [`run`];
+//! - `boxfish-studies` (`runtime/studies`): [`analysis`], [`measure`],
+//!   [`scenario`], [`catalog`], [`load`], [`control`], [`record`], [`run`],
+//!   [`sweep`], [`optimize`], [`figures`];
 //! - this crate: the `boxfish` command (`src/cli.rs`, which alone owns the
 //!   argument parsing and the progress bars), and these re-exports so a user
 //!   of the library finds every layer in one place.
 
 pub use boxfish_reference::{reference, verify};
-pub use boxfish_sim::{cpg, model, simulate};
+pub use boxfish_sim::{cpg, robot, simulate};
 pub use boxfish_studies::{
-    Progress, Silent, analysis, builtins, control, figures, metrics, optimize, output, run,
+    Progress, Silent, analysis, catalog, control, figures, load, measure, optimize, record, run,
     scenario, sweep,
 };

@@ -659,7 +659,8 @@ fn simulate_help_lists_every_settable_name_and_the_units() {
     let o = boxfish(&["simulate", "--help"], d.path());
     assert_eq!(status(&o), 0, "{}", stderr(&o));
     let help = stdout(&o);
-    for name in boxfish::scenario::settable_names() {
+    let robot = boxfish::robot::Robot::new(boxfish::catalog::DEFAULT_ROBOT).unwrap();
+    for name in boxfish::scenario::settable_names_of(&robot) {
         assert!(
             help.lines()
                 .any(|l| l.split_whitespace().next() == Some(name.as_str())),

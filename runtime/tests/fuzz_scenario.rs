@@ -5,7 +5,9 @@
 //! Cases follow PROPTEST_CASES; a long session:
 //! `PROPTEST_CASES=100000 cargo test --release -p boxfish --test fuzz_scenario`.
 
-use boxfish::scenario::{Scenario, settable_names};
+use boxfish::robot::Robot;
+use boxfish::scenario::settable_names_of;
+use boxfish::{catalog, load};
 use proptest::prelude::*;
 
 const VALID: &str = r#"
@@ -75,7 +77,7 @@ proptest! {
             let b = boundary(&text, (a + del).min(text.len())).max(a);
             text = format!("{}{ins}{}", &text[..a], &text[b..]);
         }
-        if let Ok(s) = Scenario::from_toml("fuzz.toml", &text, "boxfish") {
+        if let Ok(s) = load::from_toml("fuzz.toml", &text, "boxfish") {
             // Whatever was accepted must be runnable input: validated and schedulable.
             prop_assert!(s.validate("fuzz").is_ok());
             let _ = s.schedule();
@@ -84,7 +86,7 @@ proptest! {
 
     #[test]
     fn arbitrary_scenario_text_never_panics(text in "\\PC{0,300}") {
-        let _ = Scenario::from_toml("fuzz.toml", &text, "boxfish");
+        let _ = load::from_toml("fuzz.toml", &text, "boxfish");
     }
 
     #[test]
@@ -100,9 +102,9 @@ proptest! {
         ],
         use_known in any::<bool>(),
     ) {
-        let names = settable_names();
+        let names = settable_names_of(&Robot::new(catalog::DEFAULT_ROBOT).unwrap());
         let name = if use_known { names[name_index % names.len()].to_string() } else { garbage_name };
-        let mut s = Scenario::builtin("forward").unwrap();
+        let mut s = catalog::default_builtin("forward").unwrap();
         if s.set(&name, &value).is_ok() {
             prop_assert!(s.validate("--set").is_ok());
             let _ = s.schedule();

@@ -1,14 +1,13 @@
 //! Parameter sweeps end to end: grid parsing, the CSV they write, resuming,
 //! torn rows, shards and failing runs. Runs are short (3 s of simulated time).
 
+use boxfish::catalog;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use boxfish::scenario::Scenario;
-use boxfish::sweep::{
-    METRIC_COLUMNS, SweepArgs, SweepReport, parse_grid, run_sweep, split_csv_line,
-};
+use boxfish::sweep::{SweepArgs, SweepReport, parse_grid, run_sweep, split_csv_line};
 
 /// A fresh, empty folder for one test.
 fn scratch(name: &str) -> PathBuf {
@@ -24,7 +23,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn base(name: &str) -> Scenario {
-    let mut sc = Scenario::builtin(name).unwrap();
+    let mut sc = catalog::default_builtin(name).unwrap();
     sc.set("duration", "3").unwrap();
     sc
 }
@@ -38,6 +37,26 @@ fn args(base: Scenario, grid: &[&str], out: &Path) -> SweepArgs {
         shard: None,
     }
 }
+
+/// The columns after the grid's, as docs/sweeps.md names them (written
+/// here by hand: a column the table loses or renames fails this test).
+const METRIC_COLUMNS: [&str; 15] = [
+    "mean_speed_m_s",
+    "mean_speed_bl_s",
+    "yaw_p2p_deg",
+    "sway_m",
+    "turning_radius_m",
+    "aoa_min_deg",
+    "aoa_max_deg",
+    "mean_thrust_n",
+    "steady_from_s",
+    "mean_power_w",
+    "peak_torque_nm",
+    "cost_of_transport",
+    "status",
+    "error",
+    "wall_s",
+];
 
 /// The data rows of a sweep file, as fields (the header checked and dropped).
 fn rows(path: &Path, n_axes: usize) -> Vec<Vec<String>> {

@@ -5,7 +5,7 @@
 //! that a test can hold the generated functions against them.
 
 use boxfish::cpg::{Gait, Schedule};
-use boxfish::model::Model;
+use boxfish::robot::Robot;
 use boxfish::simulate::{Initial, Run, Settings, run};
 use boxfish_generated::boxfish::{Observed, Parameters};
 use nalgebra::{Matrix3, Vector3};
@@ -24,7 +24,7 @@ pub fn tight(duration: f64) -> Settings {
 }
 
 /// A run of a constant gait that must succeed.
-pub fn simulate(model: &Model, gait: Gait, init: &Initial, settings: &Settings) -> Run {
+pub fn simulate(model: &Robot, gait: Gait, init: &Initial, settings: &Settings) -> Run {
     run(model, &Schedule::constant(gait), init, settings, |_| {})
         .unwrap_or_else(|f| panic!("the run failed: {f}"))
 }
@@ -393,7 +393,7 @@ pub fn cart_arm_other_parameters() -> boxfish_generated::cart_arm::Parameters {
 
 pub mod boxfish_view {
     use boxfish::cpg::Gait;
-    use boxfish::model::Model;
+    use boxfish::robot::Robot;
     use boxfish::simulate::{Initial, Sample, Settings};
     use boxfish_generated::boxfish::{self as generated, Boxfish, Laws, Observed, Parameters};
 
@@ -407,7 +407,7 @@ pub mod boxfish_view {
     pub const N: usize = 6;
 
     /// The concrete boxfish behind a runtime model.
-    pub fn typed(model: &Model) -> &Boxfish {
+    pub fn typed(model: &Robot) -> &Boxfish {
         model
             .equations
             .as_any()
@@ -415,21 +415,21 @@ pub mod boxfish_view {
             .expect("a boxfish model")
     }
 
-    pub fn params(model: &Model) -> Parameters {
+    pub fn params(model: &Robot) -> Parameters {
         typed(model).params
     }
 
-    pub fn laws(model: &Model) -> Laws {
+    pub fn laws(model: &Robot) -> Laws {
         typed(model).laws
     }
 
     /// The boxfish with its spec's parameters.
-    pub fn model() -> Model {
-        Model::boxfish()
+    pub fn model() -> Robot {
+        Robot::new("boxfish").unwrap()
     }
 
     /// The boxfish under one of its presets (by name, as the spec lists them).
-    pub fn with_preset(name: &str) -> Model {
+    pub fn with_preset(name: &str) -> Robot {
         let mut m = model();
         m.apply_preset(name).unwrap();
         m
@@ -484,7 +484,7 @@ pub mod boxfish_view {
     /// to 1e-6, inputs to 1e-12); `what` names the case in the messages.
     /// Returns the largest state difference and the largest |Y|, |psi|
     /// reached (so the caller can check that the run really turned).
-    pub fn assert_mirrored(model: &Model, settings: &Settings, what: &str) -> (f64, f64) {
+    pub fn assert_mirrored(model: &Robot, settings: &Settings, what: &str) -> (f64, f64) {
         let (base, mirror) = mirrored_gaits();
         let mut init = at_rest();
         init.qd[0] = 0.1;
@@ -534,7 +534,7 @@ pub mod boxfish_view {
     }
 
     /// The typed observed outputs at a sample, from the generated `observe`.
-    pub fn observed(model: &Model, s: &Sample) -> Observed {
+    pub fn observed(model: &Robot, s: &Sample) -> Observed {
         let (q, qd) = qv(s);
         let (u, ud) = inputs(s);
         generated::observe(&q, &qd, &u, &ud, &params(model), &laws(model))

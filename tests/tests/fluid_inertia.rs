@@ -7,7 +7,7 @@
 //! printed (`cargo test -p boxfish-tests --test fluid_inertia -- --nocapture`).
 
 use boxfish::cpg::Gait;
-use boxfish::model::Model;
+use boxfish::robot::Robot;
 use boxfish::simulate::{Initial, Sample, Settings, run};
 use boxfish_generated::boxfish as generated;
 use boxfish_tests::boxfish_view::{
@@ -18,7 +18,7 @@ use nalgebra::{Matrix2, Matrix6, Vector3};
 
 /// Added mass on, every fluid force off: no fin force, no wake, no body
 /// drag. What is left is the water's inertia alone (potential flow).
-fn inertia_only() -> Model {
+fn inertia_only() -> Robot {
     let mut m = boxfish_view::model();
     m.set_parameter("added_mass", 1.0).unwrap();
     m.set_selector("fin_law", "none").unwrap();
@@ -36,12 +36,12 @@ fn point_of(s: &Sample) -> ([f64; N], [f64; N], [f64; 3], [f64; 3]) {
 }
 
 /// The Lagrangian (all kinetic: bodies and water) at a sample.
-fn energy(model: &Model, s: &Sample) -> f64 {
+fn energy(model: &Robot, s: &Sample) -> f64 {
     let (q, qd, u, ud) = point_of(s);
     generated::lagrangian(&q, &qd, &u, &ud, &params(model))
 }
 
-fn momenta(model: &Model, s: &Sample) -> [f64; N] {
+fn momenta(model: &Robot, s: &Sample) -> [f64; N] {
     let (q, qd, u, ud) = point_of(s);
     generated::momenta(&q, &qd, &u, &ud, &params(model))
 }
@@ -69,7 +69,7 @@ fn added_mass_off_leaves_the_forward_run_unchanged() {
         ("thetad", 0.0),
         ("psid", -0.4414510336102104),
     ];
-    let sc = boxfish::scenario::Scenario::builtin("forward").unwrap();
+    let sc = boxfish::catalog::default_builtin("forward").unwrap();
     let settings = Settings {
         duration: 2.0,
         ..sc.settings
@@ -173,7 +173,7 @@ fn beating_from_rest_conserves_the_momenta_of_robot_and_water() {
 /// the body's C.M., for the body velocities (u, v, r): written by hand from
 /// the masses' positions, the body's Kirchhoff terms and the tail strip
 /// (docs/model.md 3d). The pectoral strips move along z only.
-fn planar_inertia(model: &Model) -> (f64, f64, f64, f64) {
+fn planar_inertia(model: &Robot) -> (f64, f64, f64, f64) {
     let p = |n: &str| model.parameter(n).unwrap();
     // Rigid bodies at (x_i, y_i): sway at a point is v + r x_i.
     let parts = [

@@ -4,7 +4,7 @@
 //! spec gets). Every expected value is a law of mechanics, never an output
 //! of the code under test.
 
-use boxfish::model::Model;
+use boxfish::robot::Robot;
 use boxfish::simulate::{Initial, Sample, run};
 use boxfish_model::Point;
 use boxfish_model_spec::Spec;
@@ -14,23 +14,23 @@ use boxfish_tests::{DEG, Rng, simulate, tight};
 /// x-z plane, with plate laws and body drag that `rho = 0` switches off.
 const MODELS: [&str; 2] = ["carangiform", "anguilliform"];
 
-fn model(name: &str) -> Model {
-    Model::new(name).expect("a shipped spec")
+fn model(name: &str) -> Robot {
+    Robot::new(name).expect("a shipped spec")
 }
 
 /// With rho = 0 every fluid force of these robots (plates and body drag) is off.
-fn dry(name: &str) -> Model {
+fn dry(name: &str) -> Robot {
     let mut m = model(name);
     m.set_parameter("rho", 0.0).unwrap();
     m
 }
 
-fn index(model: &Model, name: &str) -> usize {
+fn index(model: &Robot, name: &str) -> usize {
     model.info().coordinate(name).expect("a floating head")
 }
 
 /// The state of a sample as the generated code takes it.
-fn point<'a>(model: &Model, s: &'a Sample) -> Point<'a> {
+fn point<'a>(model: &Robot, s: &'a Sample) -> Point<'a> {
     let n = model.info().n();
     Point {
         q: &s.y[..n],
@@ -42,7 +42,7 @@ fn point<'a>(model: &Model, s: &'a Sample) -> Point<'a> {
 }
 
 /// The generalized momenta dL/dqd at a sample, from the generated code.
-fn momenta(model: &Model, s: &Sample) -> Vec<f64> {
+fn momenta(model: &Robot, s: &Sample) -> Vec<f64> {
     let mut p = vec![0.0; model.info().n()];
     model.equations.momenta(&point(model, s), &mut p);
     p
@@ -50,7 +50,7 @@ fn momenta(model: &Model, s: &Sample) -> Vec<f64> {
 
 /// The system's centre of mass from the observed centres of mass of the
 /// bodies, each weighted by the mass parameter its spec names.
-fn system_cm(model: &Model, spec: &Spec, s: &Sample) -> [f64; 3] {
+fn system_cm(model: &Robot, spec: &Spec, s: &Sample) -> [f64; 3] {
     let info = model.info();
     let (mut total, mut cm) = (0.0, [0.0; 3]);
     for b in &spec.bodies {
@@ -143,7 +143,7 @@ fn wave_from_rest(name: &str) {
     // in vacuum only makes the head recoil.
     let m = dry(name);
     let spec = spec(name);
-    let wave = boxfish::scenario::Scenario::builtin_of(name, "forward")
+    let wave = boxfish::catalog::builtin(name, "forward")
         .unwrap()
         .unwrap()
         .gait;
@@ -197,9 +197,7 @@ fn mirrored(name: &str) {
         _ => (4.0, 1e-6),
     };
     let m = model(name);
-    let sc = boxfish::scenario::Scenario::builtin_of(name, "turning")
-        .unwrap()
-        .unwrap();
+    let sc = boxfish::catalog::builtin(name, "turning").unwrap().unwrap();
     let base = sc.gait.clone();
     let mut mirror = base.clone();
     for i in 0..mirror.len() {
@@ -244,13 +242,11 @@ fn swims(name: &str) {
     // The CLI's built-ins for each robot: forward swims (faster with a
     // faster wave).
     let speed = |f: f64| {
-        let mut sc = boxfish::scenario::Scenario::builtin_of(name, "forward")
-            .unwrap()
-            .unwrap();
+        let mut sc = boxfish::catalog::builtin(name, "forward").unwrap().unwrap();
         sc.set("f", &f.to_string()).unwrap();
         sc.settings.duration = 30.0;
         let r = run(&sc.model, &sc.schedule(), &sc.initial, &sc.settings, |_| {}).unwrap();
-        boxfish::metrics::metrics(&r.samples, f).unwrap().mean_speed
+        boxfish::measure::settled(&r.samples, f).unwrap().mean_speed
     };
     let (v1, v2) = (speed(1.0), speed(2.0));
     eprintln!("{name} forward wave: {v1:.4} m/s at 1 Hz, {v2:.4} m/s at 2 Hz");
@@ -275,9 +271,7 @@ fn kinetic_energy_body_by_body(name: &str) {
     let m = model(name);
     let spec = spec(name);
     let info = m.info();
-    let sc = boxfish::scenario::Scenario::builtin_of(name, "forward")
-        .unwrap()
-        .unwrap();
+    let sc = boxfish::catalog::builtin(name, "forward").unwrap().unwrap();
     let r = simulate(&m, sc.gait.clone(), &sc.initial, &tight(2.0));
     let value = |t: &boxfish_model_spec::Term| match &t.symbol {
         Some(s) => t.coefficient * m.parameter(s).expect("a parameter"),

@@ -6,9 +6,9 @@
 //!
 //! Measured numbers are printed (`cargo test -p boxfish-tests -- --nocapture`).
 
+use boxfish::catalog;
 use boxfish::cpg::Gait;
-use boxfish::model::Model;
-use boxfish::scenario::Scenario;
+use boxfish::robot::Robot;
 use boxfish::simulate::{Initial, Run, Sample, Settings, run};
 use boxfish_generated::boxfish::{self as generated, FinLaw, Laws, Parameters};
 use boxfish_tests::boxfish_view::{
@@ -21,21 +21,21 @@ use boxfish_tests::{
 use nalgebra::Vector3;
 
 /// A model with every fluid force off (docs/model.md: rho = 0 switches them off).
-fn dry_model() -> Model {
+fn dry_model() -> Robot {
     let mut m = boxfish_view::model();
     m.set_parameter("rho", 0.0).unwrap();
     m
 }
 
 /// The boxfish under one fin law.
-fn with_law(law: FinLaw) -> Model {
+fn with_law(law: FinLaw) -> Robot {
     let mut m = boxfish_view::model();
     m.set_selector("fin_law", law.name()).unwrap();
     m
 }
 
 /// The generated generalized momenta at a sample.
-fn momenta(model: &Model, s: &Sample) -> [f64; N] {
+fn momenta(model: &Robot, s: &Sample) -> [f64; N] {
     let (q, qd) = qv(s);
     let (u, ud) = boxfish_view::inputs(s);
     generated::momenta(&q, &qd, &u, &ud, &params(model))
@@ -47,14 +47,14 @@ fn momenta(model: &Model, s: &Sample) -> [f64; N] {
 /// `(X, Y, psi)` by `(-Y, X, 1)`, so `J = -Y p_X + X p_Y + p_psi` is conserved.
 /// (`p_psi` alone is the Z angular momentum about the *body's* C.M., which the
 /// body's own motion changes; the `r_b x P` term completes it.)
-fn noether_z(model: &Model, s: &Sample) -> f64 {
+fn noether_z(model: &Robot, s: &Sample) -> f64 {
     let (q, _) = qv(s);
     let p = momenta(model, s);
     -q[1] * p[0] + q[0] * p[1] + p[5]
 }
 
 /// The four bodies at a sample, as `observe` reports them.
-fn bodies(model: &Model, s: &Sample) -> boxfish_tests::Bodies {
+fn bodies(model: &Robot, s: &Sample) -> boxfish_tests::Bodies {
     let (q, _) = qv(s);
     let (u, _) = boxfish_view::inputs(s);
     observed_bodies(&q, &u, &boxfish_view::observed(model, s), &params(model))
@@ -545,7 +545,7 @@ fn fin_laws_differ_outside_the_papers_regime() {
 fn paper_law_turning_fails_cleanly() {
     // docs/model.md 9: under eqs. 6-10 the turning gait's yaw rate blows up; the
     // run must end in an Err(Failure) with a finite state, not in NaN.
-    let mut sc = Scenario::builtin("turning").expect("the built-in turning scenario");
+    let mut sc = catalog::default_builtin("turning").expect("the built-in turning scenario");
     sc.model.set_selector("fin_law", "paper").unwrap();
     sc.settings.duration = 2.0;
     let schedule = sc.schedule();

@@ -9,6 +9,7 @@
 //! tree and its wrench and composite inertia back: the two share only the
 //! spec and the force laws' functions.
 
+use boxfish::catalog;
 use boxfish_generated::{MODEL_NAMES, new_cross_check_model, new_model};
 use boxfish_model::{Model, Point};
 use boxfish_tests::Rng;
@@ -183,11 +184,10 @@ fn model_route(name: &str) -> &'static str {
 /// 1e-9 of each state component's largest magnitude over the run.
 #[test]
 fn both_routes_give_the_same_trajectories() {
-    use boxfish::scenario::Scenario;
     use boxfish::simulate::run;
     for name in ["boxfish", "carangiform"] {
         for gait in ["forward", "turning"] {
-            let mut sc = Scenario::builtin_of(name, gait)
+            let mut sc = catalog::builtin(name, gait)
                 .expect("a model")
                 .expect("a built-in run");
             sc.settings.duration = 20.0;

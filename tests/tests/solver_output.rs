@@ -3,10 +3,10 @@
 //! trajectory. Two runs of the same ODE that differ only in their length or
 //! in a gait "switch" to the identical gait must agree to the solver's
 //! tolerance, and agree with a fixed-step RK4 integration of the same
-//! vector field (`Model::derivative`).
+//! vector field (`Robot::derivative`).
 
 use boxfish::cpg::{Gait, Schedule};
-use boxfish::model::Model;
+use boxfish::robot::Robot;
 use boxfish::simulate::{Initial, Run, Settings, initial_state, run};
 use boxfish_tests::boxfish_view::{LEFT, RIGHT, at_rest, forward};
 
@@ -35,7 +35,7 @@ fn init() -> Initial {
 
 fn go(schedule: &Schedule, duration: f64) -> Run {
     run(
-        &Model::boxfish(),
+        &Robot::new("boxfish").unwrap(),
         schedule,
         &init(),
         &settings(duration),
@@ -95,8 +95,8 @@ fn a_switch_to_the_same_gait_does_not_change_the_trajectory() {
     );
 }
 
-/// Classic RK4 of `Model::derivative` under one gait, from `y0` for `steps` steps of `h`.
-fn rk4(model: &Model, g: &Gait, y0: Vec<f64>, h: f64, steps: usize) -> Vec<Vec<f64>> {
+/// Classic RK4 of `Robot::derivative` under one gait, from `y0` for `steps` steps of `h`.
+fn rk4(model: &Robot, g: &Gait, y0: Vec<f64>, h: f64, steps: usize) -> Vec<Vec<f64>> {
     let f = |y: &[f64]| {
         let mut d = vec![0.0; y.len()];
         model.derivative(y, g, &mut d).expect("finite dynamics");
@@ -125,7 +125,7 @@ fn samples_before_the_end_match_a_fixed_step_rk4_reference() {
     // The adaptive solver's dense output inside a run is the solution: it
     // matches RK4 with h = 1 ms (global error ~1e-10 here) at every output
     // time before the end of the run (the end is the test above).
-    let model = Model::boxfish();
+    let model = Robot::new("boxfish").unwrap();
     let h = 1e-3;
     let reference = rk4(
         &model,

@@ -7,8 +7,8 @@
 //! are printed (`cargo test -p boxfish-tests --test torques -- --nocapture`).
 
 use boxfish::cpg::Schedule;
-use boxfish::metrics;
-use boxfish::model::Model;
+use boxfish::measure;
+use boxfish::robot::Robot;
 use boxfish::simulate::{Sample, Settings, run};
 use boxfish_generated::cart_arm;
 use boxfish_tests::boxfish_view::{self, TAIL, at_rest, forward, with_preset};
@@ -102,7 +102,7 @@ fn simpson(dt: f64, y: &[f64]) -> f64 {
 /// which is `Q . qd + Q_u . ud` (each point's velocity is `J_q qd + J_u ud`).
 fn fluid_power(s: &Sample) -> f64 {
     let info = s.info;
-    metrics::force_names(info)
+    measure::force_names(info)
         .iter()
         .map(|f| {
             let fa = info.observed_offset(&format!("F_{f}")).unwrap();
@@ -116,7 +116,7 @@ fn fluid_power(s: &Sample) -> f64 {
 
 /// `(motor work, change of kinetic energy, fluid work)` of a 5 s forward
 /// run from rest, J.
-fn energy_balance(model: &Model) -> (f64, f64, f64) {
+fn energy_balance(model: &Robot) -> (f64, f64, f64) {
     let dt = 1e-3;
     let settings = Settings {
         duration: 5.0,
@@ -136,7 +136,7 @@ fn energy_balance(model: &Model) -> (f64, f64, f64) {
     assert_eq!(s.len(), 5001);
     let motor: Vec<f64> = s
         .iter()
-        .map(|x| (0..x.torques.len()).map(|j| metrics::power(x, j)).sum())
+        .map(|x| (0..x.torques.len()).map(|j| measure::power(x, j)).sum())
         .collect();
     let fluid: Vec<f64> = s.iter().map(fluid_power).collect();
     // The Lagrangian is all kinetic (V = 0): bodies and water.
@@ -184,7 +184,7 @@ fn motor_work_balances_the_kinetic_energy_and_the_fluid_work_with_added_mass() {
 fn the_power_measures_follow_their_definitions() {
     // A 12 s forward run: mean power, work per beat, energy per metre and
     // cost of transport from the samples by their definitions.
-    let sc = boxfish::scenario::Scenario::builtin("forward").unwrap();
+    let sc = boxfish::catalog::default_builtin("forward").unwrap();
     let settings = Settings {
         duration: 12.0,
         ..sc.settings
@@ -199,7 +199,7 @@ fn the_power_measures_follow_their_definitions() {
         1.0,
         "the robot's own mass is its bodies'",
     );
-    let m = metrics::metrics(&r.samples, 1.0).unwrap().with_mass(mass);
+    let m = measure::settled(&r.samples, 1.0).unwrap().with_mass(mass);
     assert!(m.mean_power > 0.0);
     assert_close(
         m.work_per_beat,
@@ -219,7 +219,7 @@ fn the_power_measures_follow_their_definitions() {
     let cot = m.cost_of_transport.unwrap();
     assert_close(
         cot,
-        epm / (mass * metrics::G),
+        epm / (mass * measure::G),
         1e-15,
         cot,
         "cost of transport",
@@ -235,8 +235,8 @@ fn the_power_measures_follow_their_definitions() {
     assert_eq!(m.peak_torque, peak);
     // Motor power counts each motor's positive power only.
     for s in &r.samples {
-        let drawn = metrics::motor_power(s);
-        let net: f64 = (0..3).map(|j| metrics::power(s, j)).sum();
+        let drawn = measure::motor_power(s);
+        let net: f64 = (0..3).map(|j| measure::power(s, j)).sum();
         assert!(drawn >= net - 1e-15 && drawn >= 0.0);
     }
     // Only the tail beats: the pectoral fins' motors are idle.

@@ -11,6 +11,7 @@
 //! work (a simulation, a sweep, verify) runs with the GIL released; a sweep
 //! checks for Ctrl-C every 50 ms and stops starting runs when it comes.
 
+use boxfish::{catalog, load};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Condvar, Mutex};
@@ -22,8 +23,9 @@ use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PyString};
 
-use boxfish::model::Model as RustModel;
-use boxfish::output;
+use boxfish::measure::table;
+use boxfish::record;
+use boxfish::robot::Robot;
 use boxfish::run::{self, RunError};
 use boxfish::scenario;
 use boxfish::sweep::{self as rsweep, Outcome};
@@ -131,11 +133,11 @@ fn vector(
 /// CSV rows as a dict of numpy arrays by column name.
 fn columns_dict<'py>(
     py: Python<'py>,
-    model: &RustModel,
+    model: &Robot,
     rows: &[Vec<f64>],
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (j, name) in output::column_names(model).iter().enumerate() {
+    for (j, name) in record::column_names(model).iter().enumerate() {
         let col: Vec<f64> = rows.iter().map(|r| r[j]).collect();
         d.set_item(name, PyArray1::from_vec(py, col))?;
     }
@@ -147,11 +149,11 @@ fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.call_method1("loads", (text,))
 }
 
-fn run_error(py: Python<'_>, model: &RustModel, interval: f64, e: RunError) -> PyErr {
+fn run_error(py: Python<'_>, model: &Robot, interval: f64, e: RunError) -> PyErr {
     let (message, t, rows) = match e {
         RunError::Input(m) => return scenario_error(m),
         RunError::Failed(f) => {
-            let (rows, _) = output::rows(&f.partial, model, interval);
+            let (rows, _) = record::rows(&f.partial, model, interval);
             (f.to_string(), f.t, rows)
         }
         RunError::NonFinite { message, rows } => {
@@ -169,7 +171,7 @@ fn simulation_error(
     message: String,
     t: f64,
     rows: &[Vec<f64>],
-    model: &RustModel,
+    model: &Robot,
 ) -> PyErr {
     let err = SimulationError::new_err(message);
     let value = err.value(py);
@@ -196,14 +198,14 @@ fn models() -> Vec<&'static str> {
 /// The built-in scenarios every model has (`forward`, `turning`).
 #[pyfunction]
 fn scenarios() -> Vec<&'static str> {
-    scenario::BUILTINS.to_vec()
+    catalog::GENERIC.to_vec()
 }
 
-fn new_model(name: &str) -> PyResult<RustModel> {
-    RustModel::new(name).map_err(scenario_error)
+fn new_model(name: &str) -> PyResult<Robot> {
+    Robot::new(name).map_err(scenario_error)
 }
 
-fn info_dict<'py>(py: Python<'py>, model: &RustModel) -> PyResult<Bound<'py, PyDict>> {
+fn info_dict<'py>(py: Python<'py>, model: &Robot) -> PyResult<Bound<'py, PyDict>> {
     let info = model.info();
     let d = PyDict::new(py);
     d.set_item("name", info.name)?;
@@ -260,7 +262,7 @@ fn info_dict<'py>(py: Python<'py>, model: &RustModel) -> PyResult<Bound<'py, PyD
     }
     d.set_item("observed", observed)?;
     let cols = PyList::empty(py);
-    for col in output::columns(model) {
+    for col in record::columns(model) {
         let c = PyDict::new(py);
         c.set_item("name", col.name)?;
         c.set_item("unit", col.unit)?;
@@ -269,7 +271,17 @@ fn info_dict<'py>(py: Python<'py>, model: &RustModel) -> PyResult<Bound<'py, PyD
     }
     d.set_item("columns", cols)?;
     d.set_item("settable", scenario::settable_names_of(model))?;
-    d.set_item("scenarios", scenario::BUILTINS.to_vec())?;
+    let vocabulary = PyList::empty(py);
+    for name in scenario::vocabulary::names(model) {
+        let e = PyDict::new(py);
+        e.set_item("name", name.spelling(model))?;
+        e.set_item("unit", name.unit(model))?;
+        e.set_item("doc", name.describe(model))?;
+        e.set_item("domain", name.domain(model).describe())?;
+        vocabulary.append(e)?;
+    }
+    d.set_item("vocabulary", vocabulary)?;
+    d.set_item("scenarios", catalog::GENERIC.to_vec())?;
     let presets = PyList::empty(py);
     for p in info.presets {
         let e = PyDict::new(py);
@@ -286,7 +298,7 @@ fn info_dict<'py>(py: Python<'py>, model: &RustModel) -> PyResult<Bound<'py, PyD
         presets.append(e)?;
     }
     d.set_item("presets", presets)?;
-    d.set_item("body_length", boxfish::builtins::body_length(info.name))?;
+    d.set_item("body_length", boxfish::catalog::body_length(info.name))?;
     Ok(d)
 }
 
@@ -370,23 +382,11 @@ fn sweep_row<'py>(
         Outcome::Ok(m) => (Some(m), None),
         Outcome::Failed(e) => (None, Some(e.as_str())),
     };
-    let get = |f: &dyn Fn(&boxfish::metrics::Metrics) -> Option<f64>| m.and_then(f);
-    let values: [(&str, Option<f64>); 12] = [
-        ("mean_speed_m_s", get(&|m| Some(m.mean_speed))),
-        ("mean_speed_bl_s", get(&|m| m.mean_speed_bl)),
-        ("yaw_p2p_deg", get(&|m| Some(m.yaw_p2p.to_degrees()))),
-        ("sway_m", get(&|m| Some(m.sway))),
-        ("turning_radius_m", get(&|m| m.turning_radius)),
-        ("aoa_min_deg", get(&|m| Some(m.aoa_range.0.to_degrees()))),
-        ("aoa_max_deg", get(&|m| Some(m.aoa_range.1.to_degrees()))),
-        ("mean_thrust_n", get(&|m| Some(m.mean_thrust))),
-        ("steady_from_s", get(&|m| m.steady_from)),
-        ("mean_power_w", get(&|m| Some(m.mean_power))),
-        ("peak_torque_nm", get(&|m| Some(m.peak_torque))),
-        ("cost_of_transport", get(&|m| m.cost_of_transport)),
-    ];
-    for (k, v) in values {
-        d.set_item(k, v)?;
+    // The sweep's columns, unrounded, from the one table of measures.
+    for measure in table::SETTLED {
+        if let Some(name) = measure.column_name() {
+            d.set_item(name, m.and_then(|m| measure.column_value(m)))?;
+        }
     }
     d.set_item("status", if m.is_some() { "ok" } else { "failed" })?;
     d.set_item("error", error)?;
@@ -558,9 +558,7 @@ fn verify<'py>(
     if let Some(m) = model
         && !boxfish_generated::MODEL_NAMES.contains(&m)
     {
-        return Err(scenario_error(
-            boxfish::model::Model::new(m).err().unwrap_or_default(),
-        ));
+        return Err(scenario_error(Robot::new(m).err().unwrap_or_default()));
     }
     let models: Vec<&str> = model.into_iter().collect();
     let report = py
@@ -602,7 +600,7 @@ fn verify<'py>(
 /// values; zeros when omitted); SI units, angles in rad.
 #[pyclass(name = "Model", module = "boxfish", frozen)]
 struct PyModel {
-    model: RustModel,
+    model: Robot,
 }
 
 type Array<'py> = PyArrayLike1<'py, f64, numpy::AllowTypeChange>;
@@ -660,7 +658,7 @@ impl PyModel {
     #[pyo3(signature = (name = "boxfish", set = None))]
     fn new(name: &str, set: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut sc =
-            scenario::load(Some("forward"), Some(name)).map_err(|e| scenario_error(e.message))?;
+            load::scenario(Some("forward"), Some(name)).map_err(|e| scenario_error(e.message))?;
         let info = sc.model.info();
         let known: Vec<&str> = info
             .parameters

@@ -13,7 +13,7 @@ use ode_solvers::dop_shared::IntegrationError;
 use ode_solvers::{DVector, Dopri5, System};
 
 use crate::cpg::{self, Gait, Schedule, Signals};
-use crate::model::{DynamicsError, Model, point};
+use crate::robot::{DynamicsError, Robot, point};
 use boxfish_model::ModelInfo;
 
 type State = DVector<f64>;
@@ -61,7 +61,7 @@ impl Initial {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     pub t: f64,
-    /// The whole state, in the model's [`crate::model::Layout`].
+    /// The whole state, in the model's [`crate::robot::Layout`].
     pub y: Vec<f64>,
     pub qdd: Vec<f64>,
     pub signals: Signals,
@@ -71,7 +71,7 @@ pub struct Sample {
     /// the accelerations `qdd`.
     pub torques: Vec<f64>,
     /// The model's names and sizes, so a sample can be read by name
-    /// (see `boxfish_studies::metrics`).
+    /// (see `boxfish_studies::measure`).
     pub info: &'static ModelInfo,
 }
 
@@ -173,7 +173,7 @@ impl std::error::Error for Failure {}
 
 /// The system seen by the solver during one gait segment.
 struct Segment<'a> {
-    model: &'a Model,
+    model: &'a Robot,
     gait: Gait,
     error: &'a RefCell<Option<(f64, Vec<f64>, DynamicsError)>>,
 }
@@ -197,8 +197,8 @@ impl System<f64, State> for Segment<'_> {
     }
 }
 
-fn sample(model: &Model, gait: &Gait, t: f64, y: Vec<f64>) -> Result<Sample, DynamicsError> {
-    crate::model::finite_state(&y)?;
+fn sample(model: &Robot, gait: &Gait, t: f64, y: Vec<f64>) -> Result<Sample, DynamicsError> {
+    crate::robot::finite_state(&y)?;
     // The signals once, for the accelerations, the outputs and the torques.
     let signals = model.signals(&y, gait);
     let qdd = model.accelerations(&point(&y, &model.layout(), &signals))?;
@@ -217,7 +217,7 @@ fn sample(model: &Model, gait: &Gait, t: f64, y: Vec<f64>) -> Result<Sample, Dyn
 
 /// The initial state vector: `init`, and the CPG at rest with the
 /// initial gait's phase lags.
-pub fn initial_state(model: &Model, init: &Initial, gait: &Gait) -> Vec<f64> {
+pub fn initial_state(model: &Robot, init: &Initial, gait: &Gait) -> Vec<f64> {
     let l = model.layout();
     let mut y = vec![0.0; l.len()];
     y[l.q()].copy_from_slice(&init.q);
@@ -227,7 +227,7 @@ pub fn initial_state(model: &Model, init: &Initial, gait: &Gait) -> Vec<f64> {
 }
 
 /// The names and units of the coordinates and rates, for messages.
-fn state_names(model: &Model) -> Vec<(String, String)> {
+fn state_names(model: &Robot) -> Vec<(String, String)> {
     let info = model.info();
     let q = info
         .coordinates
@@ -266,7 +266,7 @@ pub trait Controller {
 /// Integrate from `init` for `settings.duration` seconds. `progress` is told
 /// the simulated time reached after each gait segment.
 pub fn run(
-    model: &Model,
+    model: &Robot,
     schedule: &Schedule,
     init: &Initial,
     settings: &Settings,
@@ -278,7 +278,7 @@ pub fn run(
 /// [`run`] in closed loop: `controller` is ticked at `t = k * period` and
 /// its [`Controller::apply`] gives the gait of every segment.
 pub fn run_controlled(
-    model: &Model,
+    model: &Robot,
     schedule: &Schedule,
     init: &Initial,
     settings: &Settings,
@@ -293,7 +293,7 @@ pub fn run_controlled(
 const SAME_INSTANT: f64 = 1e-9;
 
 fn run_with(
-    model: &Model,
+    model: &Robot,
     schedule: &Schedule,
     init: &Initial,
     settings: &Settings,
@@ -518,7 +518,7 @@ mod tests {
 
     #[test]
     fn ticks_honour_the_period_and_the_gait_changes_only_at_ticks() {
-        let model = Model::boxfish();
+        let model = Robot::new("boxfish").unwrap();
         let n = model.info().m();
         let mut gait = model.still_gait();
         gait.amplitude[n - 1] = 0.3;

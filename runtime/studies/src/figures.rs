@@ -38,8 +38,9 @@ mod presets;
 
 use crate::Progress;
 use crate::analysis;
-use crate::builtins::BOXFISH_BODY_LENGTH as BODY_LENGTH;
-use crate::metrics;
+use crate::catalog;
+use crate::catalog::BOXFISH_BODY_LENGTH as BODY_LENGTH;
+use crate::measure;
 use crate::scenario::Scenario;
 use crate::sweep::SWEEP_DURATION;
 use boxfish_sim::simulate::{self, Sample};
@@ -137,7 +138,8 @@ fn simulate_scenario(sc: &Scenario) -> RunData {
 }
 
 fn scenario(base: &str, variant: Variant, sets: &[(&str, String)]) -> Result<Scenario, String> {
-    let mut sc = Scenario::builtin(base).ok_or_else(|| format!("no built-in scenario {base}"))?;
+    let mut sc =
+        catalog::default_builtin(base).ok_or_else(|| format!("no built-in scenario {base}"))?;
     variant.apply(&mut sc)?;
     for (k, v) in sets {
         sc.set(k, v).map_err(|e| e.to_string())?;
@@ -170,7 +172,7 @@ fn speed_point(variant: Variant, k: f64, f: f64) -> SpeedPoint {
         if let Some((t, why)) = run.failed {
             return Err(format!("diverged at t = {t:.3} s ({why})"));
         }
-        let m = metrics::metrics(&run.samples, f)?;
+        let m = measure::settled(&run.samples, f)?;
         Ok((m.mean_speed, m.mean_speed / BODY_LENGTH, m.steady_from))
     })();
     SpeedPoint {
@@ -617,16 +619,16 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
         Variant::QuasiSteady,
         &[("duration", format!("{SWEEP_DURATION}"))],
     )?);
-    let m = metrics::metrics(&long.samples, 1.0)?;
+    let m = measure::settled(&long.samples, 1.0)?;
     let steady_p2p = |f: &dyn Fn(&Sample) -> f64| {
         let t: Vec<f64> = long.samples.iter().map(|x| x.t).collect();
         let y: Vec<f64> = long.samples.iter().map(f).collect();
         analysis::peak_to_peak(&t, &y, 1.0, 10).unwrap_or(f64::NAN)
     };
     let ripple = (
-        steady_p2p(&|x| metrics::position_rate(x)[0]),
-        steady_p2p(&|x| metrics::total_force(x)[0]),
-        steady_p2p(&|x| metrics::total_force(x)[1]),
+        steady_p2p(&|x| measure::position_rate(x)[0]),
+        steady_p2p(&|x| measure::total_force(x)[0]),
+        steady_p2p(&|x| measure::total_force(x)[1]),
     );
     let last = s.last().ok_or("empty forward run")?;
     let _ = writeln!(
@@ -637,16 +639,16 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
         summary,
         "after {:.0} s: X = {:.3} m, Y = {:.4} m, path heading atan2(Y, X) = {:.3} deg, yaw psi = {:.2} deg",
         last.t,
-        metrics::position(last)[0],
-        metrics::position(last)[1],
-        metrics::position(last)[1]
-            .atan2(metrics::position(last)[0])
+        measure::position(last)[0],
+        measure::position(last)[1],
+        measure::position(last)[1]
+            .atan2(measure::position(last)[0])
             .to_degrees(),
-        metrics::heading(last).to_degrees()
+        measure::heading(last).to_degrees()
     );
     let psi_mean_10_20 = analysis::cycle_mean(
         &s.iter().map(|x| x.t).collect::<Vec<_>>(),
-        &s.iter().map(metrics::heading).collect::<Vec<_>>(),
+        &s.iter().map(measure::heading).collect::<Vec<_>>(),
         1.0,
         10,
     )
@@ -655,9 +657,9 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
     let rng = |f: &dyn Fn(&Sample) -> f64| {
         analysis::range(&w.iter().map(f).collect::<Vec<_>>()).unwrap_or((f64::NAN, f64::NAN))
     };
-    let vx = rng(&|x| metrics::position_rate(x)[0]);
-    let fx = rng(&|x| metrics::total_force(x)[0]);
-    let fy = rng(&|x| metrics::total_force(x)[1]);
+    let vx = rng(&|x| measure::position_rate(x)[0]);
+    let fx = rng(&|x| measure::total_force(x)[0]);
+    let fy = rng(&|x| measure::total_force(x)[1]);
     let _ = writeln!(
         summary,
         "cycle-mean yaw over 10-20 s = {:.2} deg",
@@ -702,17 +704,17 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
     let p10 = simulate_scenario(&scenario("forward", Variant::PaperInertia10, &[])?);
     if let (None, Some(l)) = (&p10.failed, p10.samples.last()) {
         let t: Vec<f64> = p10.samples.iter().map(|x| x.t).collect();
-        let psi: Vec<f64> = p10.samples.iter().map(metrics::heading).collect();
+        let psi: Vec<f64> = p10.samples.iter().map(measure::heading).collect();
         let mean = analysis::cycle_mean(&t, &psi, 1.0, 10).unwrap_or(f64::NAN);
         let _ = writeln!(
             summary,
             "{}, same gait, after {:.0} s: X = {:.3} m, Y = {:.4} m, path heading {:.3} deg, cycle-mean yaw over 10-20 s {:.2} deg\n",
             Variant::PaperInertia10.label(),
             l.t,
-            metrics::position(l)[0],
-            metrics::position(l)[1],
-            metrics::position(l)[1]
-                .atan2(metrics::position(l)[0])
+            measure::position(l)[0],
+            measure::position(l)[1],
+            measure::position(l)[1]
+                .atan2(measure::position(l)[0])
                 .to_degrees(),
             mean.to_degrees()
         );
@@ -725,7 +727,7 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
         vec![Series::line(
             "path of the C.M.",
             pts(s, 2, |x| {
-                (metrics::position(x)[0], 1e3 * metrics::position(x)[1])
+                (measure::position(x)[0], 1e3 * measure::position(x)[1])
             }),
             BLUE_,
         )],
@@ -737,31 +739,31 @@ fn fig4(summary: &mut String) -> Result<Figure, String> {
             "(b) velocity v_x",
             "t (s)",
             "v_x = dX/dt (m/s)",
-            series(|x| metrics::position_rate(x)[0]),
+            series(|x| measure::position_rate(x)[0]),
         ),
         Panel::new(
             "(c) yaw angle",
             "t (s)",
             "yaw psi (deg)",
-            series(|x| metrics::heading(x).to_degrees()),
+            series(|x| measure::heading(x).to_degrees()),
         ),
         Panel::new(
             "(d) force F_X (= Q_X)",
             "t (s)",
             "F_X (N)",
-            series(|x| metrics::total_force(x)[0]),
+            series(|x| measure::total_force(x)[0]),
         ),
         Panel::new(
             "(e) force F_Y (= Q_Y)",
             "t (s)",
             "F_Y (N)",
-            series(|x| metrics::total_force(x)[1]),
+            series(|x| measure::total_force(x)[1]),
         ),
         Panel::new(
             "(f) tail angle of attack",
             "t (s)",
             "alpha_T (deg)",
-            series(|x| metrics::caudal_alpha(x).to_degrees()),
+            series(|x| measure::caudal_alpha(x).to_degrees()),
         ),
     ];
     Ok(Figure {
@@ -816,7 +818,7 @@ fn fig5(summary: &mut String) -> Result<Figure, String> {
                 variant.label()
             ));
         }
-        let m = metrics::metrics(&run.samples, 1.2)?;
+        let m = measure::settled(&run.samples, 1.2)?;
         let _ = writeln!(
             summary,
             "{}: turning radius {} (fit rms residual {}), speed {:.4} m/s, mean yaw rate {:.4} rad/s (V/|r| = {:.3} m), yaw p2p (detrended) {:.2} deg, tail AoA [{:.1}, {:.1}] deg, steady from {}",
@@ -838,7 +840,7 @@ fn fig5(summary: &mut String) -> Result<Figure, String> {
         let mut traj = vec![Series::line(
             "path of the C.M.",
             pts(s, 10, |x| {
-                (metrics::position(x)[0], metrics::position(x)[1])
+                (measure::position(x)[0], measure::position(x)[1])
             }),
             color,
         )];
@@ -880,16 +882,16 @@ fn fig5(summary: &mut String) -> Result<Figure, String> {
         let w = within(s, 20.0, 30.0);
         let f_yb: Vec<f64> = w
             .iter()
-            .map(|x| metrics::to_body(x, metrics::total_force(x))[1])
+            .map(|x| measure::to_body(x, measure::total_force(x))[1])
             .collect();
-        let f_fin: Vec<f64> = w.iter().map(|x| metrics::fin_force_body(x)[1]).collect();
+        let f_fin: Vec<f64> = w.iter().map(|x| measure::fin_force_body(x)[1]).collect();
         let tw: Vec<f64> = w.iter().map(|x| x.t).collect();
         let mean = analysis::cycle_mean(&tw, &f_yb, 1.0 / 1.2, 12).unwrap_or(f64::NAN);
         let mean_fin = analysis::cycle_mean(&tw, &f_fin, 1.0 / 1.2, 12).unwrap_or(f64::NAN);
         let r = analysis::range(&f_yb).unwrap_or((f64::NAN, f64::NAN));
         let al = analysis::range(
             &w.iter()
-                .map(|x| metrics::caudal_alpha(x).to_degrees())
+                .map(|x| measure::caudal_alpha(x).to_degrees())
                 .collect::<Vec<_>>(),
         )
         .unwrap_or((f64::NAN, f64::NAN));
@@ -903,7 +905,7 @@ fn fig5(summary: &mut String) -> Result<Figure, String> {
         let fy = Series::line("", tw.iter().copied().zip(f_yb).collect(), color);
         let al_s = Series::line(
             "",
-            pts(w, 1, |x| (x.t, metrics::caudal_alpha(x).to_degrees())),
+            pts(w, 1, |x| (x.t, measure::caudal_alpha(x).to_degrees())),
             color,
         );
         panels.push(a);
@@ -1159,10 +1161,10 @@ fn fig7(summary: &mut String) -> Result<Figure, String> {
     let mut max_ay: f64 = 0.0;
     let mut stats = Vec::new();
     for (f, w) in &runs {
-        let acc: Vec<[f64; 3]> = w.iter().map(metrics::body_acceleration).collect();
+        let acc: Vec<[f64; 3]> = w.iter().map(measure::body_acceleration).collect();
         let ax: Vec<f64> = acc.iter().map(|a| a[0]).collect();
         let ay: Vec<f64> = acc.iter().map(|a| a[1]).collect();
-        let psi: Vec<f64> = w.iter().map(|s| metrics::heading(s).to_degrees()).collect();
+        let psi: Vec<f64> = w.iter().map(|s| measure::heading(s).to_degrees()).collect();
         let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
         let _ = writeln!(
             summary,
@@ -1281,7 +1283,7 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
         let run = simulate_scenario(&scenario(base, variant, &[("duration", "1.0".into())])?);
         let end = match &run.failed {
             Some((t, why)) => {
-                let last = run.samples.last().map_or(f64::NAN, metrics::heading_rate);
+                let last = run.samples.last().map_or(f64::NAN, measure::heading_rate);
                 let _ = writeln!(
                     summary,
                     "{base}, {}: fails at t = {t:.3} s ({why}); last yaw rate sampled {last:.2} rad/s",
@@ -1293,7 +1295,7 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
                 let m = run
                     .samples
                     .iter()
-                    .map(|s| metrics::heading_rate(s).abs())
+                    .map(|s| measure::heading_rate(s).abs())
                     .fold(0.0, f64::max);
                 let _ = writeln!(
                     summary,
@@ -1306,7 +1308,7 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
         rate.push(
             Series::line(
                 format!("{base}, {}{end}", variant.label()),
-                pts(&run.samples, 1, |s| (s.t, metrics::heading_rate(s))),
+                pts(&run.samples, 1, |s| (s.t, measure::heading_rate(s))),
                 color,
             )
             .with(line, Marker::None),
@@ -1330,15 +1332,15 @@ fn paper_law_figure(summary: &mut String) -> Result<Figure, String> {
             run.failed
                 .as_ref()
                 .map_or(String::new(), |(t, w)| format!("fails at {t:.3} s ({w}); ")),
-            metrics::position(last)[0],
-            metrics::position_rate(last)[0],
+            measure::position(last)[0],
+            measure::position_rate(last)[0],
             last.t
         );
         rest.push(
             Series::line(
                 variant.label(),
                 pts(&run.samples, 5, |s| {
-                    (s.t, 1e3 * metrics::position_rate(s)[0])
+                    (s.t, 1e3 * measure::position_rate(s)[0])
                 }),
                 color,
             )
@@ -1384,7 +1386,7 @@ pub const CARANGIFORM_DURATION: f64 = 120.0;
 fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
     use std::fmt::Write;
     let run_of = |name: &str, f: Option<f64>| -> Result<(Scenario, RunData), String> {
-        let mut sc = Scenario::builtin_of("carangiform", name)?
+        let mut sc = catalog::builtin("carangiform", name)?
             .ok_or_else(|| format!("the carangiform has no built-in `{name}`"))?;
         sc.set("duration", &format!("{CARANGIFORM_DURATION}"))
             .map_err(|e| e.to_string())?;
@@ -1406,7 +1408,7 @@ fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
     let mut paths = Vec::new();
     for (name, color) in [("forward", BLUE_), ("turning", ORANGE_)] {
         let (sc, run) = run_of(name, None)?;
-        let m = metrics::metrics(&run.samples, metrics::beat_frequency(&sc.gait))?;
+        let m = measure::settled(&run.samples, measure::beat_frequency(&sc.gait))?;
         let _ = writeln!(
             summary,
             "{name} ({}): speed {:.4} m/s ({} BL/s), turning radius {}, yaw p2p {:.2} deg, caudal AoA [{:.1}, {:.1}] deg, steady from {}",
@@ -1428,7 +1430,7 @@ fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
         paths.push(Series::line(
             label,
             pts(&run.samples, 10, |x| {
-                (metrics::position(x)[0], metrics::position(x)[1])
+                (measure::position(x)[0], measure::position(x)[1])
             }),
             color,
         ));
@@ -1437,7 +1439,7 @@ fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
     let _ = writeln!(summary, "forward wave, steady speed against frequency:");
     for f in CARANGIFORM_FREQUENCIES {
         let (_, run) = run_of("forward", Some(f))?;
-        let m = metrics::metrics(&run.samples, f)?;
+        let m = measure::settled(&run.samples, f)?;
         let _ = writeln!(
             summary,
             "  f = {f} Hz: {:.4} m/s ({} BL/s){}",
@@ -1490,7 +1492,7 @@ type Sets = Vec<(&'static str, String)>;
 
 /// `names` of the default parameters times `factor`, as `--set` pairs.
 fn scaled(names: &[&'static str], factor: f64) -> Sets {
-    let p = boxfish_sim::model::Model::boxfish();
+    let p = boxfish_sim::robot::Robot::new("boxfish").unwrap();
     names
         .iter()
         .map(|n| {
@@ -1631,7 +1633,7 @@ fn radius_cell(sets: &Sets) -> Cell {
     if let Some((t, _)) = run.failed {
         return (format!("diverges at {t:.2} s"), None);
     }
-    match metrics::metrics(&run.samples, metrics::beat_frequency(&sc.gait)) {
+    match measure::settled(&run.samples, measure::beat_frequency(&sc.gait)) {
         Ok(m) => match m.turning_radius {
             Some(r) => (format!("{r:.2}"), Some((r, m.mean_speed))),
             None => (
@@ -1771,15 +1773,15 @@ pub fn write_figures(out_dir: &Path, progress: &dyn Progress) -> Result<Vec<Path
 /// `STEM.svg`.
 pub fn heading_figure(
     stem: &Path,
-    model: &boxfish_sim::model::Model,
+    model: &boxfish_sim::robot::Robot,
     samples: &[Sample],
     controller: &crate::control::HeadingController,
     beat_hz: f64,
 ) -> Result<Vec<PathBuf>, String> {
     register_font();
     let step = (samples.len() / 4000).max(1);
-    let heading = pts(samples, step, |s| (s.t, metrics::heading(s).to_degrees()));
-    let mean: Vec<(f64, f64)> = metrics::cycle_mean_heading(samples, beat_hz)
+    let heading = pts(samples, step, |s| (s.t, measure::heading(s).to_degrees()));
+    let mean: Vec<(f64, f64)> = measure::cycle_mean_heading(samples, beat_hz)
         .into_iter()
         .step_by(step)
         .map(|(t, p)| (t, p.to_degrees()))
@@ -1950,7 +1952,7 @@ mod tests {
 
     #[test]
     fn paper_variant_with_inertia_x10_scales_the_body_only() {
-        let mut sc = Scenario::builtin("turning").unwrap();
+        let mut sc = catalog::default_builtin("turning").unwrap();
         let before = sc.model.clone();
         Variant::PaperInertia10.apply(&mut sc).unwrap();
         assert_eq!(

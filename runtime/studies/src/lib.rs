@@ -1,18 +1,22 @@
-//! Studies of simulated runs: [`scenario`] (what a run is, from built-ins
-//! ([`builtins`]), files and `--set`), [`metrics`] and [`analysis`] (what a
-//! run measures), [`output`] (CSV and JSON), [`sweep`] (grids of runs,
-//! shards and their merge), [`figures`] (the paper's figures), [`run`] (a
-//! scenario run and summarised, as the CLI and the Python package do it).
+//! Studies of simulated runs, from the bottom up: [`analysis`] (numbers of
+//! a time series), [`measure`] (what a sample and a run measure, and the
+//! one table of measures), [`scenario`] (what a run is, and the one
+//! vocabulary of settable names), [`catalog`] (the built-in scenarios, the
+//! one place that knows robots by name), [`load`] (a scenario from a name
+//! or a file), [`control`] (closed-loop laws), [`record`] (CSV and JSON),
+//! [`run`] (a scenario run and summarised), [`sweep`] (grids of runs,
+//! shards and their merge), [`optimize`] (the gait search).
 //!
 //! Long jobs report to a [`Progress`] the caller gives; nothing here prints.
 
 pub mod analysis;
-pub mod builtins;
+pub mod catalog;
 pub mod control;
 pub mod figures;
-pub mod metrics;
+pub mod load;
+pub mod measure;
 pub mod optimize;
-pub mod output;
+pub mod record;
 pub mod run;
 pub mod scenario;
 pub mod sweep;

@@ -8,12 +8,13 @@
 //!   proposes the same points in the same order every time.
 //! - **Evaluation.** Each point is a full run of the base scenario with the
 //!   point's values set by name, measured as a sweep row is
-//!   ([`crate::sweep`]'s run and [`crate::metrics`]: settled cycle means).
-//! - **Names.** The objective and the constraints name a measure by its key:
-//!   a key of the summary's `steady` ([`crate::output::Steady`], SI, angles
-//!   in rad) or a sweep column ([`crate::sweep::METRIC_COLUMNS`], as the
-//!   row writes it). Keys are looked up by name, so a measure added there
-//!   is available here as it is.
+//!   ([`crate::sweep`]'s run and [`crate::measure::settled`]: settled cycle
+//!   means).
+//! - **Names.** The objective and the constraints name a measure of
+//!   [`crate::measure::table::SETTLED`] by its key (the summary's `steady`,
+//!   SI, angles in rad) or by its sweep column (in the column's units,
+//!   angles in degrees, unrounded). A measure added to the table is
+//!   available here as it is.
 //! - **Cost** (minimised): the objective's value (`-v` for a maximum,
 //!   `|v - target|` for a target) when every constraint holds; else
 //!   [`PENALTY`] plus the summed relative violations, so that a less
@@ -46,9 +47,10 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::SeedableRng;
 use rayon::prelude::*;
 
-use crate::output::Steady;
+use crate::measure::Settled;
+use crate::measure::table;
 use crate::scenario::{Scenario, settable_names_of};
-use crate::sweep::{self, METRIC_COLUMNS, NON_METRIC_COLUMNS, Outcome};
+use crate::sweep::{self, Outcome};
 
 /// Cost of a feasible point is its objective; an infeasible one costs this
 /// plus its violations.
@@ -215,33 +217,17 @@ pub fn parse_constraint(text: &str) -> Result<Constraint, String> {
     })
 }
 
-/// The keys an objective or a constraint may name: the summary's `steady`
-/// keys, then the sweep's metric columns.
+/// The keys an objective or a constraint may name: every settled measure's
+/// key, then the sweep's columns ([`table::settled_names`]).
 pub fn available_keys() -> Vec<String> {
-    let mut keys: Vec<String> = Steady::default()
-        .values()
-        .into_iter()
-        .map(|(k, _)| k)
-        .collect();
-    for c in METRIC_COLUMNS {
-        if !NON_METRIC_COLUMNS.contains(&c) && !keys.iter().any(|k| k == c) {
-            keys.push(c.to_string());
-        }
-    }
-    keys
+    table::settled_names()
 }
 
-/// A run's measure `key`: the summary's `steady` value, else the sweep
-/// row's; `None` when the run has none (e.g. no turning circle).
-pub fn measure(m: &crate::metrics::Metrics, key: &str) -> Option<f64> {
-    let steady = Steady::from_metrics(m).values();
-    if let Some((_, v)) = steady.iter().find(|(k, _)| k == key) {
-        return *v;
-    }
-    sweep::row_values(m)
-        .into_iter()
-        .find(|(k, _)| *k == key)
-        .and_then(|(_, v)| v)
+/// A run's measure `key` (a key in SI, or a sweep column in its units);
+/// `None` when the run has none (e.g. no turning circle) or no measure
+/// has that name.
+pub fn measure(m: &Settled, key: &str) -> Option<f64> {
+    table::settled_value(key, m).flatten()
 }
 
 fn check_key(key: &str, flag: &str) -> Result<(), String> {
@@ -510,7 +496,7 @@ pub fn header(names: &[&str]) -> String {
     let mut cols = vec!["evaluation".to_string(), "generation".to_string()];
     cols.extend(names.iter().map(|n| n.to_string()));
     cols.extend(["cost", "verdict", "objective"].map(String::from));
-    cols.extend(METRIC_COLUMNS.iter().map(|c| c.to_string()));
+    cols.extend(sweep::measure_columns());
     cols.join(",") + "\n"
 }
 
@@ -590,7 +576,7 @@ fn open_rows(
             "{shown}:1: another header than this optimisation's (other --vary names?); choose another --out or remove it"
         ));
     }
-    let n_cols = 2 + n_names + 3 + METRIC_COLUMNS.len();
+    let n_cols = 2 + n_names + 3 + sweep::measure_columns().len();
     for (i, line) in lines.enumerate() {
         let fields = sweep::split_csv_line(line);
         let cost = fields.get(2 + n_names).and_then(|c| c.parse::<f64>().ok());
@@ -674,7 +660,7 @@ pub fn run_optimize(
             record_path.display()
         ));
     }
-    crate::output::write_atomically(&record_path, |w| w.write_all(rec.as_bytes()))
+    crate::record::write_atomically(&record_path, |w| w.write_all(rec.as_bytes()))
         .map_err(|e| format!("cannot write {}: {e}", record_path.display()))?;
 
     let n_particles = particles(names.len(), args.budget);
@@ -748,7 +734,7 @@ pub fn run_optimize(
                 .join(", ")
         );
         let path = args.out.join("best.toml");
-        crate::output::write_atomically(&path, |w| w.write_all(sc.to_toml().as_bytes()))
+        crate::record::write_atomically(&path, |w| w.write_all(sc.to_toml().as_bytes()))
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         best_scenario = Some(path);
     }

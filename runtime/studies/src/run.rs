@@ -17,8 +17,9 @@ use std::fmt;
 use std::time::Instant;
 
 use crate::control::HeadingController;
-use crate::output::{self, Summary};
-use crate::scenario::{self, Scenario, ScenarioError};
+use crate::load;
+use crate::record::{self, Summary};
+use crate::scenario::{Scenario, ScenarioError};
 use boxfish_sim::cpg::Schedule;
 use boxfish_sim::simulate::{self, Failure, Run};
 
@@ -67,7 +68,7 @@ pub struct Request {
 
 /// The scenario of a request: loaded, every override applied.
 pub fn load_scenario(req: &Request) -> Result<Scenario, ScenarioError> {
-    let mut sc = scenario::load(req.scenario.as_deref(), req.model.as_deref())?;
+    let mut sc = load::scenario(req.scenario.as_deref(), req.model.as_deref())?;
     apply_sets(&mut sc, &req.sets)?;
     for (flag, name, value) in [
         ("--duration", "duration", &req.duration),
@@ -108,7 +109,7 @@ pub fn prepare(sc: &Scenario) -> Result<Schedule, String> {
 }
 
 /// A finished run: its samples, the CSV rows (in the order of
-/// [`output::columns`]) and the summary.
+/// [`record::columns`]) and the summary.
 #[derive(Debug, Clone)]
 pub struct RunOutput {
     pub run: Run,
@@ -131,7 +132,7 @@ pub fn integrate(
     match &sc.controller {
         None => simulate::run(&sc.model, schedule, &sc.initial, st, progress).map(|r| (r, None)),
         Some(spec) => {
-            let beat = crate::metrics::beat_frequency(schedule.gait_at(st.duration));
+            let beat = crate::measure::beat_frequency(schedule.gait_at(st.duration));
             let mut c = HeadingController::new(spec.clone(), beat);
             let run =
                 simulate::run_controlled(&sc.model, schedule, &sc.initial, st, &mut c, progress)?;
@@ -183,12 +184,12 @@ pub fn execute(
     let wall = start.elapsed().as_secs_f64();
     let (run, controller) = result.map_err(RunError::Failed)?;
     // Nothing non-finite may reach a file.
-    let (rows, bad) = output::rows(&run.samples, &sc.model, st.output_interval);
+    let (rows, bad) = record::rows(&run.samples, &sc.model, st.output_interval);
     let mut summary = Summary::new(sc, &run.samples, &run.counts, wall).ok_or_else(|| {
         RunError::Internal("the run produced no samples (a bug; please report it)".into())
     })?;
     if let Some(c) = &controller {
-        let beat = crate::metrics::beat_frequency(schedule.gait_at(st.duration));
+        let beat = crate::measure::beat_frequency(schedule.gait_at(st.duration));
         summary.control = crate::control::response(c, &run.samples, beat);
     }
     let bad = bad.map(|b| b.to_string()).or_else(|| summary.non_finite());

@@ -1,5 +1,5 @@
 //! Parameter sweeps: one scenario run for every point of a grid, measured
-//! with [`crate::metrics`], one CSV row per run.
+//! with [`crate::measure`], one CSV row per run.
 //!
 //! - **Grid.** Each `--grid NAME=VALUES` is an axis, VALUES being
 //!   `start:stop:step` (inclusive stop, step > 0) or a list `a,b,c`. NAME is
@@ -43,7 +43,8 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use crate::metrics::{self, Metrics};
+use crate::measure::table::{self, SETTLED};
+use crate::measure::{self, Settled};
 use crate::scenario::{Scenario, settable_names_of};
 
 /// Run length for speed sweeps, s **\[choice\]**: from the built-in 0.1 m/s
@@ -87,24 +88,13 @@ pub struct SweepReport {
     pub unsettled: usize,
 }
 
-/// The metric columns after the grid's, in order.
-pub const METRIC_COLUMNS: [&str; 15] = [
-    "mean_speed_m_s",
-    "mean_speed_bl_s",
-    "yaw_p2p_deg",
-    "sway_m",
-    "turning_radius_m",
-    "aoa_min_deg",
-    "aoa_max_deg",
-    "mean_thrust_n",
-    "steady_from_s",
-    "mean_power_w",
-    "peak_torque_nm",
-    "cost_of_transport",
-    "status",
-    "error",
-    "wall_s",
-];
+/// The columns of a sweep row after the grid's: every measure with a CSV
+/// column ([`crate::measure::table::SETTLED`]), then [`RESULT_COLUMNS`].
+pub fn measure_columns() -> Vec<String> {
+    let mut v = table::columns();
+    v.extend(RESULT_COLUMNS.iter().map(|c| c.to_string()));
+    v
+}
 
 /// Parse `NAME=VALUES`, VALUES being `start:stop:step` or `a,b,c`.
 ///
@@ -242,7 +232,7 @@ fn points(grid: &[(String, Vec<String>)]) -> Vec<Point> {
 /// The header line (with its newline) of a sweep over these axes.
 pub fn header(names: &[&str]) -> String {
     let mut cols: Vec<String> = names.iter().map(|n| csv_field(n)).collect();
-    cols.extend(METRIC_COLUMNS.iter().map(|c| c.to_string()));
+    cols.extend(measure_columns());
     cols.join(",") + "\n"
 }
 
@@ -279,10 +269,10 @@ pub fn split_csv_line(line: &str) -> Vec<String> {
     fields
 }
 
-/// What one run produced: its metrics, or the one-line message of its failure.
+/// What one run produced: its measures, or the one-line message of its failure.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
-    Ok(Metrics),
+    Ok(Settled),
     Failed(String),
 }
 
@@ -300,9 +290,9 @@ pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Ou
     }
     let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let schedule = sc.schedule();
-        let f = metrics::beat_frequency(schedule.gait_at(sc.settings.duration));
+        let f = measure::beat_frequency(schedule.gait_at(sc.settings.duration));
         match crate::run::integrate(&sc, &schedule, |_| {}) {
-            Ok((run, _)) => match metrics::metrics(&run.samples, f) {
+            Ok((run, _)) => match measure::settled(&run.samples, f) {
                 Ok(m) => Outcome::Ok(m.with_mass(sc.model.mass())),
                 Err(e) => Outcome::Failed(one_line(&e)),
             },
@@ -324,32 +314,17 @@ pub(crate) fn csv_row(point: &[String], outcome: &Outcome, wall_s: f64) -> Strin
     let mut cols: Vec<String> = point.iter().map(|v| csv_field(v)).collect();
     match outcome {
         Outcome::Ok(m) => {
-            cols.push(format!("{:.6}", m.mean_speed));
-            cols.push(m.mean_speed_bl.map_or(String::new(), |v| format!("{v:.6}")));
-            cols.push(format!("{:.4}", m.yaw_p2p.to_degrees()));
-            cols.push(format!("{:.6}", m.sway));
-            cols.push(
-                m.turning_radius
-                    .map_or(String::new(), |r| format!("{r:.5}")),
-            );
-            cols.push(format!("{:.3}", m.aoa_range.0.to_degrees()));
-            cols.push(format!("{:.3}", m.aoa_range.1.to_degrees()));
-            cols.push(format!("{:.6}", m.mean_thrust));
-            cols.push(m.steady_from.map_or(String::new(), |t| format!("{t:.2}")));
-            cols.push(format!("{:.6e}", m.mean_power));
-            cols.push(format!("{:.6e}", m.peak_torque));
-            cols.push(
-                m.cost_of_transport
-                    .map_or(String::new(), |c| format!("{c:.6e}")),
+            cols.extend(
+                SETTLED
+                    .iter()
+                    .filter(|c| c.column.is_some())
+                    .map(|c| c.cell(m)),
             );
             cols.push("ok".into());
             cols.push(String::new());
         }
         Outcome::Failed(msg) => {
-            cols.extend(std::iter::repeat_n(
-                String::new(),
-                METRIC_COLUMNS.len() - NON_METRIC_COLUMNS.len(),
-            ));
+            cols.extend(std::iter::repeat_n(String::new(), table::columns().len()));
             cols.push("failed".into());
             cols.push(quoted(msg));
         }
@@ -358,21 +333,8 @@ pub(crate) fn csv_row(point: &[String], outcome: &Outcome, wall_s: f64) -> Strin
     cols.join(",") + "\n"
 }
 
-/// The numeric metric columns of a finished run's sweep row, by column
-/// name, as the row writes them (`None` for an empty cell): what
-/// `boxfish optimize` reads a sweep-row key from.
-pub fn row_values(m: &Metrics) -> Vec<(&'static str, Option<f64>)> {
-    let line = csv_row(&[], &Outcome::Ok(*m), 0.0);
-    METRIC_COLUMNS
-        .iter()
-        .zip(split_csv_line(line.trim_end()))
-        .filter(|(c, _)| !NON_METRIC_COLUMNS.contains(c))
-        .map(|(c, v)| (*c, v.parse::<f64>().ok()))
-        .collect()
-}
-
 /// The columns of a sweep row that are not measures of the run.
-pub const NON_METRIC_COLUMNS: [&str; 3] = ["status", "error", "wall_s"];
+pub const RESULT_COLUMNS: [&str; 3] = ["status", "error", "wall_s"];
 
 /// Open the output for appending: create it with its header, or check the
 /// header of an existing file, drop a partial last line, and return the
@@ -430,7 +392,7 @@ fn prepare_output(
             header.trim_end()
         ));
     }
-    let n_cols = n_axes + METRIC_COLUMNS.len();
+    let n_cols = n_axes + measure_columns().len();
     for (i, line) in lines.enumerate() {
         let body = line.trim_end_matches(['\n', '\r']);
         if body.is_empty() {
@@ -465,8 +427,8 @@ pub fn base_scenario(
     duration: Option<f64>,
     sets: &[String],
 ) -> Result<Scenario, String> {
-    let mut base = crate::scenario::load(scenario, model).map_err(|e| e.to_string())?;
-    let builtin = scenario.is_none_or(|s| crate::scenario::BUILTINS.contains(&s));
+    let mut base = crate::load::scenario(scenario, model).map_err(|e| e.to_string())?;
+    let builtin = scenario.is_none_or(|s| crate::catalog::GENERIC.contains(&s));
     match duration {
         Some(d) => base
             .set("duration", &d.to_string())
@@ -684,7 +646,7 @@ pub fn run_sweep(args: &SweepArgs, progress: &dyn crate::Progress) -> Result<Swe
             record_path.display()
         ));
     }
-    crate::output::write_atomically(&record_path, |w| w.write_all(record.to_toml().as_bytes()))
+    crate::record::write_atomically(&record_path, |w| w.write_all(record.to_toml().as_bytes()))
         .map_err(|e| format!("cannot write {}: {e}", record_path.display()))?;
     let total = mine.len();
     let pending: Vec<(usize, Point)> = mine
@@ -853,7 +815,7 @@ impl GridRecord {
 
 /// `STEM.sweep.toml` beside a sweep's CSV.
 pub fn record_path(csv: &Path) -> PathBuf {
-    crate::output::beside(csv, "sweep.toml")
+    crate::record::beside(csv, "sweep.toml")
 }
 
 /// What [`merge`] joined.
@@ -917,10 +879,10 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
         for (k, line) in lines.enumerate() {
             let at = k + 2;
             let fields = split_csv_line(line);
-            if fields.len() != names.len() + METRIC_COLUMNS.len() {
+            if fields.len() != names.len() + measure_columns().len() {
                 return Err(format!(
                     "{shown}:{at}: expected {} fields, found {}",
-                    names.len() + METRIC_COLUMNS.len(),
+                    names.len() + measure_columns().len(),
                     fields.len()
                 ));
             }
@@ -957,7 +919,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
         ));
     }
     rows.sort_by_key(|(i, _)| *i);
-    crate::output::write_atomically(out, |w| {
+    crate::record::write_atomically(out, |w| {
         w.write_all(head.as_bytes())?;
         for (_, r) in &rows {
             w.write_all(r.as_bytes())?;
@@ -969,7 +931,7 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
         shard: (1, 1),
         ..reference
     };
-    crate::output::write_atomically(&record_path(out), |w| {
+    crate::record::write_atomically(&record_path(out), |w| {
         w.write_all(record.to_toml().as_bytes())
     })
     .map_err(|e| format!("cannot write {}: {e}", record_path(out).display()))?;
@@ -1017,9 +979,9 @@ mod tests {
             0.25,
         );
         let fields = split_csv_line(line.trim_end());
-        assert_eq!(fields.len(), 2 + METRIC_COLUMNS.len());
+        assert_eq!(fields.len(), 2 + measure_columns().len());
         assert_eq!(fields[0], "0.5");
-        let at = |c: &str| 2 + METRIC_COLUMNS.iter().position(|x| *x == c).unwrap();
+        let at = |c: &str| 2 + measure_columns().iter().position(|x| x == c).unwrap();
         assert_eq!(fields[at("status")], "failed");
         assert_eq!(fields[at("error")], "it \"blew\" up, at t = 1 s");
         assert_eq!(fields[at("wall_s")], "0.250");

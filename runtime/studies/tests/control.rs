@@ -3,10 +3,10 @@
 
 use boxfish_studies::control::Target;
 use boxfish_studies::run;
-use boxfish_studies::scenario::Scenario;
+use boxfish_studies::{catalog, load};
 
 fn heading_run(duration: f64) -> run::RunOutput {
-    let mut sc = Scenario::builtin("heading").expect("built-in");
+    let mut sc = catalog::default_builtin("heading").expect("built-in");
     sc.settings.duration = duration;
     run::simulate_scenario(&sc).expect("the heading run succeeds")
 }
@@ -38,10 +38,10 @@ fn the_built_in_heading_step_settles_and_holds() {
 
 #[test]
 fn a_scenario_file_round_trips_its_controller() {
-    let sc = Scenario::builtin("heading").unwrap();
+    let sc = catalog::default_builtin("heading").unwrap();
     let text = sc.to_toml();
     assert!(text.contains("[controller]"), "{text}");
-    let back = Scenario::from_toml("h.toml", &text, "boxfish").unwrap();
+    let back = load::from_toml("h.toml", &text, "boxfish").unwrap();
     assert_eq!(back.controller, sc.controller);
     assert_eq!(back.settings, sc.settings);
 }
@@ -58,7 +58,7 @@ waypoints = [[2.0, 0.0], [5.0, 3.0]]
 radius = 0.5
 start = 0
 "#;
-    let sc = Scenario::from_toml("wp.toml", text, "boxfish").unwrap();
+    let sc = load::from_toml("wp.toml", text, "boxfish").unwrap();
     assert!(matches!(
         sc.controller.as_ref().unwrap().target,
         Target::Waypoints { .. }
@@ -71,7 +71,7 @@ start = 0
 }
 
 fn error_of(text: &str) -> String {
-    Scenario::from_toml("bad.toml", text, "boxfish")
+    load::from_toml("bad.toml", text, "boxfish")
         .unwrap_err()
         .to_string()
 }
@@ -121,14 +121,14 @@ fn bad_controller_tables_are_errors_with_their_line() {
 
 #[test]
 fn heading_is_the_boxfish_own_built_in() {
-    for name in boxfish_studies::builtins::own_names("boxfish") {
-        assert!(Scenario::builtin(name).is_some(), "{name}");
+    for name in boxfish_studies::catalog::names("boxfish") {
+        assert!(catalog::default_builtin(name).is_some(), "{name}");
     }
     assert!(
-        Scenario::builtin_of("carangiform", "heading")
+        catalog::builtin("carangiform", "heading")
             .unwrap()
             .is_none()
     );
-    let e = boxfish_studies::scenario::load(Some("headin"), None).unwrap_err();
+    let e = boxfish_studies::load::scenario(Some("headin"), None).unwrap_err();
     assert!(e.message.contains("forward, turning, heading"), "{e}");
 }

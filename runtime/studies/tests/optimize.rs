@@ -2,12 +2,12 @@
 //! reuses the rows, constraints and failures are penalised, unknown keys
 //! are errors naming the available ones.
 
+use boxfish_studies::catalog;
 use boxfish_studies::optimize::{self, OptimizeArgs, PENALTY};
-use boxfish_studies::scenario::Scenario;
 use boxfish_studies::{Silent, sweep};
 
 fn args(dir: &std::path::Path, vary: &[&str], objective: &str, budget: usize) -> OptimizeArgs {
-    let mut base = Scenario::builtin("forward").unwrap();
+    let mut base = catalog::default_builtin("forward").unwrap();
     base.set("duration", "60").unwrap();
     OptimizeArgs {
         base,
@@ -58,7 +58,7 @@ fn finds_the_faster_frequency_and_a_rerun_reuses_every_row() {
 
     // The best scenario replays to the same speed.
     let path = r.best_scenario.clone().unwrap();
-    let sc = boxfish_studies::scenario::load(Some(path.to_str().unwrap()), None).unwrap();
+    let sc = boxfish_studies::load::scenario(Some(path.to_str().unwrap()), None).unwrap();
     let replay = boxfish_studies::run::simulate_scenario(&sc).unwrap();
     assert_eq!(replay.summary.steady.unwrap().mean_speed, -cost);
     for ext in ["png", "svg"] {

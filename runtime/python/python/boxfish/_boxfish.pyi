@@ -74,6 +74,14 @@ class PresetInfo(TypedDict):
     values: dict[str, Union[float, str]]
     """Parameter values (SI) and selector options the preset sets."""
 
+class SettableInfo(TypedDict):
+    name: str
+    unit: str
+    """The unit at the interface (degrees for angles); empty for a word."""
+    doc: str
+    domain: str
+    """The values it accepts, in words (``positive``, ``one of paper, ...``)."""
+
 class ModelInfo(TypedDict):
     name: str
     doc: str
@@ -86,6 +94,8 @@ class ModelInfo(TypedDict):
     """The columns of ``simulate``'s samples, in CSV order."""
     settable: list[str]
     """Every name ``set`` accepts."""
+    vocabulary: list[SettableInfo]
+    """The same names with their units, meanings and domains."""
     scenarios: list[str]
     presets: list[PresetInfo]
     """Named sets of parameter values and law choices (``--preset``)."""

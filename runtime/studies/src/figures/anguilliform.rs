@@ -9,7 +9,8 @@ use rayon::prelude::*;
 use super::{
     BLUE_, Figure, GREEN_, Line, Marker, ORANGE_, Panel, RED_, RunData, Series, simulate_scenario,
 };
-use crate::metrics;
+use crate::catalog;
+use crate::measure;
 use crate::scenario::Scenario;
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
 
@@ -25,7 +26,7 @@ const SNAPSHOT_FROM: f64 = 30.0;
 /// The built-in forward wave at frequency `f` with `waves` wavelengths on
 /// the body (the lag between neighbouring joints 360 deg * waves / joints).
 fn wave(f: f64, waves: f64) -> Result<Scenario, String> {
-    let mut sc = Scenario::builtin_of("anguilliform", "forward")?
+    let mut sc = catalog::builtin("anguilliform", "forward")?
         .ok_or("the anguilliform robot has no built-in `forward`")?;
     sc.set("duration", &format!("{ANGUILLIFORM_DURATION}"))
         .map_err(|e| e.to_string())?;
@@ -85,7 +86,7 @@ pub fn anguilliform_figure(summary: &mut String) -> Result<Figure, String> {
                 .with(Line::Solid, Marker::Dot),
         );
     }
-    let m = metrics::metrics(&run.samples, 1.0)?;
+    let m = measure::settled(&run.samples, 1.0)?;
     let _ = writeln!(
         summary,
         "forward ({}): speed {:.4} m/s ({} BL/s), yaw p2p {:.2} deg, steady from {}",
@@ -107,7 +108,7 @@ pub fn anguilliform_figure(summary: &mut String) -> Result<Figure, String> {
         .map(|&(f, w)| {
             let sc = wave(f, w)?;
             let run = finished(&sc, &format!("f = {f} Hz, {w} waves"))?;
-            let m = metrics::metrics(&run.samples, f)?;
+            let m = measure::settled(&run.samples, f)?;
             Ok((f, w, m.mean_speed, m.steady_from.is_some()))
         })
         .collect::<Result<_, String>>()?;

@@ -13,7 +13,8 @@ use super::{
     simulate_scenario, within,
 };
 use crate::analysis;
-use crate::metrics::{self, Metrics};
+use crate::catalog;
+use crate::measure::{self, Settled};
 use crate::scenario::Scenario;
 use crate::sweep::SWEEP_DURATION;
 use plotters::prelude::SeriesLabelPosition;
@@ -27,7 +28,8 @@ pub const FROM_REST_DURATION: f64 = 120.0;
 
 /// A built-in boxfish scenario under a preset, with overrides after it.
 fn preset_scenario(base: &str, preset: &str, sets: &[(&str, String)]) -> Result<Scenario, String> {
-    let mut sc = Scenario::builtin(base).ok_or_else(|| format!("no built-in scenario {base}"))?;
+    let mut sc =
+        catalog::default_builtin(base).ok_or_else(|| format!("no built-in scenario {base}"))?;
     sc.set("preset", preset).map_err(|e| e.to_string())?;
     for (k, v) in sets {
         sc.set(k, v).map_err(|e| e.to_string())?;
@@ -38,14 +40,14 @@ fn preset_scenario(base: &str, preset: &str, sets: &[(&str, String)]) -> Result<
 /// A run and its settled metrics, or what went wrong.
 struct Measured {
     run: RunData,
-    metrics: Result<Metrics, String>,
+    metrics: Result<Settled, String>,
 }
 
 fn measure(sc: &Scenario) -> Measured {
     let run = simulate_scenario(sc);
     let metrics = match &run.failed {
         Some((t, why)) => Err(format!("failed at {t:.2} s: {why}")),
-        None => metrics::metrics(&run.samples, metrics::beat_frequency(&sc.gait)),
+        None => measure::settled(&run.samples, measure::beat_frequency(&sc.gait)),
     };
     Measured { run, metrics }
 }
@@ -54,7 +56,7 @@ fn measure(sc: &Scenario) -> Measured {
 /// beat `k / f`.
 fn beat_speeds(samples: &[boxfish_sim::simulate::Sample], f: f64) -> Vec<(f64, f64)> {
     let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
-    let v: Vec<f64> = samples.iter().map(metrics::horizontal_speed).collect();
+    let v: Vec<f64> = samples.iter().map(measure::horizontal_speed).collect();
     let mut out = Vec::new();
     let mut end = 1;
     for k in 1.. {
@@ -102,7 +104,7 @@ fn cell(x: Option<f64>, digits: usize) -> String {
 /// Everything measured for one preset.
 struct PresetRow {
     preset: &'static str,
-    speeds: Vec<Result<Metrics, String>>,
+    speeds: Vec<Result<Settled, String>>,
     forward: Measured,
     from_rest: Measured,
     rest_speeds: Vec<(f64, f64)>,
@@ -136,7 +138,7 @@ fn preset_row(preset: &'static str) -> Result<PresetRow, String> {
         ],
     )?;
     let from_rest = measure(&rest);
-    let rest_speeds = beat_speeds(&from_rest.run.samples, metrics::beat_frequency(&rest.gait));
+    let rest_speeds = beat_speeds(&from_rest.run.samples, measure::beat_frequency(&rest.gait));
     let turning = measure(&preset_scenario(
         "turning",
         preset,
@@ -155,7 +157,7 @@ fn preset_row(preset: &'static str) -> Result<PresetRow, String> {
 /// One variation of the sensitivity table: a label and its overrides.
 fn sensitivity_sets() -> Vec<(&'static str, Vec<(&'static str, String)>)> {
     let body = ["ma_x", "ma_y", "ma_z", "Ia_x", "Ia_y", "Ia_z"];
-    let spec = boxfish_sim::model::Model::boxfish();
+    let spec = boxfish_sim::robot::Robot::new("boxfish").unwrap();
     let scaled = |factor: f64| -> Vec<(&'static str, String)> {
         body.iter()
             .map(|n| {
@@ -215,7 +217,7 @@ pub(super) fn presets_study(summary: &mut String, csv: &mut String) -> Result<Fi
         let fwd = r.forward.metrics.as_ref().ok();
         let window = within(&r.forward.run.samples, 10.0, 20.0);
         let range = |k: usize| {
-            let y: Vec<f64> = window.iter().map(|s| metrics::total_force(s)[k]).collect();
+            let y: Vec<f64> = window.iter().map(|s| measure::total_force(s)[k]).collect();
             analysis::range(&y)
         };
         let (fx, fy) = (range(0), range(1));
@@ -356,7 +358,7 @@ pub(super) fn presets_study(summary: &mut String, csv: &mut String) -> Result<Fi
         paths.push(Series::line(
             label,
             pts(&r.turning.run.samples, 10, |x| {
-                (metrics::position(x)[0], metrics::position(x)[1])
+                (measure::position(x)[0], measure::position(x)[1])
             }),
             color,
         ));

@@ -1,30 +1,78 @@
-//! The built-in scenarios of particular robots: the paper's experiments for
-//! the boxfish (docs/model.md 7). This is the one module that knows a
-//! robot by its names; every other model gets the generic built-ins of
-//! [`crate::scenario::Scenario::builtin_of`].
+//! The catalogue of built-in scenarios: `forward` and `turning` for every
+//! robot, and the robots' own (the boxfish's paper experiments, the
+//! multi-link fishes' waves). This is the one module that knows robots by
+//! name.
 
-use crate::control::ControllerSpec;
-use crate::scenario::{Scenario, input_short_names};
-use boxfish_sim::model::Model;
+use crate::scenario::{ControllerSpec, Scenario, input_short_names};
+use boxfish_sim::robot::Robot;
 use boxfish_sim::simulate::{Initial, Settings};
 
-/// Model `m`'s own built-in scenario `name`, if it has one.
-pub fn scenario(m: &Model, name: &str) -> Option<Scenario> {
-    match m.info().name {
-        "boxfish" => boxfish(m, name),
-        "carangiform" => carangiform(m, name),
-        "anguilliform" => anguilliform(m, name),
-        _ => None,
-    }
-}
+/// The robot a command runs when it names none.
+pub const DEFAULT_ROBOT: &str = "boxfish";
 
-/// The built-in scenarios a model has beyond every model's `forward` and
-/// `turning`.
-pub fn own_names(model: &str) -> &'static [&'static str] {
-    match model {
+/// Names of the built-in scenarios of every robot.
+pub const GENERIC: &[&str] = &["forward", "turning"];
+
+/// The built-in scenarios a robot has beyond [`GENERIC`].
+fn own_names(robot: &str) -> &'static [&'static str] {
+    match robot {
         "boxfish" => &["heading"],
         _ => &[],
     }
+}
+
+/// Names of the built-in scenarios of a robot: [`GENERIC`] and its own.
+pub fn names(robot: &str) -> Vec<&'static str> {
+    let mut v = GENERIC.to_vec();
+    v.extend(own_names(robot));
+    v
+}
+
+/// The built-in scenario `name` of the robot `robot`: the robot's own,
+/// else the generic one (`forward` beats every input at 1 Hz and 20 deg,
+/// `turning` adds a 20 deg offset on the last); `Ok(None)` for a name it
+/// has not, an error for an unknown robot.
+pub fn builtin(robot: &str, name: &str) -> Result<Option<Scenario>, String> {
+    let m = Robot::new(robot)?;
+    let own = match m.info().name {
+        "boxfish" => boxfish(&m, name),
+        "carangiform" => carangiform(&m, name),
+        "anguilliform" => anguilliform(&m, name),
+        _ => None,
+    };
+    Ok(own.or_else(|| generic(m, name)))
+}
+
+/// [`builtin`] of the default robot.
+pub fn default_builtin(name: &str) -> Option<Scenario> {
+    builtin(DEFAULT_ROBOT, name).ok().flatten()
+}
+
+fn generic(m: Robot, name: &str) -> Option<Scenario> {
+    let k = 20f64.to_radians();
+    let n = m.info().m();
+    let mut gait = m.still_gait();
+    gait.amplitude = vec![k; n];
+    let initial = Initial::zero(m.info().n());
+    let (gait, description) = match name {
+        "forward" => (gait, "every input beating at 1 Hz, 20 deg, in phase"),
+        "turning" => (
+            gait.with_offset(n.saturating_sub(1), k),
+            "every input beating at 1 Hz, 20 deg, the last offset by 20 deg",
+        ),
+        _ => return None,
+    };
+    Some(Scenario {
+        name: name.into(),
+        description: description.into(),
+        settings: Settings::default(),
+        gait,
+        changes: Vec::new(),
+        initial,
+        model: m,
+        preset: None,
+        controller: None,
+    })
 }
 
 /// Body length of the boxfish, used for speeds in body lengths per second,
@@ -50,14 +98,14 @@ pub fn body_length(model: &str) -> Option<f64> {
 }
 
 /// The index of the input with gait short name `short` (`T` for `theta_T`).
-fn input(m: &Model, short: &str) -> usize {
+fn input(m: &Robot, short: &str) -> usize {
     input_short_names(m)
         .iter()
         .position(|s| s == short)
         .unwrap_or_else(|| panic!("the {} spec has no input `{short}`", m.info().name))
 }
 
-fn boxfish(m: &Model, name: &str) -> Option<Scenario> {
+fn boxfish(m: &Robot, name: &str) -> Option<Scenario> {
     let tail = input(m, "T");
     let mut initial = Initial::zero(m.info().n());
     let xd = m.info().coordinate("X")?;
@@ -126,7 +174,7 @@ pub const HEADING_DURATION: f64 = 120.0;
 /// (amplitude growing towards the caudal fin, each joint trailing the one
 /// before by 60 deg, so the wave spans half a wavelength over the tail), and
 /// the same wave bent by a 10 deg offset at every joint to turn.
-fn carangiform(m: &Model, name: &str) -> Option<Scenario> {
+fn carangiform(m: &Robot, name: &str) -> Option<Scenario> {
     let joints = ["1", "2", "3"].map(|j| input(m, j));
     let mut initial = Initial::zero(m.info().n());
     initial.qd[m.info().coordinate("X")?] = 0.1; // [choice] as the boxfish: 0.1 m/s along X
@@ -200,7 +248,7 @@ pub const ANGUILLIFORM_TURN_OFFSET_DEG: f64 = 3.0;
 /// wavelength over the nine joints (each trailing the one before by
 /// 40 deg), its amplitude growing linearly from 10 deg at joint 1 to 30 deg
 /// at the fin; and the same wave bent by 3 deg at every joint to turn.
-fn anguilliform(m: &Model, name: &str) -> Option<Scenario> {
+fn anguilliform(m: &Robot, name: &str) -> Option<Scenario> {
     let joints: Vec<usize> = (1..=ANGUILLIFORM_JOINTS)
         .map(|j| input(m, &j.to_string()))
         .collect();

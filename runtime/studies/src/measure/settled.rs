@@ -18,7 +18,7 @@
 //! - **Window.** The means and peak-to-peak values use the last
 //!   `min(settled cycles, WINDOW_CYCLES)` whole cycles; if the speed never
 //!   settled, the last `min(whole cycles, UNSETTLED_CYCLES)` cycles, and
-//!   [`Metrics::steady_from`] is `None`.
+//!   [`Settled::steady_from`] is `None`.
 //! - **Speed** is the norm of the horizontal velocity of the body's C.M.,
 //!   `sqrt(Xd^2 + Yd^2)`, cycle-averaged **\[choice\]**: it is the speed
 //!   along the path that an overhead camera tracks, valid for turning too.
@@ -29,8 +29,7 @@
 //!   heading turned by at least [`MIN_TURN`] over it and the fit's RMS
 //!   residual is below [`MAX_CIRCLE_RESIDUAL`] of the radius.
 
-use boxfish_model::ModelInfo;
-
+use super::sample::*;
 use crate::analysis::{self, Circle};
 use boxfish_sim::simulate::Sample;
 
@@ -61,11 +60,11 @@ pub const MAX_CIRCLE_RESIDUAL: f64 = 0.05;
 
 /// The measurements of one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Metrics {
+pub struct Settled {
     /// Cycle-mean horizontal speed of the body C.M., m/s.
     pub mean_speed: f64,
     /// The same in body lengths per second, for a model whose body length
-    /// is known ([`crate::builtins::body_length`]).
+    /// is known ([`crate::catalog::body_length`]).
     pub mean_speed_bl: Option<f64>,
     /// Peak-to-peak yaw over the window after removing the steady turning
     /// trend (a straight line in time), rad.
@@ -102,7 +101,7 @@ pub struct Metrics {
     /// `None` when the body does not move ([`MIN_SPEED`]).
     pub energy_per_metre: Option<f64>,
     /// Cost of transport, dimensionless: `energy_per_metre / (mass * g)`
-    /// with the robot's own mass ([`Metrics::with_mass`]); `None` until the
+    /// with the robot's own mass ([`Settled::with_mass`]); `None` until the
     /// mass is given, or when the body does not move.
     pub cost_of_transport: Option<f64>,
 }
@@ -114,15 +113,15 @@ pub const G: f64 = 9.80665;
 /// cost of transport): the body hardly moves.
 pub const MIN_SPEED: f64 = 1e-6;
 
-impl Metrics {
+impl Settled {
     /// The same with the cost of transport of a robot of `mass` kg, its own
-    /// mass: the sum of its bodies' masses ([`boxfish_sim::model::Model::mass`]).
+    /// mass: the sum of its bodies' masses ([`boxfish_sim::robot::Robot::mass`]).
     /// The water it carries (the added mass) is left out on purpose: the
     /// cost of transport compares the energy spent with the weight carried,
     /// and the added mass is no weight (a neutrally buoyant robot is carried
     /// by the water), and it changes with the fluid model while the robot
     /// does not.
-    pub fn with_mass(mut self, mass: f64) -> Metrics {
+    pub fn with_mass(mut self, mass: f64) -> Settled {
         self.cost_of_transport = self
             .energy_per_metre
             .filter(|_| mass.is_finite() && mass > 0.0)
@@ -131,239 +130,11 @@ impl Metrics {
     }
 }
 
-// The quantities a sample is measured by, each defined once here and used
-// by the CSV, the summary, the sweeps and the figures. The "body" is the
-// model's root frame (the boxfish's box, a fish's head); its position and
-// heading are the coordinates the spec makes them (`root_position`,
-// `root_rotations` of its ModelInfo).
-
-/// Where a model's measured quantities live in a sample, looked up by name
-/// once per model (a sweep reads millions of samples).
-struct Probe {
-    velocity: Option<usize>,
-    omega: Option<usize>,
-    /// Offsets of every force's vector, and of the fins' only.
-    forces: Vec<usize>,
-    fins: Vec<usize>,
-    /// The caudal fin's angle of attack.
-    caudal_alpha: Option<usize>,
-}
-
-impl Probe {
-    fn of(info: &ModelInfo) -> Probe {
-        let at = |name: String| info.observed_offset(&name);
-        let fins = fin_names(info);
-        Probe {
-            velocity: at(format!("velocity_{}", info.frames[0])),
-            omega: at(format!("omega_{}", info.frames[0])),
-            forces: force_names(info)
-                .iter()
-                .filter_map(|f| at(format!("F_{f}")))
-                .collect(),
-            fins: fins.iter().filter_map(|f| at(format!("F_{f}"))).collect(),
-            caudal_alpha: fins.last().and_then(|f| at(format!("alpha_{f}"))),
-        }
-    }
-}
-
-/// The probe of a model, built on first use (one per model, kept for the
-/// life of the process).
-fn probe(info: &'static ModelInfo) -> &'static Probe {
-    static PROBES: std::sync::Mutex<Vec<(usize, &'static Probe)>> =
-        std::sync::Mutex::new(Vec::new());
-    let key = info as *const ModelInfo as usize;
-    let mut probes = PROBES.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, p)) = probes.iter().find(|(k, _)| *k == key) {
-        return p;
-    }
-    let p: &'static Probe = Box::leak(Box::new(Probe::of(info)));
-    probes.push((key, p));
-    p
-}
-
-fn vector_at(s: &Sample, at: Option<usize>) -> [f64; 3] {
-    at.map_or([0.0; 3], |a| {
-        [s.observed[a], s.observed[a + 1], s.observed[a + 2]]
-    })
-}
-
-/// The torque of input `j`'s motor, N m (N for a sliding input): the
-/// reaction of the prescribed motion ([`boxfish_model::Model::joint_torques`]).
-pub fn torque(s: &Sample, j: usize) -> f64 {
-    s.torques[j]
-}
-
-/// The mechanical power of input `j`'s motor, W: `tau_j * ud_j`, positive
-/// while the motor does work on the robot and the water.
-pub fn power(s: &Sample, j: usize) -> f64 {
-    torque(s, j) * s.signals.thetad[j]
-}
-
-/// The power the motors draw, W: the sum over the motors of each one's
-/// positive power. A hobby servo does not regenerate: the work the water or
-/// the robot's inertia does on a motor (its negative power) is lost, not
-/// returned to the battery or passed to another motor.
-pub fn motor_power(s: &Sample) -> f64 {
-    (0..s.torques.len()).map(|j| power(s, j).max(0.0)).sum()
-}
-
-/// The body's position (its root frame's origin), earth coordinates, m;
-/// an axis the model does not move along reads 0.
-pub fn position(s: &Sample) -> [f64; 3] {
-    s.info.root_position.map(|c| c.map_or(0.0, |c| s.y[c]))
-}
-
-/// The body's velocity, earth coordinates, m/s.
-pub fn position_rate(s: &Sample) -> [f64; 3] {
-    let n = s.info.n();
-    s.info.root_position.map(|c| c.map_or(0.0, |c| s.y[n + c]))
-}
-
-/// The heading (yaw) of the body, rad; 0 for a model that cannot turn.
-pub fn heading(s: &Sample) -> f64 {
-    s.info.heading().map_or(0.0, |c| s.y[c])
-}
-
-/// The heading's rate, rad/s; 0 for a model that cannot turn.
-pub fn heading_rate(s: &Sample) -> f64 {
-    s.info.heading().map_or(0.0, |c| s.y[s.info.n() + c])
-}
-
-/// `R^T v`: an earth-frame vector in body coordinates, with R the body's
-/// rotation (for the boxfish `Rz(psi) Ry(theta) Rx(phi)`, docs/model.md 1).
-pub fn to_body(s: &Sample, v: [f64; 3]) -> [f64; 3] {
-    let r = s.info.root_rotation(&s.y[..s.info.n()]);
-    std::array::from_fn(|j| r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2])
-}
-
-/// The body's velocity in its own axes (`v_x, v_y, v_z`), m/s.
-pub fn body_velocity(s: &Sample) -> [f64; 3] {
-    vector_at(s, probe(s.info).velocity)
-}
-
-/// The body's angular velocity in its own axes, rad/s.
-pub fn body_omega(s: &Sample) -> [f64; 3] {
-    vector_at(s, probe(s.info).omega)
-}
-
-/// The applied forces' names (observed `F_NAME` vectors), in spec order.
-pub fn force_names(info: &ModelInfo) -> Vec<&'static str> {
-    info.observed
-        .iter()
-        .filter(|o| o.len == 3)
-        .filter_map(|o| o.name.strip_prefix("F_"))
-        .collect()
-}
-
-/// The forces with an angle of attack (observed `alpha_NAME`): the fins.
-pub fn fin_names(info: &ModelInfo) -> Vec<&'static str> {
-    force_names(info)
-        .into_iter()
-        .filter(|f| info.observed_offset(&format!("alpha_{f}")).is_some())
-        .collect()
-}
-
-/// Force `name` in earth coordinates, N.
-pub fn force(s: &Sample, name: &str) -> [f64; 3] {
-    vector_at(s, s.info.observed_offset(&format!("F_{name}")))
-}
-
-fn sum(s: &Sample, offsets: &[usize]) -> [f64; 3] {
-    let mut out = [0.0; 3];
-    for &a in offsets {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o += s.observed[a + k];
-        }
-    }
-    out
-}
-
-/// Sum of the fin forces, earth coordinates, N.
-pub fn fin_force(s: &Sample) -> [f64; 3] {
-    sum(s, &probe(s.info).fins)
-}
-
-/// All hydrodynamic forces (fins and body drag), earth coordinates, N.
-pub fn total_force(s: &Sample) -> [f64; 3] {
-    sum(s, &probe(s.info).forces)
-}
-
-/// The summed fin forces in body coordinates, N.
-pub fn fin_force_body(s: &Sample) -> [f64; 3] {
-    to_body(s, fin_force(s))
-}
-
-/// The body's acceleration in body coordinates, `R^T [Xdd, Ydd, Zdd]`,
-/// m/s^2 (what an IMU at the body's origin reads, gravity aside).
-pub fn body_acceleration(s: &Sample) -> [f64; 3] {
-    let a = s.info.root_position.map(|c| c.map_or(0.0, |c| s.qdd[c]));
-    to_body(s, a)
-}
-
-/// Horizontal speed of the body, m/s.
-pub fn horizontal_speed(s: &Sample) -> f64 {
-    let v = position_rate(s);
-    v[0].hypot(v[1])
-}
-
-/// The angle of attack of force `name`, rad.
-pub fn alpha(s: &Sample, name: &str) -> f64 {
-    s.info
-        .observed_offset(&format!("alpha_{name}"))
-        .map_or(0.0, |at| s.observed[at])
-}
-
-/// The last fin of the spec: the caudal fin (the boxfish's tail `T`).
-pub fn caudal_fin(info: &ModelInfo) -> Option<&'static str> {
-    fin_names(info).last().copied()
-}
-
-/// The caudal fin's angle of attack, rad.
-pub fn caudal_alpha(s: &Sample) -> f64 {
-    probe(s.info).caudal_alpha.map_or(0.0, |a| s.observed[a])
-}
-
-/// The heading averaged over the last beat cycle at every sample,
-/// `(t, mean of psi over (t - 1/f, t])`, rad: the heading with the yaw
-/// ripple of each beat averaged away, as the heading controller's response
-/// is measured (a shorter record at the start averages what there is).
-pub fn cycle_mean_heading(samples: &[Sample], f: f64) -> Vec<(f64, f64)> {
-    let period = if f.is_finite() && f > 0.0 {
-        1.0 / f
-    } else {
-        0.0
-    };
-    let mut out = Vec::with_capacity(samples.len());
-    let mut from = 0;
-    let mut sum = 0.0;
-    for (i, s) in samples.iter().enumerate() {
-        sum += heading(s);
-        while samples[from].t <= s.t - period + 1e-9 * period && from < i {
-            sum -= heading(&samples[from]);
-            from += 1;
-        }
-        out.push((s.t, sum / (i + 1 - from) as f64));
-    }
-    out
-}
-
-/// The frequency a run's cycles are measured by: that of the oscillator
-/// with the largest commanded amplitude (the last of equals), Hz.
-pub fn beat_frequency(gait: &boxfish_sim::cpg::Gait) -> f64 {
-    let mut best = 0;
-    for i in 0..gait.len() {
-        if gait.amplitude[i].abs() >= gait.amplitude[best].abs() {
-            best = i;
-        }
-    }
-    gait.f.get(best).copied().unwrap_or(1.0)
-}
-
 /// Measure a run whose tail beats at `f` Hz (the gait's tail frequency).
 ///
 /// Fails for a record shorter than one whole cycle, a non-positive
 /// frequency, or non-finite samples.
-pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
+pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
     if !(f.is_finite() && f > 0.0) {
         return Err(format!("the gait frequency must be positive, found {f} Hz"));
     }
@@ -459,9 +230,9 @@ pub fn metrics(samples: &[Sample], f: f64) -> Result<Metrics, String> {
         .flat_map(|s| s.torques.iter().map(|x| x.abs()))
         .fold(0.0, f64::max);
     let energy_per_metre = (mean_speed > MIN_SPEED).then(|| mean_power / mean_speed);
-    Ok(Metrics {
+    Ok(Settled {
         mean_speed,
-        mean_speed_bl: crate::builtins::body_length(samples[0].info.name).map(|l| mean_speed / l),
+        mean_speed_bl: crate::catalog::body_length(samples[0].info.name).map(|l| mean_speed / l),
         yaw_p2p,
         sway,
         turning_radius: circle.map(|c| c.radius),
@@ -497,7 +268,7 @@ pub fn turning_circle(samples: &[Sample], from: f64) -> Option<Circle> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builtins::BOXFISH_BODY_LENGTH as BODY_LENGTH;
+    use crate::catalog::BOXFISH_BODY_LENGTH as BODY_LENGTH;
     use boxfish_generated::boxfish::INFO;
     use boxfish_sim::cpg::Signals;
     use std::f64::consts::TAU;
@@ -594,7 +365,7 @@ mod tests {
     #[test]
     fn straight_swimming_measures_its_construction() {
         let (v, h, ay, s, f) = (0.12, 0.4, 0.05, 0.001, 2.0);
-        let m = metrics(&straight(v, h, ay, s, f, 40.0), f).unwrap();
+        let m = settled(&straight(v, h, ay, s, f, 40.0), f).unwrap();
         // Horizontal speed includes the sway velocity: mean of
         // |(v, s w cos)| over a cycle, a little above v.
         assert!(m.mean_speed > v && m.mean_speed < v * 1.01, "{m:?}");
@@ -638,7 +409,7 @@ mod tests {
             .collect();
         // The built path starts at the origin heading +X and turns to -Y.
         assert!(samples[100].y[1] < 0.0);
-        let m = metrics(&samples, f).unwrap();
+        let m = settled(&samples, f).unwrap();
         let rad = m.turning_radius.expect("a circle");
         assert!((rad - r).abs() < 1e-6, "{m:?}");
         assert!((m.mean_yaw_rate - om).abs() < 0.01, "{m:?}");
@@ -657,7 +428,7 @@ mod tests {
                 sample(t, [0.0; 6], [v, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, [0.0; 3])
             })
             .collect();
-        let m = metrics(&samples, f).unwrap();
+        let m = settled(&samples, f).unwrap();
         assert_eq!(m.steady_from, None, "{m:?}");
         assert!((m.window.1 - m.window.0 - UNSETTLED_CYCLES as f64).abs() < 1e-9);
     }
@@ -679,26 +450,26 @@ mod tests {
                 )
             })
             .collect();
-        let m = metrics(&samples, f).unwrap();
+        let m = settled(&samples, f).unwrap();
         assert_eq!(m.steady_from, None, "{m:?}");
         // The same record holding still is settled over all of it.
         let still: Vec<Sample> = samples
             .iter()
             .map(|s| sample(s.t, [0.0; 6], [0.1, 0.0, 0.0, 0.0, 0.0, 0.0], 0.0, [0.0; 3]))
             .collect();
-        let m = metrics(&still, f).unwrap();
+        let m = settled(&still, f).unwrap();
         assert!(m.steady_from.is_some_and(|t| t.abs() < 1e-9), "{m:?}");
     }
 
     #[test]
     fn refuses_what_it_cannot_measure() {
         let s = straight(0.1, 0.0, 0.0, 0.0, 1.0, 0.5);
-        assert!(metrics(&s, 1.0).unwrap_err().contains("shorter than one"));
-        assert!(metrics(&s, 0.0).is_err());
-        assert!(metrics(&s, f64::NAN).is_err());
-        assert!(metrics(&[], 1.0).is_err());
+        assert!(settled(&s, 1.0).unwrap_err().contains("shorter than one"));
+        assert!(settled(&s, 0.0).is_err());
+        assert!(settled(&s, f64::NAN).is_err());
+        assert!(settled(&[], 1.0).is_err());
         let mut s = straight(0.1, 0.0, 0.0, 0.0, 1.0, 3.0);
         s[50].y[6] = f64::NAN;
-        assert!(metrics(&s, 1.0).is_err());
+        assert!(settled(&s, 1.0).is_err());
     }
 }

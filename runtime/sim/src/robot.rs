@@ -1,4 +1,4 @@
-//! A generated model put together with its CPG: `M qdd = rhs` solved for
+//! A robot being simulated: its generated equations put together with its CPG: `M qdd = rhs` solved for
 //! the accelerations with a Cholesky factorization of M, and the layout of
 //! the integrated state.
 //!
@@ -13,7 +13,7 @@ use nalgebra::{Cholesky, DMatrix, DVector};
 
 use crate::cpg::{self, Gains, Gait, Signals};
 
-pub use boxfish_model::Model as Equations;
+use boxfish_model::Model;
 
 thread_local! {
     /// The mass matrix and right-hand side of the last evaluation on this
@@ -136,15 +136,15 @@ impl Layout {
     }
 }
 
-/// A model: the generated equations with their parameters and law choices,
-/// and the CPG gains that drive its inputs.
+/// A robot being simulated: the generated equations with their parameters
+/// and law choices, and the CPG gains that drive its inputs.
 #[derive(Debug, Clone)]
-pub struct Model {
-    pub equations: Box<dyn Equations>,
+pub struct Robot {
+    pub equations: Box<dyn Model>,
     pub gains: Gains,
 }
 
-impl PartialEq for Model {
+impl PartialEq for Robot {
     fn eq(&self, other: &Self) -> bool {
         let (a, b) = (&self.equations, &other.equations);
         let info = a.info();
@@ -161,10 +161,10 @@ pub fn model_names() -> &'static [&'static str] {
     boxfish_generated::MODEL_NAMES
 }
 
-impl Model {
+impl Robot {
     /// The generated model `name` with its spec's parameters, default laws
     /// and uniform CPG coupling.
-    pub fn new(name: &str) -> Result<Model, String> {
+    pub fn new(name: &str) -> Result<Robot, String> {
         let equations = boxfish_generated::new_model(name).ok_or_else(|| {
             let hint = boxfish_model_spec::nearest(name, model_names().iter().copied())
                 .map(|n| format!("; did you mean `{n}`?"))
@@ -175,15 +175,10 @@ impl Model {
             )
         })?;
         let m = equations.info().m();
-        Ok(Model {
+        Ok(Robot {
             equations,
             gains: Gains::uniform(m),
         })
-    }
-
-    /// The boxfish, the default model.
-    pub fn boxfish() -> Model {
-        Model::new("boxfish").expect("the boxfish spec is shipped")
     }
 
     pub fn info(&self) -> &'static ModelInfo {
@@ -269,7 +264,7 @@ impl Model {
         Ok(qdd)
     }
 
-    /// [`Model::accelerations`] into `qdd` (length `n`). The mass matrix and
+    /// [`Robot::accelerations`] into `qdd` (length `n`). The mass matrix and
     /// right-hand side live in a per-thread scratch that is reused, so a run
     /// allocates nothing per evaluation: nalgebra's Cholesky factorizes the
     /// matrix in place and hands it back.
