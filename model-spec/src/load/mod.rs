@@ -1,0 +1,210 @@
+//! The loader: TOML text -> [`Spec`], one stage per file, each stage
+//! checking what it reads and pointing errors into the file.
+
+mod bodies;
+mod choices;
+mod derivation;
+mod energy;
+mod forces;
+mod frames;
+mod laws;
+mod symbols;
+
+use std::collections::HashMap;
+use std::ops::Range;
+
+use crate::raw::{RawSpec, S};
+use crate::*;
+pub use bodies::{TRIANGLE_TOLERANCE, triangle_violation};
+pub(crate) use symbols::Symbols;
+
+pub(crate) struct Loader<'a> {
+    pub(crate) path: &'a str,
+    pub(crate) text: &'a str,
+}
+
+impl Loader<'_> {
+    pub(super) fn err(
+        &self,
+        span: Range<usize>,
+        field: &str,
+        message: impl Into<String>,
+    ) -> SpecError {
+        SpecError::error(self.path, self.text, span, field, message)
+    }
+
+    pub(crate) fn load(&self) -> Result<Spec, SpecError> {
+        let raw: RawSpec = toml::from_str(self.text).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            let message = e.message().trim().to_string();
+            let field = enclosing_table(self.text, span.start);
+            self.err(span, &field, message)
+        })?;
+
+        let coordinates = self.variables(&raw.coordinate, "coordinate")?;
+        let inputs = self.variables(&raw.input, "input")?;
+        let parameters = self.parameters(&raw)?;
+
+        // Every name must be unique across coordinates, inputs and parameters.
+        let mut seen: HashMap<&str, &str> = HashMap::new();
+        for (kind, list) in [("coordinate", &raw.coordinate), ("input", &raw.input)] {
+            for (i, v) in list.iter().enumerate() {
+                let name = v.get_ref().name.get_ref().as_str();
+                if let Some(prev) = seen.insert(name, kind) {
+                    return Err(self.err(
+                        v.get_ref().name.span(),
+                        &format!("{kind}[{i}].name"),
+                        format!("`{name}` is already declared as a {prev}"),
+                    ));
+                }
+            }
+        }
+        for (i, p) in raw.parameter.iter().enumerate() {
+            let name = p.get_ref().name.get_ref().as_str();
+            if let Some(prev) = seen.insert(name, "parameter") {
+                return Err(self.err(
+                    p.get_ref().name.span(),
+                    &format!("parameter[{i}].name"),
+                    format!("duplicated parameter: `{name}` is already declared as a {prev}"),
+                ));
+            }
+        }
+        for name in seen.keys() {
+            if KINEMATIC_BUILTINS.contains(name)
+                || ENERGY_BUILTINS.contains(name)
+                || CONSTANTS.iter().any(|(c, _)| c == name)
+                || FUNCTIONS.iter().any(|(f, _)| f == name)
+            {
+                let span = self.find_name_span(&raw, name);
+                return Err(self.err(
+                    span,
+                    "name",
+                    format!(
+                        "`{name}` is a built-in name of the law language and cannot be declared"
+                    ),
+                ));
+            }
+        }
+
+        let symbols = Symbols {
+            coordinates: &coordinates,
+            inputs: &inputs,
+            parameters: &parameters,
+        };
+        let frames = self.frames(&raw, &symbols)?;
+        let bodies = self.bodies(&raw, &frames, &symbols)?;
+        let warnings = self.inertia_warnings(&raw, &bodies, &parameters);
+        let potential = match &raw.lagrangian.get_ref().potential {
+            Some(p) => {
+                // The potential is a function of the coordinates, inputs and parameters.
+                let start = p.span().start + 1;
+                self.check_expression(
+                    p.get_ref(),
+                    start,
+                    "lagrangian.potential",
+                    &|n: &str| symbols.dimension(n).is_some(),
+                    &|| symbols.all_names().map(str::to_string).collect(),
+                )?;
+                p.get_ref().clone()
+            }
+            None => "0".to_string(),
+        };
+        let rule = raw.lagrangian.get_ref().rule.get_ref();
+        if rule != "kinetic-energy-of-bodies" {
+            return Err(self.err(
+                raw.lagrangian.get_ref().rule.span(),
+                "lagrangian.rule",
+                format!("unknown Lagrangian rule `{rule}`; expected `kinetic-energy-of-bodies`"),
+            ));
+        }
+        let force_laws = self.force_laws(&raw, &symbols)?;
+        let selectors = self.selectors(&raw, &force_laws)?;
+        let forces = self.forces(&raw, &frames, &force_laws, &selectors, &symbols)?;
+        let energy_laws = self.energy_laws(&raw, &symbols)?;
+        let fluid_energies = self.fluid_energies(&raw, &frames, &energy_laws, &symbols)?;
+        let fluid_energy_scale = match &raw.lagrangian.get_ref().fluid_energy_scale {
+            None => None,
+            Some(s) => {
+                let name = s.get_ref().trim();
+                if symbols.parameters.iter().all(|p| p.name != name) {
+                    let mut e = self.err(
+                        s.span(),
+                        "lagrangian.fluid_energy_scale",
+                        format!("`{name}` is not a parameter"),
+                    );
+                    if let Some(n) =
+                        nearest(name, symbols.parameters.iter().map(|p| p.name.as_str()))
+                    {
+                        e = e.with_help(format!("did you mean `{n}`?"));
+                    }
+                    return Err(e);
+                }
+                Some(name.to_string())
+            }
+        };
+        let presets = self.presets(&raw, &parameters, &selectors)?;
+        let derivation = self.derivation(&raw, frames.len())?;
+
+        Ok(Spec {
+            path: self.path.to_string(),
+            text: self.text.to_string(),
+            name: raw.model.get_ref().name.get_ref().clone(),
+            doc: raw.model.get_ref().doc.clone(),
+            coordinates,
+            inputs,
+            parameters,
+            frames,
+            bodies,
+            potential,
+            selectors,
+            force_laws,
+            forces,
+            energy_laws,
+            fluid_energies,
+            fluid_energy_scale,
+            presets,
+            warnings,
+            derivation,
+        })
+    }
+
+    pub(super) fn find_name_span(&self, raw: &RawSpec, name: &str) -> Range<usize> {
+        raw.coordinate
+            .iter()
+            .chain(raw.input.iter())
+            .map(|v| &v.get_ref().name)
+            .chain(raw.parameter.iter().map(|p| &p.get_ref().name))
+            .find(|n| n.get_ref() == name)
+            .map_or(0..0, |n| n.span())
+    }
+
+    pub(super) fn check_identifier(&self, name: &S<String>, field: &str) -> Result<(), SpecError> {
+        let s = name.get_ref();
+        let ok = s
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if ok {
+            Ok(())
+        } else {
+            Err(self.err(
+                name.span(),
+                field,
+                "a name must start with a letter and hold only letters, digits and `_`",
+            ))
+        }
+    }
+}
+
+/// The `[table]` or `[[array]]` header above a byte offset, for syntax errors.
+fn enclosing_table(text: &str, offset: usize) -> String {
+    let before = &text[..offset.min(text.len())];
+    before
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').to_string())
+        .unwrap_or_else(|| "(top level)".to_string())
+}

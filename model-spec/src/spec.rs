@@ -1,0 +1,276 @@
+//! The validated spec: the types every consumer reads.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+use crate::load::Loader;
+use crate::units::Dimension;
+use crate::{
+    BOXFISH_SPEC, BOXFISH_SPEC_PATH, CART_ARM_SPEC, CART_ARM_SPEC_PATH, SpecError, SpecWarning,
+};
+
+/// A coordinate or input: a name with its unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub unit: String,
+    pub doc: String,
+}
+
+/// A model parameter, its default in SI, and how the spec wrote it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    pub name: String,
+    /// Default value in SI units.
+    pub value: f64,
+    /// SI unit of `value`.
+    pub si_unit: &'static str,
+    /// The value and unit as written in the spec.
+    pub written_value: f64,
+    pub written_unit: String,
+    pub doc: String,
+    pub dimension: Dimension,
+}
+
+/// `coefficient * symbol`, or a plain number when `symbol` is `None`.
+/// Frame offsets, points and centres of mass are vectors of such terms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    pub coefficient: f64,
+    pub symbol: Option<String>,
+}
+
+/// Axis of an elementary rotation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+}
+
+/// An elementary rotation by a coordinate or an input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rotation {
+    pub axis: Axis,
+    pub angle: String,
+}
+
+/// A frame attached to its parent. Frames are stored parents first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub name: String,
+    /// Index of the parent in [`Spec::frames`], `None` for the earth.
+    pub parent: Option<usize>,
+    /// Origin in the parent's coordinates.
+    pub offset: [Term; 3],
+    /// `R = R_1 * R_2 * ...` maps this frame's coordinates to the parent's.
+    pub rotations: Vec<Rotation>,
+    pub doc: String,
+}
+
+/// A rigid body with diagonal inertia in its frame's axes. The format has
+/// no products of inertia, so the three entries are the principal moments
+/// and the frame's axes are the principal axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    pub name: String,
+    pub frame: usize,
+    pub mass: String,
+    pub inertia: [String; 3],
+    pub center_of_mass: [Term; 3],
+}
+
+/// One line `name = expression` of a force law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Definition {
+    pub name: String,
+    pub expression: String,
+    /// Byte range of the expression text in the spec file.
+    pub span: Range<usize>,
+    /// Dotted field path, for error messages.
+    pub field: String,
+}
+
+/// A force law: definitions that end in `F_x, F_y, F_z`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceLaw {
+    pub name: String,
+    pub doc: String,
+    pub arguments: Vec<String>,
+    pub observed: Vec<String>,
+    pub definitions: Vec<Definition>,
+}
+
+/// A fluid-energy law: definitions that end in the kinetic energy `T` of
+/// the water a frame carries, from [`ENERGY_BUILTINS`], its arguments and
+/// the parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnergyLaw {
+    pub name: String,
+    pub doc: String,
+    pub arguments: Vec<String>,
+    pub definitions: Vec<Definition>,
+}
+
+/// A fluid-energy term of the Lagrangian: a law applied to one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FluidEnergy {
+    pub name: String,
+    pub frame: usize,
+    /// Index into [`Spec::energy_laws`].
+    pub law: usize,
+    /// Argument name -> parameter name or number, as text.
+    pub arguments: BTreeMap<String, String>,
+    /// Byte range of the entry in the spec file, for errors found by algebra.
+    pub span: Range<usize>,
+    /// Dotted field path of the entry.
+    pub field: String,
+}
+
+/// A named set of parameter values and law choices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preset {
+    pub name: String,
+    pub doc: String,
+    /// Parameter name and value in SI, in the spec's order of parameters.
+    pub parameters: Vec<(String, f64)>,
+    /// Selector name and the chosen option, in the spec's order of selectors.
+    pub selectors: Vec<(String, String)>,
+}
+
+/// A force applied at a point of a frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Force {
+    pub name: String,
+    pub frame: usize,
+    pub point: [Term; 3],
+    /// The selector that picks the law at run time, if any.
+    pub selector: Option<String>,
+    /// Indices into [`Spec::force_laws`]: one law, or a selector's options in order.
+    pub laws: Vec<usize>,
+    /// Argument name -> parameter name or number, as text.
+    pub arguments: BTreeMap<String, String>,
+}
+
+/// A run-time choice between force laws.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selector {
+    pub name: String,
+    /// The option names, the default first.
+    pub options: Vec<String>,
+    /// The force law of each option: the option's own name, unless the
+    /// selector's `laws` table maps it to another (so that two selectors may
+    /// both offer `none`).
+    pub laws: Vec<String>,
+    pub doc: String,
+}
+
+/// How the generator derives a spec's equations (docs/model.md 12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Route {
+    /// The whole Lagrangian in closed form, differentiated by the CAS.
+    ClosedForm,
+    /// Each frame's velocities and accelerations as named quantities built
+    /// from its parent's, each body's Euler-Poincare equation in its own
+    /// twist, and the wrenches and composite inertias carried back to the
+    /// coordinates.
+    Recursive,
+}
+
+impl Route {
+    /// The spec's word for the route.
+    pub fn name(self) -> &'static str {
+        match self {
+            Route::ClosedForm => "closed-form",
+            Route::Recursive => "recursive",
+        }
+    }
+}
+
+/// The spec's `[derivation]` table, with the defaults applied.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Derivation {
+    /// The route whose functions the model uses.
+    pub route: Route,
+    /// Whether the other route is emitted too, beside it, as the
+    /// cross-check of the first (tests compare the two).
+    pub cross_check: bool,
+    /// Whether the spec names the route (else the generator may fall back
+    /// to the closed form for a spec the recursive route cannot take).
+    pub stated: bool,
+}
+
+/// The most frames for which the cross-check is emitted unless the spec
+/// says otherwise: the closed-form route's derivation grows three to six
+/// times per link (docs/performance.md) and is about half a minute at five
+/// frames.
+pub const CROSS_CHECK_MAX_FRAMES: usize = 5;
+
+/// A validated model spec.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spec {
+    pub path: String,
+    pub text: String,
+    pub name: String,
+    pub doc: String,
+    pub coordinates: Vec<Variable>,
+    pub inputs: Vec<Variable>,
+    pub parameters: Vec<Parameter>,
+    pub frames: Vec<Frame>,
+    pub bodies: Vec<Body>,
+    pub potential: String,
+    pub selectors: Vec<Selector>,
+    pub force_laws: Vec<ForceLaw>,
+    pub forces: Vec<Force>,
+    pub energy_laws: Vec<EnergyLaw>,
+    /// Fluid kinetic-energy terms added to the Lagrangian, each times
+    /// [`Spec::fluid_energy_scale`].
+    pub fluid_energies: Vec<FluidEnergy>,
+    /// The parameter that multiplies every fluid-energy term, if any.
+    pub fluid_energy_scale: Option<String>,
+    pub presets: Vec<Preset>,
+    /// What loaded but deserves a look, in the order of the file.
+    pub warnings: Vec<SpecWarning>,
+    /// Which route derives the equations, and whether the other checks it.
+    pub derivation: Derivation,
+}
+
+impl Spec {
+    /// Parse and validate a spec. `path` is only used in error messages.
+    pub fn parse(path: &str, text: &str) -> Result<Spec, SpecError> {
+        Loader { path, text }.load()
+    }
+
+    /// The shipped boxfish spec.
+    pub fn boxfish() -> Spec {
+        Spec::parse(BOXFISH_SPEC_PATH, BOXFISH_SPEC).expect("the shipped boxfish spec is valid")
+    }
+
+    /// The shipped cart-arm spec.
+    pub fn cart_arm() -> Spec {
+        Spec::parse(CART_ARM_SPEC_PATH, CART_ARM_SPEC).expect("the shipped cart-arm spec is valid")
+    }
+
+    pub fn parameter(&self, name: &str) -> Option<&Parameter> {
+        self.parameters.iter().find(|p| p.name == name)
+    }
+
+    pub fn frame_index(&self, name: &str) -> Option<usize> {
+        self.frames.iter().position(|f| f.name == name)
+    }
+
+    /// An error at a byte range of this spec's text.
+    pub fn error(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> SpecError {
+        SpecError::error(&self.path, &self.text, span, field, message)
+    }
+}
