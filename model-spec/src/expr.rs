@@ -1,12 +1,17 @@
-//! A syntax check of the spec's expressions, so that a typo is reported with
-//! its exact column before any algebra runs.
+//! The law language's one parser: expression text -> syntax tree with spans.
 //!
-//! This only checks: it recognises the grammar Symbolica reads for these
-//! expressions (numbers, names, `+ - * / ^`, parentheses, calls `f(a, b)`),
-//! checks every name and function against what the context allows, and
-//! builds nothing. The algebra is Symbolica's (crate `boxfish-codegen`).
+//! The loader parses every expression here, so that a typo is reported with
+//! its exact column before any algebra runs, and keeps the tree in
+//! [`crate::Definition::tree`]; the numeric reference evaluates that tree.
+//! The generator reads the same text with Symbolica (crate
+//! `boxfish-codegen`), which accepts this grammar: numbers (`2`, `0.5`,
+//! `2.5e-3`), names, `+ - * /` (left-associative), `^` (right-associative,
+//! binding tighter than a leading sign, so `-x^2` is `-(x^2)` and `x^-1` is
+//! `x^(-1)`), parentheses and calls `f(a, b)` of the [`Function`]s.
 
 use std::ops::Range;
+
+use crate::CONSTANTS;
 
 /// What a name in an expression may be.
 pub struct Context<'a> {
@@ -25,9 +30,159 @@ pub struct ExprError {
     pub unknown_name: Option<String>,
 }
 
+/// A function of the law language; [`crate::FUNCTIONS`] lists their names.
+///
+/// | function | value |
+/// | --- | --- |
+/// | `sin`, `cos`, `sqrt` | as usual |
+/// | `abs(x)` | `x sgn(x)` |
+/// | `sign(x)` | [`sgn`]: -1, 0 (at 0) or 1 |
+/// | `atan2(y, x)` | the angle of `(x, y)` in `[-pi, pi]` |
+/// | `atan_folded(num, den)` | `atan(num / den)`; `sgn(num) pi/2` where `den = 0` |
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Function {
+    Sin,
+    Cos,
+    Sqrt,
+    Abs,
+    Sign,
+    Atan2,
+    AtanFolded,
+}
+
+impl Function {
+    /// Every function, in the order of [`crate::FUNCTIONS`].
+    pub const ALL: [Function; 7] = [
+        Function::Sin,
+        Function::Cos,
+        Function::Sqrt,
+        Function::Abs,
+        Function::Sign,
+        Function::Atan2,
+        Function::AtanFolded,
+    ];
+
+    /// The spec's word for it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Function::Sin => "sin",
+            Function::Cos => "cos",
+            Function::Sqrt => "sqrt",
+            Function::Abs => "abs",
+            Function::Sign => "sign",
+            Function::Atan2 => "atan2",
+            Function::AtanFolded => "atan_folded",
+        }
+    }
+
+    /// Its number of arguments.
+    pub const fn arity(self) -> usize {
+        match self {
+            Function::Atan2 | Function::AtanFolded => 2,
+            _ => 1,
+        }
+    }
+
+    /// The function called `name`.
+    pub fn from_name(name: &str) -> Option<Function> {
+        Function::ALL.into_iter().find(|f| f.name() == name)
+    }
+}
+
+/// The sign with `sgn(0) = 0` (and 0 for NaN, so a guard never yields NaN):
+/// what `sign` means (docs/model.md eq. 10); `f64::signum` gives 1 at 0.
+pub fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// A binary operator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Op {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+}
+
+/// A syntax tree; `N` is what a name is (its text here, a slot once a
+/// consumer has resolved it with [`Expr::try_map_names`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Expr<N = String> {
+    pub node: Node<N>,
+    /// Byte range of the node's text within the expression.
+    pub span: Range<usize>,
+}
+
+/// What a node of an [`Expr`] is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Node<N> {
+    /// A number, or a named constant ([`crate::CONSTANTS`]) replaced by its value.
+    Number(f64),
+    Name(N),
+    Neg(Box<Expr<N>>),
+    Binary(Op, Box<Expr<N>>, Box<Expr<N>>),
+    Call(Function, Vec<Expr<N>>),
+}
+
+impl<N> Expr<N> {
+    /// The names the expression reads, in the order of the text.
+    pub fn names(&self) -> Vec<&N> {
+        let mut out = Vec::new();
+        self.visit_names(&mut |n| out.push(n));
+        out
+    }
+
+    fn visit_names<'a>(&'a self, f: &mut impl FnMut(&'a N)) {
+        match &self.node {
+            Node::Number(_) => {}
+            Node::Name(n) => f(n),
+            Node::Neg(a) => a.visit_names(f),
+            Node::Binary(_, a, b) => {
+                a.visit_names(f);
+                b.visit_names(f);
+            }
+            Node::Call(_, args) => args.iter().for_each(|a| a.visit_names(f)),
+        }
+    }
+
+    /// The same tree with every name replaced by `f(name, span)`.
+    pub fn try_map_names<M, E>(
+        &self,
+        f: &mut impl FnMut(&N, &Range<usize>) -> Result<M, E>,
+    ) -> Result<Expr<M>, E> {
+        let node = match &self.node {
+            Node::Number(x) => Node::Number(*x),
+            Node::Name(n) => Node::Name(f(n, &self.span)?),
+            Node::Neg(a) => Node::Neg(Box::new(a.try_map_names(f)?)),
+            Node::Binary(op, a, b) => Node::Binary(
+                *op,
+                Box::new(a.try_map_names(f)?),
+                Box::new(b.try_map_names(f)?),
+            ),
+            Node::Call(g, args) => Node::Call(
+                *g,
+                args.iter()
+                    .map(|a| a.try_map_names(f))
+                    .collect::<Result<_, _>>()?,
+            ),
+        };
+        Ok(Expr {
+            node,
+            span: self.span.clone(),
+        })
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 enum Tok {
-    Num,
+    Num(f64),
     Name(String),
     Op(char),
     Open,
@@ -66,14 +221,18 @@ fn lex(text: &str) -> Result<Vec<(Tok, Range<usize>)>, ExprError> {
                 }
             }
             let s = &text[start..i];
-            if s.matches('.').count() > 1 {
+            let value = s
+                .parse::<f64>()
+                .ok()
+                .filter(|_| s.matches('.').count() <= 1);
+            let Some(value) = value else {
                 return Err(ExprError {
                     span: start..i,
                     message: format!("malformed number `{s}`"),
                     unknown_name: None,
                 });
-            }
-            out.push((Tok::Num, start..i));
+            };
+            out.push((Tok::Num(value), start..i));
             continue;
         }
         if c.is_ascii_alphabetic() || c == '_' {
@@ -104,10 +263,23 @@ fn lex(text: &str) -> Result<Vec<(Tok, Range<usize>)>, ExprError> {
     Ok(out)
 }
 
+/// Recursive descent; names and functions are checked against the context
+/// as they are read, so the first mistake in the text is the one reported.
 struct Parser<'a> {
     toks: Vec<(Tok, Range<usize>)>,
     pos: usize,
     ctx: &'a Context<'a>,
+}
+
+type Parsed = Result<Expr, ExprError>;
+
+fn node(node: Node<String>, span: Range<usize>) -> Expr {
+    Expr { node, span }
+}
+
+fn binary(op: Op, a: Expr, b: Expr) -> Expr {
+    let span = a.span.start..b.span.end;
+    node(Node::Binary(op, Box::new(a), Box::new(b)), span)
 }
 
 impl Parser<'_> {
@@ -146,84 +318,77 @@ impl Parser<'_> {
         )
     }
 
-    fn expr(&mut self) -> Result<(), ExprError> {
-        self.term()?;
-        while matches!(self.peek().0, Tok::Op('+') | Tok::Op('-')) {
+    fn expr(&mut self) -> Parsed {
+        let mut e = self.term()?;
+        loop {
+            let op = match self.peek().0 {
+                Tok::Op('+') => Op::Add,
+                Tok::Op('-') => Op::Sub,
+                _ => return Ok(e),
+            };
             self.next();
-            self.term()?;
+            e = binary(op, e, self.term()?);
         }
-        Ok(())
     }
 
-    fn term(&mut self) -> Result<(), ExprError> {
-        self.unary()?;
-        while matches!(self.peek().0, Tok::Op('*') | Tok::Op('/')) {
+    fn term(&mut self) -> Parsed {
+        let mut e = self.unary()?;
+        loop {
+            let op = match self.peek().0 {
+                Tok::Op('*') => Op::Mul,
+                Tok::Op('/') => Op::Div,
+                _ => return Ok(e),
+            };
             self.next();
-            self.unary()?;
+            e = binary(op, e, self.unary()?);
         }
-        Ok(())
     }
 
-    fn unary(&mut self) -> Result<(), ExprError> {
-        if matches!(self.peek().0, Tok::Op('-') | Tok::Op('+')) {
+    fn unary(&mut self) -> Parsed {
+        let (tok, span) = self.peek().clone();
+        if matches!(tok, Tok::Op('-') | Tok::Op('+')) {
             self.next();
-            return self.unary();
+            let a = self.unary()?;
+            if tok == Tok::Op('+') {
+                return Ok(a);
+            }
+            let span = span.start..a.span.end;
+            return Ok(node(Node::Neg(Box::new(a)), span));
         }
-        self.primary()?;
+        let base = self.primary()?;
         if matches!(self.peek().0, Tok::Op('^')) {
             self.next();
-            self.unary()?;
+            let exponent = self.unary()?;
+            return Ok(binary(Op::Pow, base, exponent));
         }
-        Ok(())
+        Ok(base)
     }
 
-    fn primary(&mut self) -> Result<(), ExprError> {
+    fn primary(&mut self) -> Parsed {
         let (tok, span) = self.peek().clone();
         match tok {
-            Tok::Num => {
+            Tok::Num(x) => {
                 self.next();
-                Ok(())
+                Ok(node(Node::Number(x), span))
             }
             Tok::Open => {
                 self.next();
-                self.expr()?;
+                let inner = self.expr()?;
                 match self.next() {
-                    (Tok::Close, _) => Ok(()),
+                    // The parentheses belong to the node's text.
+                    (Tok::Close, s) => Ok(node(inner.node, span.start..s.end)),
                     (_, s) => Err(self.fail(span.start..s.end, "this `(` is never closed")),
                 }
             }
             Tok::Name(name) => {
                 self.next();
                 if matches!(self.peek().0, Tok::Open) {
-                    self.next();
-                    let mut args = 1;
-                    self.expr()?;
-                    while matches!(self.peek().0, Tok::Comma) {
-                        self.next();
-                        self.expr()?;
-                        args += 1;
-                    }
-                    let close = self.next();
-                    if close.0 != Tok::Close {
-                        return Err(self.fail(
-                            close.1,
-                            format!("expected `,` or `)` in the call of `{name}`"),
-                        ));
-                    }
-                    match self.ctx.functions.iter().find(|(f, _)| *f == name) {
-                        None => Err(ExprError {
-                            span,
-                            message: format!("unknown function `{name}`"),
-                            unknown_name: Some(name),
-                        }),
-                        Some((_, n)) if *n != args => Err(self.fail(
-                            span.start..close.1.end,
-                            format!("`{name}` takes {n} argument(s), found {args}"),
-                        )),
-                        Some(_) => Ok(()),
-                    }
+                    self.call(name, span)
                 } else if (self.ctx.is_variable)(&name) {
-                    Ok(())
+                    Ok(match CONSTANTS.iter().find(|(c, _)| *c == name) {
+                        Some(&(_, value)) => node(Node::Number(value), span),
+                        None => node(Node::Name(name), span),
+                    })
                 } else {
                     Err(ExprError {
                         span,
@@ -235,13 +400,46 @@ impl Parser<'_> {
             _ => Err(self.expected_operand()),
         }
     }
+
+    /// `name(a, b, ...)`, the `(` next.
+    fn call(&mut self, name: String, span: Range<usize>) -> Parsed {
+        self.next();
+        let mut args = vec![self.expr()?];
+        while matches!(self.peek().0, Tok::Comma) {
+            self.next();
+            args.push(self.expr()?);
+        }
+        let close = self.next();
+        if close.0 != Tok::Close {
+            return Err(self.fail(
+                close.1,
+                format!("expected `,` or `)` in the call of `{name}`"),
+            ));
+        }
+        let known = self.ctx.functions.iter().find(|(f, _)| *f == name);
+        let function = known.and_then(|_| Function::from_name(&name));
+        match (known, function) {
+            (Some((_, n)), Some(f)) if *n == args.len() => {
+                Ok(node(Node::Call(f, args), span.start..close.1.end))
+            }
+            (Some((_, n)), Some(_)) => Err(self.fail(
+                span.start..close.1.end,
+                format!("`{name}` takes {n} argument(s), found {}", args.len()),
+            )),
+            _ => Err(ExprError {
+                span,
+                message: format!("unknown function `{name}`"),
+                unknown_name: Some(name),
+            }),
+        }
+    }
 }
 
-/// Check an expression's syntax and names.
-pub fn check(text: &str, ctx: &Context<'_>) -> Result<(), ExprError> {
+/// Parse an expression, checking every name and function against `ctx`.
+pub fn parse(text: &str, ctx: &Context<'_>) -> Result<Expr, ExprError> {
     let toks = lex(text)?;
     let mut p = Parser { toks, pos: 0, ctx };
-    p.expr()?;
+    let tree = p.expr()?;
     let (tok, span) = p.peek().clone();
     if tok != Tok::End {
         let what = match tok {
@@ -250,20 +448,46 @@ pub fn check(text: &str, ctx: &Context<'_>) -> Result<(), ExprError> {
         };
         return Err(p.fail(span, format!("expected {what} here")));
     }
-    Ok(())
+    Ok(tree)
+}
+
+/// Check an expression's syntax and names (a [`parse`] that keeps no tree).
+pub fn check(text: &str, ctx: &Context<'_>) -> Result<(), ExprError> {
+    parse(text, ctx).map(drop)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn ctx_check(text: &str) -> Result<(), ExprError> {
-        let vars = |n: &str| ["x", "y", "v_x"].contains(&n);
+    fn ctx_parse(text: &str) -> Result<Expr, ExprError> {
+        let vars = |n: &str| ["x", "y", "v_x", "pi"].contains(&n);
         let ctx = Context {
             is_variable: &vars,
             functions: &[("sin", 1), ("atan2", 2)],
         };
-        check(text, &ctx)
+        parse(text, &ctx)
+    }
+
+    fn ctx_check(text: &str) -> Result<(), ExprError> {
+        ctx_parse(text).map(drop)
+    }
+
+    /// The tree written back with every operation in parentheses.
+    fn show(e: &Expr) -> String {
+        match &e.node {
+            Node::Number(x) => format!("{x}"),
+            Node::Name(n) => n.clone(),
+            Node::Neg(a) => format!("(-{})", show(a)),
+            Node::Binary(op, a, b) => {
+                let op = ["+", "-", "*", "/", "^"][*op as usize];
+                format!("({} {op} {})", show(a), show(b))
+            }
+            Node::Call(f, args) => {
+                let args: Vec<String> = args.iter().map(show).collect();
+                format!("{}({})", f.name(), args.join(", "))
+            }
+        }
     }
 
     #[test]
@@ -279,6 +503,57 @@ mod tests {
         ] {
             assert_eq!(ctx_check(ok), Ok(()), "{ok}");
         }
+    }
+
+    #[test]
+    fn builds_the_tree_by_precedence() {
+        for (text, tree) in [
+            ("1/2*x", "((1 / 2) * x)"),
+            ("x - y - 1", "((x - y) - 1)"),
+            ("-x^2", "(-(x ^ 2))"),
+            ("x^-1", "(x ^ (-1))"),
+            ("2^3^2", "(2 ^ (3 ^ 2))"),
+            ("x*-y", "(x * (-y))"),
+            ("+x - -y", "(x - (-y))"),
+            ("sin(x)*atan2(-y, x)", "(sin(x) * atan2((-y), x))"),
+            ("2.5e-3*v_x", "(0.0025 * v_x)"),
+        ] {
+            assert_eq!(show(&ctx_parse(text).unwrap()), tree, "{text}");
+        }
+        // A named constant is its value.
+        let pi = ctx_parse("pi").unwrap();
+        assert_eq!(pi.node, Node::Number(std::f64::consts::PI));
+    }
+
+    #[test]
+    fn spans_cover_the_text_of_each_node() {
+        let text = "2*sin(x) - (y + v_x)^2";
+        let e = ctx_parse(text).unwrap();
+        assert_eq!(&text[e.span.clone()], text);
+        let Node::Binary(Op::Sub, a, b) = &e.node else {
+            panic!("{e:?}")
+        };
+        assert_eq!(&text[a.span.clone()], "2*sin(x)");
+        assert_eq!(&text[b.span.clone()], "(y + v_x)^2");
+        let names: Vec<&String> = e.names();
+        assert_eq!(names, ["x", "y", "v_x"]);
+        let slots = e
+            .try_map_names(&mut |n: &String, s: &Range<usize>| {
+                assert_eq!(&text[s.clone()], n);
+                Ok::<usize, ()>(n.len())
+            })
+            .unwrap();
+        assert_eq!(slots.names(), [&1, &1, &3]);
+    }
+
+    #[test]
+    fn functions_are_the_listed_ones() {
+        assert_eq!(crate::FUNCTIONS[6], ("atan_folded", 2));
+        assert_eq!(Function::from_name("atan2"), Some(Function::Atan2));
+        assert_eq!(
+            (sgn(-2.0), sgn(0.0), sgn(f64::NAN), sgn(3.0)),
+            (-1.0, 0.0, 0.0, 1.0)
+        );
     }
 
     #[test]
@@ -312,6 +587,12 @@ mod tests {
                 .unwrap_err()
                 .message
                 .contains("end of the expression")
+        );
+        assert!(
+            ctx_check("1.2.3")
+                .unwrap_err()
+                .message
+                .contains("malformed number")
         );
     }
 }

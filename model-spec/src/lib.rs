@@ -5,7 +5,9 @@
 //! Lagrangian rule and force laws. This crate parses it, converts every
 //! parameter to SI, and checks everything that can be checked without
 //! algebra: names, units, the frame tree, masses and inertias. Force-law
-//! expressions stay text here; `boxfish-codegen` parses them with Symbolica.
+//! expressions are parsed by [`expr`] into a syntax tree (kept beside the
+//! text) that the numeric reference evaluates; `boxfish-codegen` reads the
+//! text with Symbolica.
 //!
 //! What is allowed but suspicious (an inertia no rigid body can have) loads
 //! and is listed in [`Spec::warnings`], each a [`SpecWarning`] that points

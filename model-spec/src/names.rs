@@ -1,6 +1,8 @@
 //! The names the law language reserves: built-ins, constants, functions
 //! and outputs.
 
+use crate::expr::Function;
+
 /// Names that force laws get from the kinematics of their point.
 pub const KINEMATIC_BUILTINS: &[&str] = &[
     "v_x",
@@ -26,16 +28,17 @@ pub const CONSTANTS: &[(&str, f64)] = &[("pi", std::f64::consts::PI)];
 /// What a fluid-energy law must define: the kinetic energy of its water.
 pub const ENERGY_OUTPUT: &str = "T";
 
-/// Functions a force-law expression may call, with their argument counts.
-pub const FUNCTIONS: &[(&str, usize)] = &[
-    ("sin", 1),
-    ("cos", 1),
-    ("sqrt", 1),
-    ("abs", 1),
-    ("sign", 1),
-    ("atan2", 2),
-    ("atan_folded", 2),
-];
+/// Functions a force-law expression may call, with their argument counts
+/// (the names of [`crate::expr::Function`], in its order).
+pub const FUNCTIONS: &[(&str, usize)] = &{
+    let mut table = [("", 0); Function::ALL.len()];
+    let mut i = 0;
+    while i < table.len() {
+        table[i] = (Function::ALL[i].name(), Function::ALL[i].arity());
+        i += 1;
+    }
+    table
+};
 
 /// The components a force law must define, in its frame's coordinates.
 pub const FORCE_OUTPUTS: [&str; 3] = ["F_x", "F_y", "F_z"];

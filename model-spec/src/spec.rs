@@ -3,6 +3,7 @@
 use std::collections::BTreeMap;
 use std::ops::Range;
 
+use crate::expr::Expr;
 use crate::load::Loader;
 use crate::units::Dimension;
 use crate::{
@@ -99,6 +100,9 @@ pub struct Definition {
     pub span: Range<usize>,
     /// Dotted field path, for error messages.
     pub field: String,
+    /// The expression parsed, spans within `expression`: what the numeric
+    /// reference evaluates.
+    pub tree: Expr,
 }
 
 /// A force law: definitions that end in `F_x, F_y, F_z`.

@@ -9,20 +9,21 @@ use crate::raw::{RawSpec, S};
 use crate::*;
 
 impl Loader<'_> {
-    /// Check one expression; `offset` is where its text starts in the file.
-    pub(super) fn check_expression(
+    /// Parse one expression, checking its names; `offset` is where its text
+    /// starts in the file, so that an error points into the file.
+    pub(super) fn parse_expression(
         &self,
         text: &str,
         offset: usize,
         field: &str,
         is_variable: &dyn Fn(&str) -> bool,
         names: &dyn Fn() -> Vec<String>,
-    ) -> Result<(), SpecError> {
+    ) -> Result<expr::Expr, SpecError> {
         let ctx = expr::Context {
             is_variable,
             functions: FUNCTIONS,
         };
-        expr::check(text, &ctx).map_err(|e| {
+        expr::parse(text, &ctx).map_err(|e| {
             let span = offset + e.span.start..offset + e.span.end;
             let kind = if e.unknown_name.is_some() {
                 ""
@@ -222,7 +223,7 @@ impl Loader<'_> {
                 .iter()
                 .map(|x| x.name.clone())
                 .collect();
-            self.check_expression(
+            let tree = self.parse_expression(
                 expr_trim,
                 expr_span.start,
                 field,
@@ -246,6 +247,7 @@ impl Loader<'_> {
                 expression: expr_trim.to_string(),
                 span: expr_span,
                 field: field.clone(),
+                tree,
             };
             match replaces {
                 Some(p) => definitions[p] = definition,

@@ -98,7 +98,7 @@ impl Loader<'_> {
             Some(p) => {
                 // The potential is a function of the coordinates, inputs and parameters.
                 let start = p.span().start + 1;
-                self.check_expression(
+                self.parse_expression(
                     p.get_ref(),
                     start,
                     "lagrangian.potential",

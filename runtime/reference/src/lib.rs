@@ -6,5 +6,15 @@
 //! It depends on the generated code only to call it in [`verify`], never to
 //! compute an expected value.
 
+mod applied;
+mod boxfish_forces;
+mod dynamics;
+pub mod eval;
+mod kinematics;
+mod laws;
 pub mod reference;
+mod rng;
+#[cfg(test)]
+mod test_support;
+mod vectors;
 pub mod verify;

@@ -34,6 +34,7 @@ use boxfish_model_spec::Spec;
 use nalgebra::DMatrix;
 
 use crate::reference::{self, Reference};
+pub use crate::rng::Rng;
 
 /// The largest relative error a term may have.
 pub const TOLERANCE: f64 = 1e-9;
@@ -216,29 +217,6 @@ impl Report {
             );
         }
         s
-    }
-}
-
-/// SplitMix64: small, deterministic, any seed (0 included) is fine.
-#[derive(Debug, Clone)]
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
