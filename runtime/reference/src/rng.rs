@@ -27,3 +27,20 @@ impl Rng {
         (0..len).map(|_| self.uniform(lo, hi)).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rng_is_deterministic_and_in_range() {
+        let mut a = Rng::new(7);
+        let mut b = Rng::new(7);
+        for _ in 0..100 {
+            let x = a.uniform(-2.0, 3.0);
+            assert_eq!(x, b.uniform(-2.0, 3.0));
+            assert!((-2.0..3.0).contains(&x));
+        }
+        assert_ne!(Rng::new(1).next_u64(), Rng::new(2).next_u64());
+    }
+}
