@@ -3,10 +3,8 @@
 //! value table.
 
 use boxfish_model_spec::Spec;
-use num_dual::DualNum;
 
 use crate::eval::{self, Slotted};
-use crate::reference::{Reference, Scaled};
 
 /// Where a fluid-energy law reads its frame's motion: the origin velocity
 /// and the angular velocity, both in the frame's axes.
@@ -66,20 +64,6 @@ pub(crate) struct LawProgram {
 pub(crate) enum Argument {
     Number(f64),
     Parameter(usize),
-}
-
-/// A resolved [`boxfish_model_spec::Force`].
-#[derive(Debug, Clone)]
-pub(crate) struct ForceDef {
-    pub(crate) name: String,
-    pub(crate) frame: usize,
-    pub(crate) point: [Scaled; 3],
-    /// Index into the spec's selectors, when a selector picks the law.
-    pub(crate) selector: Option<usize>,
-    /// Indices into `Reference::laws`: one law, or the selector's options.
-    pub(crate) laws: Vec<usize>,
-    /// In the order of the law's arguments (the options share them).
-    pub(crate) arguments: Vec<Argument>,
 }
 
 /// Parse a law's definitions, each name resolved to its slot in a value
@@ -184,27 +168,4 @@ pub(crate) fn compile_energy(
         definitions,
         energy,
     })
-}
-
-impl Reference {
-    /// The value table of a law (see [`compile_definitions`]): `builtins`,
-    /// the arguments, the parameters, then each definition in turn.
-    pub(crate) fn evaluate<T: DualNum<f64>>(
-        &self,
-        builtins: Vec<T>,
-        arguments: &[Argument],
-        definitions: &[Slotted],
-    ) -> Vec<T> {
-        let mut table = builtins;
-        table.extend(arguments.iter().map(|a| match *a {
-            Argument::Number(x) => T::from(x),
-            Argument::Parameter(i) => T::from(self.values[i]),
-        }));
-        table.extend(self.values.iter().map(|&v| T::from(v)));
-        for d in definitions {
-            let value = eval::eval(d, &table);
-            table.push(value);
-        }
-        table
-    }
 }

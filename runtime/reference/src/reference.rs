@@ -28,11 +28,11 @@ use boxfish_model_spec::{Axis, KINEMATIC_BUILTINS, Spec, Term};
 
 pub use crate::applied::{AppliedForce, AppliedForces, Builtins};
 pub use crate::boxfish_forces::{BoxfishForces, FinForce, FinLaw, WakeLaw};
+use crate::eval::{self, Slotted};
 pub use crate::kinematics::FrameMotion;
-use crate::laws::{
-    Argument, BUILTINS, EnergyDef, ForceDef, LawProgram, compile_energy, compile_law,
-};
+use crate::laws::{Argument, BUILTINS, EnergyDef, LawProgram, compile_energy, compile_law};
 use crate::vectors::check_len;
+use num_dual::DualNum;
 
 /// What a spec symbol stands for, resolved once so that evaluation never
 /// looks names up.
@@ -83,6 +83,20 @@ pub struct Reference {
     pub(crate) energies: Vec<EnergyDef>,
     /// The parameter that multiplies every fluid-energy term, if any.
     pub(crate) energy_scale: Option<usize>,
+}
+
+/// A resolved [`boxfish_model_spec::Force`].
+#[derive(Debug, Clone)]
+pub(crate) struct ForceDef {
+    pub(crate) name: String,
+    pub(crate) frame: usize,
+    pub(crate) point: [Scaled; 3],
+    /// Index into the spec's selectors, when a selector picks the law.
+    pub(crate) selector: Option<usize>,
+    /// Indices into `Reference::laws`: one law, or the selector's options.
+    pub(crate) laws: Vec<usize>,
+    /// In the order of the law's arguments (the options share them).
+    pub(crate) arguments: Vec<Argument>,
 }
 
 impl Reference {
@@ -331,5 +345,28 @@ impl Reference {
         if let Some(ud) = ud {
             check_len("ud", ud, m, "inputs");
         }
+    }
+}
+
+impl Reference {
+    /// The value table of a law (see [`crate::laws::compile_definitions`]): `builtins`,
+    /// the arguments, the parameters, then each definition in turn.
+    pub(crate) fn evaluate<T: DualNum<f64>>(
+        &self,
+        builtins: Vec<T>,
+        arguments: &[Argument],
+        definitions: &[Slotted],
+    ) -> Vec<T> {
+        let mut table = builtins;
+        table.extend(arguments.iter().map(|a| match *a {
+            Argument::Number(x) => T::from(x),
+            Argument::Parameter(i) => T::from(self.values[i]),
+        }));
+        table.extend(self.values.iter().map(|&v| T::from(v)));
+        for d in definitions {
+            let value = eval::eval(d, &table);
+            table.push(value);
+        }
+        table
     }
 }
