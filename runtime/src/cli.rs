@@ -982,6 +982,13 @@ fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
     };
     optimize::check(&args).map_err(CliError::Input)?;
     let r = optimize::run_optimize(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;
+    let convergence = boxfish::figures::convergence_figure(
+        &args.out.join("convergence"),
+        &args.objective.describe(),
+        &r.costs,
+        optimize::PENALTY,
+    )
+    .map_err(CliError::Failed)?;
     let mut text = format!(
         "optimize: {} evaluations ({} particles x {} generations), {} simulated, {} reused from {}, {} proposed twice, {} failed, {:.1} s\n",
         r.evaluations,
@@ -997,7 +1004,7 @@ fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
     let files: Vec<String> = r
         .best_scenario
         .iter()
-        .chain(&r.figures)
+        .chain(&convergence)
         .map(|p| p.display().to_string())
         .collect();
     match &r.best {

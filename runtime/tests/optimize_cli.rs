@@ -74,6 +74,10 @@ fn a_killed_optimisation_resumes_and_finishes_every_evaluation_once() {
         String::from_utf8_lossy(&done.stderr)
     );
     assert!(stdout.starts_with("optimize: 12 evaluations"), "{stdout}");
+    // The CLI draws the convergence from the optimiser's report.
+    for ext in ["png", "svg"] {
+        assert!(out.join(format!("convergence.{ext}")).exists(), "{stdout}");
+    }
     let reused: usize = stdout
         .split(" reused")
         .next()

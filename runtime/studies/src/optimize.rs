@@ -341,7 +341,9 @@ pub struct OptimizeReport {
     /// The best point's scenario file, when there is a feasible point.
     pub best_scenario: Option<PathBuf>,
     pub csv: PathBuf,
-    pub figures: Vec<PathBuf>,
+    /// Every evaluation's cost, in evaluation order (penalised ones at or
+    /// above [`PENALTY`]): what the convergence figure draws.
+    pub costs: Vec<f64>,
     pub wall_s: f64,
 }
 
@@ -753,12 +755,6 @@ pub fn run_optimize(
         best_scenario = Some(path);
     }
     let costs: Vec<f64> = seen.iter().map(|(_, _, c)| *c).collect();
-    let figures = crate::figures::convergence_figure(
-        &args.out.join("convergence"),
-        &args.objective.describe(),
-        &costs,
-        PENALTY,
-    )?;
     Ok(OptimizeReport {
         evaluations: seen.len(),
         reused: state.reused,
@@ -769,7 +765,7 @@ pub fn run_optimize(
         best,
         best_scenario,
         csv,
-        figures,
+        costs,
         wall_s: started.elapsed().as_secs_f64(),
     })
 }

@@ -61,9 +61,8 @@ fn finds_the_faster_frequency_and_a_rerun_reuses_every_row() {
     let sc = boxfish_studies::scenario::load(Some(path.to_str().unwrap()), None).unwrap();
     let replay = boxfish_studies::run::simulate_scenario(&sc).unwrap();
     assert_eq!(replay.summary.steady.unwrap().mean_speed, -cost);
-    for ext in ["png", "svg"] {
-        assert!(tmp.path().join(format!("convergence.{ext}")).exists());
-    }
+    assert_eq!(r.costs.len(), r.evaluations);
+    assert!(r.costs.contains(&cost));
 
     // A rerun runs nothing and finds the same best.
     let before = std::fs::read_to_string(tmp.path().join("evaluations.csv")).unwrap();
