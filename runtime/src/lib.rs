@@ -9,14 +9,16 @@
 //!   the independent numeric check, from the spec alone;
 //! - `boxfish-studies` (`runtime/studies`): [`scenario`], [`builtins`],
 //!   [`metrics`], [`analysis`], [`output`], [`sweep`], [`optimize`],
-//!   [`control`], [`figures`], [`run`];
+//!   [`control`], [`run`];
+//! - `boxfish-figures` (`runtime/figures`): [`figures`] — the paper's
+//!   figures and the plots of `simulate` and `optimize`, drawn from studies;
 //! - this crate: the `boxfish` command (`src/cli.rs`, which alone owns the
 //!   argument parsing and the progress bars), and these re-exports so a user
 //!   of the library finds every layer in one place.
 
+pub use boxfish_figures as figures;
 pub use boxfish_reference::{reference, verify};
 pub use boxfish_sim::{cpg, model, simulate};
 pub use boxfish_studies::{
-    Progress, Silent, analysis, builtins, control, figures, metrics, optimize, output, run,
-    scenario, sweep,
+    Progress, Silent, analysis, builtins, control, metrics, optimize, output, run, scenario, sweep,
 };

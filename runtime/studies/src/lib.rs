@@ -1,7 +1,7 @@
 //! Studies of simulated runs: [`scenario`] (what a run is, from built-ins
 //! ([`builtins`]), files and `--set`), [`metrics`] and [`analysis`] (what a
 //! run measures), [`output`] (CSV and JSON), [`sweep`] (grids of runs,
-//! shards and their merge), [`figures`] (the paper's figures), [`run`] (a
+//! shards and their merge), [`run`] (a
 //! scenario run and summarised, as the CLI and the Python package do it).
 //!
 //! Long jobs report to a [`Progress`] the caller gives; nothing here prints.
@@ -9,7 +9,6 @@
 pub mod analysis;
 pub mod builtins;
 pub mod control;
-pub mod figures;
 pub mod metrics;
 pub mod optimize;
 pub mod output;

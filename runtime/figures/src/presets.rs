@@ -8,15 +8,15 @@ use std::fmt::Write;
 
 use rayon::prelude::*;
 
-use super::{
-    BLUE_, Figure, GREEN_, ORANGE_, PURPLE_, Panel, RunData, SENSITIVITY_DURATION, Series, pts,
-    simulate_scenario, within,
-};
-use crate::analysis;
-use crate::metrics::{self, Metrics};
-use crate::scenario::Scenario;
-use crate::sweep::SWEEP_DURATION;
+use boxfish_studies::analysis;
+use boxfish_studies::metrics::{self, Metrics};
+use boxfish_studies::scenario::Scenario;
+use boxfish_studies::sweep::SWEEP_DURATION;
 use plotters::prelude::SeriesLabelPosition;
+
+use crate::kit::{BLUE_, Figure, GREEN_, ORANGE_, PURPLE_, Panel, Series};
+use crate::run::{RunData, pts, simulate_scenario, within};
+use crate::sensitivity::SENSITIVITY_DURATION;
 
 /// The boxfish's presets, the default first.
 pub const PRESETS: [&str; 4] = ["default", "added-mass", "reactive", "added-mass-wake"];
@@ -178,7 +178,7 @@ fn sensitivity_sets() -> Vec<(&'static str, Vec<(&'static str, String)>)> {
 
 /// The comparison table, the sensitivity table (Markdown, into `summary`),
 /// their CSV (`presets.csv`) and the figure.
-pub(super) fn presets_study(summary: &mut String, csv: &mut String) -> Result<Figure, String> {
+pub fn presets_study(summary: &mut String, csv: &mut String) -> Result<Figure, String> {
     let rows = PRESETS
         .par_iter()
         .map(|p| preset_row(p))

@@ -6,12 +6,12 @@ use std::fmt::Write;
 
 use rayon::prelude::*;
 
-use super::{
-    BLUE_, Figure, GREEN_, Line, Marker, ORANGE_, Panel, RED_, RunData, Series, simulate_scenario,
-};
-use crate::metrics;
-use crate::scenario::Scenario;
+use boxfish_studies::metrics;
+use boxfish_studies::scenario::Scenario;
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
+
+use crate::kit::{BLUE_, Figure, GREEN_, Line, Marker, ORANGE_, Panel, RED_, Series};
+use crate::run::{RunData, simulate_scenario};
 
 /// Frequencies of the speed curve, Hz (one wave on the body).
 pub const ANGUILLIFORM_FREQUENCIES: [f64; 4] = [0.5, 1.0, 1.5, 2.0];
