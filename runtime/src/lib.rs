@@ -9,14 +9,17 @@
 //!   the independent numeric check, from the spec alone;
 //! - `boxfish-studies` (`runtime/studies`): [`analysis`], [`measure`],
 //!   [`scenario`], [`catalog`], [`load`], [`control`], [`record`], [`run`],
-//!   [`sweep`], [`optimize`], [`figures`];
+//!   [`sweep`], [`optimize`];
+//! - `boxfish-figures` (`runtime/figures`): [`figures`] — the paper's
+//!   figures and the plots of `simulate` and `optimize`, drawn from studies;
 //! - this crate: the `boxfish` command (`src/cli.rs`, which alone owns the
 //!   argument parsing and the progress bars), and these re-exports so a user
 //!   of the library finds every layer in one place.
 
+pub use boxfish_figures as figures;
 pub use boxfish_reference::{reference, verify};
 pub use boxfish_sim::{cpg, robot, simulate};
 pub use boxfish_studies::{
-    Progress, Silent, analysis, catalog, control, figures, load, measure, optimize, record, run,
-    scenario, sweep,
+    Progress, Silent, analysis, catalog, control, load, measure, optimize, record, run, scenario,
+    sweep,
 };

@@ -12,7 +12,6 @@
 pub mod analysis;
 pub mod catalog;
 pub mod control;
-pub mod figures;
 pub mod load;
 pub mod measure;
 pub mod optimize;

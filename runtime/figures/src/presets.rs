@@ -8,16 +8,15 @@ use std::fmt::Write;
 
 use rayon::prelude::*;
 
-use super::{
-    BLUE_, Figure, GREEN_, ORANGE_, PURPLE_, Panel, RunData, SENSITIVITY_DURATION, Series, pts,
-    simulate_scenario, within,
-};
-use crate::analysis;
-use crate::catalog;
-use crate::measure::{self, Settled};
-use crate::scenario::Scenario;
-use crate::sweep::SWEEP_DURATION;
+use boxfish_studies::analysis;
+use boxfish_studies::measure::{self, Settled};
+use boxfish_studies::scenario::Scenario;
+use boxfish_studies::sweep::SWEEP_DURATION;
 use plotters::prelude::SeriesLabelPosition;
+
+use crate::kit::{BLUE_, Figure, GREEN_, ORANGE_, PURPLE_, Panel, Series};
+use crate::run::{RunData, pts, simulate_scenario, within};
+use crate::sensitivity::SENSITIVITY_DURATION;
 
 /// The boxfish's presets, the default first.
 pub const PRESETS: [&str; 4] = ["default", "added-mass", "reactive", "added-mass-wake"];
@@ -28,8 +27,8 @@ pub const FROM_REST_DURATION: f64 = 120.0;
 
 /// A built-in boxfish scenario under a preset, with overrides after it.
 fn preset_scenario(base: &str, preset: &str, sets: &[(&str, String)]) -> Result<Scenario, String> {
-    let mut sc =
-        catalog::default_builtin(base).ok_or_else(|| format!("no built-in scenario {base}"))?;
+    let mut sc = boxfish_studies::catalog::default_builtin(base)
+        .ok_or_else(|| format!("no built-in scenario {base}"))?;
     sc.set("preset", preset).map_err(|e| e.to_string())?;
     for (k, v) in sets {
         sc.set(k, v).map_err(|e| e.to_string())?;
@@ -180,7 +179,7 @@ fn sensitivity_sets() -> Vec<(&'static str, Vec<(&'static str, String)>)> {
 
 /// The comparison table, the sensitivity table (Markdown, into `summary`),
 /// their CSV (`presets.csv`) and the figure.
-pub(super) fn presets_study(summary: &mut String, csv: &mut String) -> Result<Figure, String> {
+pub fn presets_study(summary: &mut String, csv: &mut String) -> Result<Figure, String> {
     let rows = PRESETS
         .par_iter()
         .map(|p| preset_row(p))

@@ -6,13 +6,12 @@ use std::fmt::Write;
 
 use rayon::prelude::*;
 
-use super::{
-    BLUE_, Figure, GREEN_, Line, Marker, ORANGE_, Panel, RED_, RunData, Series, simulate_scenario,
-};
-use crate::catalog;
-use crate::measure;
-use crate::scenario::Scenario;
+use boxfish_studies::measure;
+use boxfish_studies::scenario::Scenario;
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
+
+use crate::kit::{BLUE_, Figure, GREEN_, Line, Marker, ORANGE_, Panel, RED_, Series};
+use crate::run::{RunData, simulate_scenario};
 
 /// Frequencies of the speed curve, Hz (one wave on the body).
 pub const ANGUILLIFORM_FREQUENCIES: [f64; 4] = [0.5, 1.0, 1.5, 2.0];
@@ -26,7 +25,7 @@ const SNAPSHOT_FROM: f64 = 30.0;
 /// The built-in forward wave at frequency `f` with `waves` wavelengths on
 /// the body (the lag between neighbouring joints 360 deg * waves / joints).
 fn wave(f: f64, waves: f64) -> Result<Scenario, String> {
-    let mut sc = catalog::builtin("anguilliform", "forward")?
+    let mut sc = boxfish_studies::catalog::builtin("anguilliform", "forward")?
         .ok_or("the anguilliform robot has no built-in `forward`")?;
     sc.set("duration", &format!("{ANGUILLIFORM_DURATION}"))
         .map_err(|e| e.to_string())?;
