@@ -16,14 +16,6 @@ use boxfish_sim::cpg::{FIELD_NAMES, state_index};
 use boxfish_sim::robot::Robot;
 use boxfish_sim::simulate::Sample;
 
-/// The columns every boxfish CSV starts with, in this order (every model's
-/// CSV starts with the same kinds of column, named by its spec).
-pub const REQUIRED_COLUMNS: [&str; 28] = [
-    "t", "X", "Y", "Z", "phi", "theta", "psi", "Xd", "Yd", "Zd", "phid", "thetad", "psid",
-    "theta_L", "theta_R", "theta_T", "alpha_L", "alpha_R", "alpha_T", "F_X", "F_Y", "F_Z", "v_x",
-    "v_y", "v_z", "a_x", "a_y", "a_z",
-];
-
 /// Names of the CPG states, in state order: `k_I, kd_I, x_I, xd_I, zeta_I`
 /// per input short name `I` (`k_L, ..., zeta_T` for the boxfish).
 pub fn cpg_state_names(model: &Robot) -> Vec<String> {
@@ -436,6 +428,15 @@ pub fn write_csv(w: &mut impl Write, model: &Robot, rows: &[Vec<f64>]) -> io::Re
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The columns the boxfish's CSV starts with, as docs/model.md lists them
+    /// (every model's CSV starts with the same kinds of column, named by its
+    /// spec).
+    pub const REQUIRED_COLUMNS: [&str; 28] = [
+        "t", "X", "Y", "Z", "phi", "theta", "psi", "Xd", "Yd", "Zd", "phid", "thetad", "psid",
+        "theta_L", "theta_R", "theta_T", "alpha_L", "alpha_R", "alpha_T", "F_X", "F_Y", "F_Z",
+        "v_x", "v_y", "v_z", "a_x", "a_y", "a_z",
+    ];
 
     #[test]
     fn columns_start_with_the_required_ones_and_are_unique() {

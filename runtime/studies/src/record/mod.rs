@@ -7,8 +7,7 @@ pub mod files;
 pub mod summary;
 
 pub use columns::{
-    Column, NonFinite, REQUIRED_COLUMNS, column_names, columns, cpg_state_names, row, rows,
-    snap_time, write_csv,
+    Column, NonFinite, column_names, columns, cpg_state_names, row, rows, snap_time, write_csv,
 };
 pub use files::{beside, write_atomically};
 pub use summary::{Ordered, Summary};
