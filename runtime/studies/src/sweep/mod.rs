@@ -35,20 +35,18 @@
 //! `docs/paper-comparison.md` use. Rows whose speed had not settled have an
 //! empty `steady_from_s`.
 
-mod csv;
+pub(crate) mod csv;
 mod grid;
 mod merge;
 mod parallel;
-mod point;
-mod resume;
+pub(crate) mod point;
+pub(crate) mod resume;
 
-pub(crate) use csv::csv_row;
 pub use csv::{RESULT_COLUMNS, header, measure_columns, split_csv_line};
 pub use grid::{grid_axes, parse_grid};
 pub use merge::{GridRecord, MergeReport, merge, record_path};
 pub use parallel::SweepRow;
 pub use point::Outcome;
-pub(crate) use point::run_point;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -56,6 +54,7 @@ use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 
 use crate::scenario::Scenario;
+use crate::sweep::csv::csv_row;
 use crate::sweep::grid::{Point, shard_points};
 use crate::sweep::parallel::run_points;
 use crate::sweep::resume::prepare_output;

@@ -1,0 +1,289 @@
+//! The search: argmin's particle swarm over the box folded into `[-0.5,
+//! 1.5]` per name, each generation's points run in parallel, rows written
+//! as they finish and rows already written reused.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, SyncAlias};
+use argmin::solver::particleswarm::ParticleSwarm;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::SeedableRng;
+use rayon::prelude::*;
+
+use crate::optimize::args::{OptimizeArgs, check};
+use crate::optimize::evaluations::{Record, header, open_rows, record, row, text, write_best};
+use crate::optimize::objective::{FAILED_COST, PENALTY, Verdict, cost};
+use crate::sweep::point::run_point;
+
+/// What a finished optimisation found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptimizeReport {
+    /// Evaluations the swarm made (its budget, rounded down to whole generations).
+    pub evaluations: usize,
+    /// Of those, the ones whose row was already in the file.
+    pub reused: usize,
+    /// Of those, points the swarm proposed a second time in this run (not
+    /// run again, no second row).
+    pub repeated: usize,
+    pub particles: usize,
+    pub generations: usize,
+    pub failed: usize,
+    /// The best feasible point's values (in `--vary` order) and cost.
+    pub best: Option<(Vec<f64>, f64, usize)>,
+    /// The best point's scenario file, when there is a feasible point.
+    pub best_scenario: Option<PathBuf>,
+    pub csv: PathBuf,
+    /// Every evaluation's cost, in evaluation order (penalised ones at or
+    /// above [`PENALTY`]): what the convergence figure draws.
+    pub costs: Vec<f64>,
+    pub wall_s: f64,
+}
+
+/// Particles of the swarm for `dims` varied names **\[choice\]**: 5 per
+/// name, at least 6, so that a budget of 60 on two names is six generations.
+pub fn particles(dims: usize, budget: usize) -> usize {
+    (5 * dims).max(6).min(budget)
+}
+
+/// The swarm searches each name in `u` over `[-0.5, 1.5]`, folded into the
+/// box as `low + (high - low) * reflect(u)` **\[choice\]**: argmin's swarm
+/// clamps a particle that leaves its bounds to them, and particles then
+/// pile up on the box's faces and corners; folded, one that flies past a
+/// face comes back inside, and the faces are still reached exactly. Uniform
+/// in `u` is uniform in the box.
+fn reflect(u: f64) -> f64 {
+    if u < 0.0 {
+        (-u).min(1.0)
+    } else if u > 1.0 {
+        (2.0 - u).max(0.0)
+    } else {
+        u
+    }
+}
+
+/// The problem argmin sees: runs each generation in parallel, writes rows,
+/// reuses rows already written.
+struct Problem<'a> {
+    args: &'a OptimizeArgs,
+    names: Vec<&'a str>,
+    pool: rayon::ThreadPool,
+    done: HashMap<Vec<String>, Record>,
+    state: Mutex<State>,
+    progress: &'a dyn crate::Progress,
+}
+
+struct State {
+    file: std::fs::File,
+    /// Evaluations proposed so far (the next one's number).
+    next: usize,
+    reused: usize,
+    /// Points proposed again in this run, not run again.
+    repeated: usize,
+    failed: usize,
+    /// `(evaluation, values, cost)`, in the order they finished.
+    seen: Vec<(usize, Vec<f64>, f64)>,
+    error: Option<String>,
+    best: f64,
+}
+
+impl CostFunction for Problem<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, p: &Vec<f64>) -> Result<f64, ArgminError> {
+        Ok(self.bulk_cost(std::slice::from_ref(p))?[0])
+    }
+
+    fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, ArgminError>
+    where
+        P: std::borrow::Borrow<Vec<f64>> + SyncAlias,
+        f64: argmin::core::SendAlias,
+        Self: SyncAlias,
+    {
+        let first = {
+            let mut s = self.state.lock().map_err(|_| anyhow("a worker panicked"))?;
+            let n = s.next;
+            s.next += params.len();
+            n
+        };
+        let generation = first / params.len().max(1);
+        let points: Vec<&Vec<f64>> = params.iter().map(|p| p.borrow()).collect();
+        let costs: Vec<f64> = self.pool.install(|| {
+            points
+                .par_iter()
+                .enumerate()
+                .map(|(i, p)| self.evaluate(first + i, generation, p))
+                .collect()
+        });
+        let s = self.state.lock().map_err(|_| anyhow("a worker panicked"))?;
+        if let Some(e) = &s.error {
+            return Err(anyhow(e));
+        }
+        Ok(costs)
+    }
+}
+
+fn anyhow(m: &str) -> ArgminError {
+    ArgminError::msg(m.to_string())
+}
+
+impl Problem<'_> {
+    fn evaluate(&self, index: usize, generation: usize, p: &[f64]) -> f64 {
+        let values: Vec<f64> = p
+            .iter()
+            .zip(&self.args.vary)
+            .map(|(u, v)| v.low + (v.high - v.low) * reflect(*u))
+            .collect();
+        let point: Vec<String> = values.iter().map(|v| text(*v)).collect();
+        let known = self
+            .done
+            .get(&point)
+            .map(|r| (r.cost, r.verdict == "failed"));
+        // The same point proposed again in this run (a swarm that
+        // converged) is not run twice either.
+        let again = || {
+            let s = self.state.lock().ok()?;
+            let (_, _, c) = s.seen.iter().find(|(_, v, _)| *v == values)?;
+            Some((*c, *c >= FAILED_COST))
+        };
+        if let Some((c, failed)) = known.or_else(again) {
+            if let Ok(mut s) = self.state.lock() {
+                s.reused += usize::from(known.is_some());
+                s.repeated += usize::from(known.is_none());
+                s.failed += usize::from(failed);
+                s.seen.push((index, values, c));
+                s.best = s.best.min(c);
+            }
+            self.progress.advance(1);
+            return c;
+        }
+        let start = Instant::now();
+        let outcome = run_point(&self.args.base, &self.names, &point);
+        let wall = start.elapsed().as_secs_f64();
+        let judged = cost(&outcome, &self.args.objective, &self.args.constraints);
+        let (c, verdict, _) = judged;
+        let line = row(index, generation, &point, judged, &outcome, wall);
+        if let Ok(mut s) = self.state.lock() {
+            let written = s
+                .file
+                .write_all(line.as_bytes())
+                .and_then(|_| s.file.flush());
+            if let Err(e) = written
+                && s.error.is_none()
+            {
+                s.error = Some(format!("cannot write a row to the evaluations file: {e}"));
+            }
+            s.failed += usize::from(verdict == Verdict::Failed);
+            s.seen.push((index, values, c));
+            s.best = s.best.min(c);
+            if s.best < PENALTY {
+                self.progress.note(&format!("best cost {:.6}", s.best));
+            }
+        }
+        self.progress.advance(1);
+        c
+    }
+}
+
+/// Run an optimisation into its folder; `progress` is told of each evaluation.
+pub fn run_optimize(
+    args: &OptimizeArgs,
+    progress: &dyn crate::Progress,
+) -> Result<OptimizeReport, String> {
+    check(args)?;
+    let started = Instant::now();
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| format!("cannot create the folder {}: {e}", args.out.display()))?;
+    let names: Vec<&str> = args.vary.iter().map(|v| v.name.as_str()).collect();
+    let csv = args.out.join("evaluations.csv");
+    let (file, done) = open_rows(&csv, &header(&names), names.len())?;
+    let record_path = args.out.join("optimize.toml");
+    let rec = record(args);
+    if let Ok(old) = std::fs::read_to_string(&record_path)
+        && old != rec
+        && !done.is_empty()
+    {
+        return Err(format!(
+            "{} records another optimisation (base scenario, --vary, --objective, --constraint or --seed differ); choose another --out or remove the folder",
+            record_path.display()
+        ));
+    }
+    crate::record::write_atomically(&record_path, |w| w.write_all(rec.as_bytes()))
+        .map_err(|e| format!("cannot write {}: {e}", record_path.display()))?;
+
+    let n_particles = particles(names.len(), args.budget);
+    let generations = args.budget / n_particles;
+    let jobs = if args.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        args.jobs
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
+    let problem = Problem {
+        args,
+        names: names.clone(),
+        pool,
+        done,
+        state: Mutex::new(State {
+            file,
+            next: 0,
+            reused: 0,
+            repeated: 0,
+            failed: 0,
+            seen: Vec::new(),
+            error: None,
+            best: f64::INFINITY,
+        }),
+        progress,
+    };
+    let lower: Vec<f64> = vec![-0.5; args.vary.len()];
+    let upper: Vec<f64> = vec![1.5; args.vary.len()];
+    let solver: ParticleSwarm<Vec<f64>, f64, _> = ParticleSwarm::new((lower, upper), n_particles)
+        .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(args.seed));
+    progress.start("optimize", (n_particles * generations) as u64);
+    let result = Executor::new(problem, solver)
+        .configure(|s| s.max_iters((generations - 1) as u64))
+        .run();
+    progress.finish();
+    let result = result.map_err(|e| e.to_string())?;
+    let problem = result
+        .problem
+        .problem
+        .ok_or_else(|| "the optimiser lost its problem (a bug)".to_string())?;
+    let state = problem
+        .state
+        .into_inner()
+        .map_err(|_| "a worker panicked".to_string())?;
+    let mut seen = state.seen;
+    seen.sort_by_key(|(i, _, _)| *i);
+    let best = seen
+        .iter()
+        .filter(|(_, _, c)| *c < PENALTY)
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(i, v, c)| (v.clone(), *c, *i));
+    let best_scenario = match &best {
+        Some((values, _, index)) => Some(write_best(args, &names, values, *index)?),
+        None => None,
+    };
+    let costs: Vec<f64> = seen.iter().map(|(_, _, c)| *c).collect();
+    Ok(OptimizeReport {
+        evaluations: seen.len(),
+        reused: state.reused,
+        repeated: state.repeated,
+        particles: n_particles,
+        generations,
+        failed: state.failed,
+        best,
+        best_scenario,
+        csv,
+        costs,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
