@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 
 use crate::optimize::args::OptimizeArgs;
 use crate::optimize::objective::Verdict;
-use crate::sweep::csv::{self as sweep_csv, csv_row, measure_columns, split_csv_line};
-use crate::sweep::point::Outcome;
+use crate::sweep::csv::{self as sweep_csv, measure_columns, split_csv_line};
+use crate::sweep::point::{Outcome, csv_row};
 use crate::sweep::resume::{Refusal, open_appending};
 
 /// The value text a point's value is set and recorded with (round-trip exact).

@@ -54,9 +54,9 @@ use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 
 use crate::scenario::Scenario;
-use crate::sweep::csv::csv_row;
 use crate::sweep::grid::{Point, shard_points};
 use crate::sweep::parallel::run_points;
+use crate::sweep::point::csv_row;
 use crate::sweep::resume::prepare_output;
 
 /// Run length for speed sweeps, s **\[choice\]**: from the built-in 0.1 m/s

@@ -1,9 +1,11 @@
 //! One grid point run: the base scenario with the point's values set, run
-//! and measured, its failure caught as a message; and its expected cost.
+//! and measured, its failure caught as a message; its CSV row; and its
+//! expected cost.
 
+use crate::measure::table::{self, SETTLED};
 use crate::measure::{self, Settled};
 use crate::scenario::Scenario;
-use crate::sweep::csv::one_line;
+use crate::sweep::csv::{csv_field, one_line, quoted};
 use crate::sweep::grid::Point;
 
 /// What one run produced: its measures, or the one-line message of its failure.
@@ -57,4 +59,53 @@ pub(crate) fn expected_cost(base: &Scenario, names: &[&str], point: &Point) -> f
         .flat_map(|g| g.f.iter().copied())
         .fold(0.0, f64::max);
     sc.settings.duration * f_max
+}
+
+/// The CSV row (with its newline) of one finished run.
+pub(crate) fn csv_row(point: &[String], outcome: &Outcome, wall_s: f64) -> String {
+    let mut cols: Vec<String> = point.iter().map(|v| csv_field(v)).collect();
+    match outcome {
+        Outcome::Ok(m) => {
+            cols.extend(
+                SETTLED
+                    .iter()
+                    .filter(|c| c.column.is_some())
+                    .map(|c| c.cell(m)),
+            );
+            cols.push("ok".into());
+            cols.push(String::new());
+        }
+        Outcome::Failed(msg) => {
+            cols.extend(std::iter::repeat_n(String::new(), table::columns().len()));
+            cols.push("failed".into());
+            cols.push(quoted(msg));
+        }
+    }
+    cols.push(format!("{wall_s:.3}"));
+    cols.join(",") + "\n"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::csv::{measure_columns, split_csv_line};
+
+    #[test]
+    fn csv_lines_round_trip_quotes_and_commas() {
+        let point = vec!["0.5".to_string(), "paper".to_string()];
+        let line = csv_row(
+            &point,
+            &Outcome::Failed("it \"blew\" up, at t = 1 s".into()),
+            0.25,
+        );
+        let fields = split_csv_line(line.trim_end());
+        assert_eq!(fields.len(), 2 + measure_columns().len());
+        assert_eq!(fields[0], "0.5");
+        let at = |c: &str| 2 + measure_columns().iter().position(|x| x == c).unwrap();
+        assert_eq!(fields[at("status")], "failed");
+        assert_eq!(fields[at("error")], "it \"blew\" up, at t = 1 s");
+        assert_eq!(fields[at("wall_s")], "0.250");
+        assert_eq!(fields[at("cost_of_transport")], "");
+        assert_eq!(split_csv_line("a,\"b,c\",,d"), ["a", "b,c", "", "d"]);
+    }
 }
