@@ -8,7 +8,6 @@ use crate::scenario::{ControllerSpec, Scenario, ScenarioError};
 
 /// Load a scenario file. A file may name its robot (`model = "..."`,
 /// else `default_model`) and start from a built-in (`base = "forward"`);
-
 /// every other key is a settable name, at the top level or in any table
 /// (`[gait]`, `[initial]`, `[parameters]`, ...), plus `[[gait_change]]`
 /// entries with their time `t`.

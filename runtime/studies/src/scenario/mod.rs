@@ -107,10 +107,10 @@ impl Scenario {
             })
         };
         for name in vocabulary::names(&self.model) {
-            if let Some(vocabulary::Value::Number(v)) = name.value(self) {
-                if !name.domain(&self.model).contains(v) {
-                    return err(name.outside_domain(&self.model, v));
-                }
+            if let Some(vocabulary::Value::Number(v)) = name.value(self)
+                && !name.domain(&self.model).contains(v)
+            {
+                return err(name.outside_domain(&self.model, v));
             }
         }
         for (t, g) in &self.changes {
