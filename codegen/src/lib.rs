@@ -2,11 +2,11 @@
 //! Markdown/LaTeX rendering of the equations, and canonical derivative texts
 //! for snapshot tests.
 //!
-//! Pipeline (one module each): [`laws`] parses the force-law expressions,
-//! [`derive`] builds kinematics, the Lagrangian and the Euler-Lagrange terms
-//! of the closed-form route, [`recursive`] the recursive route's program over
-//! the frame tree, [`cse`], [`emit_rust`] and [`emit_recursive`] write Rust, [`emit_math`] writes the equations
-//! for people. [`generate`] runs them all.
+//! Two stages, data flowing down: [`derive`] turns the spec into Symbolica
+//! expressions (the force laws parsed, then the closed-form route's
+//! Euler-Lagrange terms or the recursive route's program over the frame
+//! tree); [`emit`] writes them as Rust and as the equations page.
+//! [`generate`] runs both.
 //!
 //! Only this crate links Symbolica, and only the build script of
 //! `boxfish-generated` (or the `boxfish-codegen` command) calls it.
@@ -15,24 +15,17 @@
 // end the run.
 #![allow(clippy::result_large_err)]
 
-pub mod composite;
-pub mod cse;
 pub mod derive;
-pub mod emit_math;
-pub mod emit_recursion_page;
-pub mod emit_recursive;
-pub mod emit_rust;
-pub mod laws;
-pub mod optimize;
-pub mod program;
-pub mod recursive;
+pub mod emit;
 
 use std::time::{Duration, Instant};
 
 use boxfish_model_spec::{Route, Spec, SpecError};
 
-use crate::derive::{Equations, Kinematics, Symbols, lagrangian, rate_name};
-use crate::emit_rust::{Model, Stats};
+use crate::derive::closed_form::{self, Equations, Kinematics, lagrangian};
+use crate::derive::symbols::{Symbols, rate_name};
+use crate::emit::emitter::Emitter;
+use crate::emit::stats::Stats;
 
 /// What the generator writes for one spec.
 pub struct Generated {
@@ -82,7 +75,7 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
     let laws = spec
         .force_laws
         .iter()
-        .map(|l| laws::parse_law(&spec, l))
+        .map(|l| crate::derive::laws::parse_law(&spec, l))
         .collect::<Result<Vec<_>, _>>()?;
     let potential = symbolica::try_parse!(spec.potential.as_str()).map_err(|e| {
         let span = potential_span(&spec);
@@ -95,7 +88,7 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
     let energy_laws = spec
         .energy_laws
         .iter()
-        .map(|l| laws::parse_energy_law(&spec, l))
+        .map(|l| crate::derive::laws::parse_energy_law(&spec, l))
         .collect::<Result<Vec<_>, _>>()?;
     let sym = Symbols::new(&spec);
     // A spec that does not name its route and that the recursive route
@@ -103,7 +96,7 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
     let mut spec = spec;
     if !spec.derivation.stated
         && spec.derivation.route == Route::Recursive
-        && let Err(why) = recursive::supports(&spec)
+        && let Err(why) = crate::derive::recursive::supports(&spec)
     {
         eprintln!(
             "boxfish-codegen: {}: the closed-form route, since {why}",
@@ -120,13 +113,13 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
         let fluid = spec
             .fluid_energies
             .iter()
-            .map(|e| derive::fluid_energy(&sym, &kin, e, &energy_laws[e.law]))
+            .map(|e| closed_form::fluid_energy(&sym, &kin, e, &energy_laws[e.law]))
             .collect::<Result<Vec<_>, _>>()
             .map_err(CodegenError::Internal)?;
         let bodies = lagrangian(&spec, &sym, &kin, potential.clone());
-        let (water, scale) = derive::water_lagrangian(&spec, &fluid);
+        let (water, scale) = closed_form::water_lagrangian(&spec, &fluid);
         let eqs = Equations::derive(&sym, bodies, water, scale);
-        derive::check_definite(&spec, &sym, &eqs.mass_matrix, &fluid)?;
+        closed_form::check_definite(&spec, &sym, &eqs.mass_matrix, &fluid)?;
         Some((kin, eqs))
     } else {
         None
@@ -134,7 +127,7 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
     // The closed form's derivative texts before anything of the other route
     // exists (the order Symbolica prints terms in follows the symbols made).
     let closed_texts = closed.as_ref().map(|(kin, eqs)| {
-        emit_math::derivative_texts(&Model {
+        crate::emit::math::derivative_texts(&Emitter {
             spec: &spec,
             sym: &sym,
             kin: Some(kin),
@@ -147,7 +140,12 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
     });
     // The recursive route when it is the spec's or its cross-check; a spec
     // it cannot take is an error when it asked for it.
-    let rec = match recursive::Recursion::new(&spec, &sym, potential.clone(), &energy_laws) {
+    let rec = match crate::derive::recursive::Recursion::new(
+        &spec,
+        &sym,
+        potential.clone(),
+        &energy_laws,
+    ) {
         Ok(r) => Some(r),
         Err(e) if derivation.route == Route::Recursive => {
             return Err(CodegenError::Spec(spec.error(
@@ -158,7 +156,7 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
         }
         Err(_) => None,
     };
-    let model = Model {
+    let model = Emitter {
         spec: &spec,
         sym: &sym,
         kin: closed.as_ref().map(|c| &c.0),
@@ -168,9 +166,9 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
         laws: &laws,
         energy_laws: &energy_laws,
     };
-    let derivatives = closed_texts.unwrap_or_else(|| emit_math::derivative_texts(&model));
+    let derivatives = closed_texts.unwrap_or_else(|| crate::emit::math::derivative_texts(&model));
     let (tokens, stats) = model.emit().map_err(CodegenError::Internal)?;
-    let math = emit_math::render(&model);
+    let math = crate::emit::math::render(&model);
     let elapsed = start.elapsed();
     let token_text = tokens.to_string();
     let file: syn::File = syn::parse2(tokens).map_err(|e| {

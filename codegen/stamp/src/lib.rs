@@ -215,7 +215,7 @@ mod tests {
         let files = source_files(&root).unwrap();
         for must in [
             "codegen/src/lib.rs",
-            "codegen/src/derive.rs",
+            "codegen/src/derive/closed_form.rs",
             "model-spec/src/lib.rs",
             "codegen/stamp/src/lib.rs",
             "codegen/Cargo.toml",

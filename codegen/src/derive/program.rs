@@ -10,7 +10,7 @@ use boxfish_model_spec::Spec;
 use symbolica::atom::{Atom, AtomCore, AtomView, Symbol};
 use symbolica::symbol;
 
-use crate::derive::Vec3;
+use crate::derive::algebra::Vec3;
 
 /// One statement of a [`Program`].
 pub enum Item {
@@ -42,7 +42,7 @@ impl Program {
         let mut reserved: HashSet<String> = HashSet::new();
         for v in spec.coordinates.iter().chain(&spec.inputs) {
             for k in 0..3 {
-                reserved.insert(crate::derive::rate_name(&v.name, k));
+                reserved.insert(crate::derive::symbols::rate_name(&v.name, k));
             }
         }
         for p in &spec.parameters {

@@ -12,6 +12,8 @@ use quote::{format_ident, quote};
 use symbolica::atom::{Atom, AtomCore, AtomView, Symbol};
 use symbolica::coefficient::CoefficientView;
 
+use crate::emit::stats::OpCount;
+
 /// How tightly an emitted expression binds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Prec {
@@ -19,29 +21,6 @@ enum Prec {
     Product,
     Unary,
     Primary,
-}
-
-/// Arithmetic counted in the emitted code, per evaluation.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct OpCount {
-    pub additions: usize,
-    pub multiplications: usize,
-    pub divisions: usize,
-    /// sin, cos, sqrt, atan2, abs, sign, ...
-    pub functions: usize,
-}
-
-impl OpCount {
-    pub fn total(&self) -> usize {
-        self.additions + self.multiplications + self.divisions + self.functions
-    }
-
-    pub fn add(&mut self, other: OpCount) {
-        self.additions += other.additions;
-        self.multiplications += other.multiplications;
-        self.divisions += other.divisions;
-        self.functions += other.functions;
-    }
 }
 
 /// How a function of the spec's expressions is written in Rust.

@@ -19,7 +19,8 @@ use quote::{format_ident, quote};
 use symbolica::atom::{Atom, AtomCore, Symbol};
 use symbolica::evaluate::{Instruction, Slot};
 
-use crate::cse::{OpCount, numeric_value};
+use crate::emit::cse::numeric_value;
+use crate::emit::stats::OpCount;
 
 /// A value read by the emitted code: a number the generator knows, or Rust
 /// tokens (a temporary, a parameter field, an array element).
@@ -153,7 +154,7 @@ pub fn sum(terms: &[Term], ops: &mut OpCount) -> Term {
 
 /// Straight-line Rust computing `outputs` from `inputs`: statements, then one
 /// term per output, and the operation count.
-pub struct Optimized {
+pub struct Lowered {
     pub statements: Vec<TokenStream>,
     pub outputs: Vec<Term>,
     pub ops: OpCount,
@@ -170,9 +171,9 @@ enum Register {
     Out(usize),
 }
 
-/// Optimize `outputs` as functions of `inputs` (each a symbol and the Rust
-/// tokens that read it) and translate the result.
-pub fn optimize(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Optimized, String> {
+/// `outputs` as functions of `inputs` (each a symbol and the Rust tokens that
+/// read it), through Symbolica's optimizer, lowered to Rust.
+pub fn lower(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Lowered, String> {
     // Numbers (zero entries of M, a constant Jacobian) are not worth a
     // variable: only the other outputs go to the optimizer.
     let mut results: Vec<Option<Term>> = Vec::with_capacity(outputs.len());
@@ -191,7 +192,7 @@ pub fn optimize(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Op
     let mut ops = OpCount::default();
     let mut statements = Vec::new();
     if symbolic.is_empty() {
-        return Ok(Optimized {
+        return Ok(Lowered {
             statements,
             outputs: results.into_iter().map(Option::unwrap).collect(),
             ops,
@@ -428,7 +429,7 @@ pub fn optimize(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Op
             .ok_or_else(|| format!("the optimizer never wrote output {k}"))?;
         results[i] = Some(t);
     }
-    Ok(Optimized {
+    Ok(Lowered {
         statements,
         outputs: results.into_iter().map(Option::unwrap).collect(),
         ops,
@@ -508,14 +509,14 @@ impl Collector {
 
     /// Optimize everything collected.
     pub fn finish(self, inputs: &[(Symbol, TokenStream)]) -> Result<Finished, String> {
-        let optimized = optimize(&self.atoms, inputs)?;
-        Ok(Finished { optimized })
+        let lowered = lower(&self.atoms, inputs)?;
+        Ok(Finished { lowered })
     }
 }
 
 /// The optimized code of a [`Collector`].
 pub struct Finished {
-    pub optimized: Optimized,
+    pub lowered: Lowered,
 }
 
 impl Finished {
@@ -531,7 +532,7 @@ impl Finished {
                             .strip_prefix(PLACEHOLDER)
                             .and_then(|i| i.parse::<usize>().ok())
                         {
-                            Some(i) => self.optimized.outputs[i].factor(),
+                            Some(i) => self.lowered.outputs[i].factor(),
                             None => TokenTree::Ident(id).into(),
                         }
                     }

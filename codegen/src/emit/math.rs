@@ -4,106 +4,17 @@
 use std::fmt::Write;
 
 use symbolica::atom::{Atom, AtomCore, Symbol};
-use symbolica::printer::PrintOptions;
 use symbolica::symbol;
 
-use crate::derive::{Vec3, rate_name, trig_reduce, vector};
-use crate::emit_rust::Model;
-use crate::laws::{argument_bindings, bind_arguments, inline_definitions};
-
-const GREEK: &[&str] = &[
-    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
-    "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
-    "omega",
-];
-
-/// Plain text of an expression, without namespaces: stable across runs.
-pub fn plain(a: &Atom) -> String {
-    format!("{}", a.printer(PrintOptions::file_no_namespace()))
-}
-
-/// LaTeX of an expression, with the spec's names typeset as symbols:
-/// `theta_L -> \theta_{L}`, `thetad_L -> \dot{\theta}_{L}`, `psidd -> \ddot{\psi}`.
-pub fn latex(a: &Atom, model: &Model<'_>) -> String {
-    let opts = PrintOptions {
-        hide_all_namespaces: true,
-        ..PrintOptions::latex()
-    };
-    let raw = format!("{}", a.printer(opts));
-    typeset_names(&raw, model)
-}
-
-fn name_latex(name: &str) -> String {
-    let (head, tail) = match name.split_once('_') {
-        Some((h, t)) => (h, Some(t)),
-        None => (name, None),
-    };
-    let head = if GREEK.contains(&head) {
-        format!("\\{head}")
-    } else {
-        head.to_string()
-    };
-    match tail {
-        Some(t) => format!("{head}_{{{}}}", t.replace('_', ",")),
-        None => head,
-    }
-}
-
-fn typeset_names(raw: &str, model: &Model<'_>) -> String {
-    let spec = model.spec;
-    let mut map: Vec<(String, String)> = Vec::new();
-    for v in spec.coordinates.iter().chain(spec.inputs.iter()) {
-        let base = name_latex(&v.name);
-        let (h, t) = match base.split_once('_') {
-            Some((h, t)) => (h.to_string(), format!("_{t}")),
-            None => (base.clone(), String::new()),
-        };
-        map.push((rate_name(&v.name, 2), format!("\\ddot{{{h}}}{t}")));
-        map.push((rate_name(&v.name, 1), format!("\\dot{{{h}}}{t}")));
-        map.push((v.name.clone(), base));
-    }
-    for p in &spec.parameters {
-        map.push((p.name.clone(), name_latex(&p.name)));
-    }
-    for law in &spec.force_laws {
-        for d in &law.definitions {
-            map.push((d.name.clone(), name_latex(&d.name)));
-        }
-        for a in &law.arguments {
-            map.push((a.clone(), name_latex(a)));
-        }
-    }
-    for b in boxfish_model_spec::KINEMATIC_BUILTINS {
-        map.push((b.to_string(), name_latex(b)));
-    }
-    // Replace whole identifiers only.
-    let mut out = String::new();
-    let chars: Vec<char> = raw.chars().collect();
-    let mut i = 0;
-    while i < chars.len() {
-        let c = chars[i];
-        if c.is_ascii_alphabetic()
-            && (i == 0 || !(chars[i - 1] == '\\' || chars[i - 1].is_ascii_alphanumeric()))
-        {
-            let start = i;
-            while i < chars.len() && (chars[i].is_ascii_alphanumeric() || chars[i] == '_') {
-                i += 1;
-            }
-            let word: String = chars[start..i].iter().collect();
-            match map.iter().find(|(n, _)| *n == word) {
-                Some((_, l)) => out.push_str(&format!("{{{l}}}")),
-                None => out.push_str(&word),
-            }
-        } else {
-            out.push(c);
-            i += 1;
-        }
-    }
-    out
-}
+use crate::derive::algebra::{Vec3, mat_vec, transpose, vector};
+use crate::derive::closed_form::trig_reduce;
+use crate::derive::laws::{argument_bindings, bind_arguments, inline_definitions};
+use crate::derive::symbols::rate_name;
+use crate::emit::emitter::Emitter;
+use crate::emit::printing::{latex, name_latex, plain};
 
 /// The Markdown rendering of a model's equations.
-pub fn render(model: &Model<'_>) -> String {
+pub fn render(model: &Emitter<'_>) -> String {
     let spec = model.spec;
     let mut s = String::new();
     let q: Vec<String> = spec
@@ -171,7 +82,7 @@ pub fn render(model: &Model<'_>) -> String {
         );
     }
     if route == boxfish_model_spec::Route::Recursive {
-        s.push_str(&crate::emit_recursion_page::recursion_section(model));
+        s.push_str(&crate::emit::recursion_page::recursion_section(model));
     }
     if let (Some(eqs), Some(kin)) = (model.eqs, model.kin) {
         let _ = writeln!(s, "\n# Closed form\n");
@@ -289,11 +200,11 @@ pub fn render(model: &Model<'_>) -> String {
 }
 
 /// Canonical texts of selected derivatives, one `== title ==` section each.
-pub fn derivative_texts(model: &Model<'_>) -> String {
+pub fn derivative_texts(model: &Emitter<'_>) -> String {
     let spec = model.spec;
     let sym = model.sym;
     let (Some(eqs), Some(kin)) = (model.eqs, model.kin) else {
-        return crate::emit_recursion_page::derivative_texts(model);
+        return crate::emit::recursion_page::derivative_texts(model);
     };
     let mut s = String::new();
     let mut section = |title: String, body: String| {
@@ -329,8 +240,8 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         let frame = &spec.frames[f.frame];
         let fk = &kin.frames[f.frame];
         let pk = kin.point(sym, f.frame, &vector(&f.point));
-        let rt = crate::derive::transpose(&fk.rotation);
-        let v_local = crate::derive::mat_vec(&rt, &pk.velocity);
+        let rt = transpose(&fk.rotation);
+        let v_local = mat_vec(&rt, &pk.velocity);
         let mut vj: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
         for r in &frame.rotations {
             let angle = symbol!(r.angle.as_str());
@@ -339,12 +250,12 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
                 *x = &*x + pk.position[i].derivative(angle) * Atom::var(rate);
             }
         }
-        let vj_local = crate::derive::mat_vec(&rt, &vj);
+        let vj_local = mat_vec(&rt, &vj);
         let vp: Vec3 = match frame.parent {
             Some(pi) => std::array::from_fn(|i| sym.time_derivative(&kin.frames[pi].origin[i])),
             None => [Atom::num(0), Atom::num(0), Atom::num(0)],
         };
-        let vp_local = crate::derive::mat_vec(&rt, &vp);
+        let vp_local = mat_vec(&rt, &vp);
         let mut builtins: Vec<(Symbol, Atom)> = Vec::new();
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             builtins.push((
@@ -383,7 +294,7 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
 }
 
 /// A law's heading, its doc and each of its definitions as an equation.
-fn law_section(s: &mut String, law: &crate::laws::ParsedLaw, doc: &str, model: &Model) {
+fn law_section(s: &mut String, law: &crate::derive::laws::ParsedLaw, doc: &str, model: &Emitter) {
     let _ = writeln!(s, "### `{}`\n\n{}\n", law.name, doc);
     for d in &law.definitions {
         let _ = writeln!(

@@ -2,126 +2,16 @@
 //! matrix, the rest of the Euler-Lagrange equations, and the kinematics every
 //! applied force needs. All algebra is Symbolica's.
 
-use boxfish_model_spec::{Axis, ENERGY_OUTPUT, FluidEnergy, Spec, Term};
+use boxfish_model_spec::{Axis, ENERGY_OUTPUT, FluidEnergy, Spec};
 
-use crate::laws::{ParsedLaw, argument_bindings, inline_definitions};
+use crate::derive::symbols::Symbols;
+
+use crate::derive::algebra::{
+    Mat3, Vec3, add, dot, identity, mat_mul, mat_vec, transpose, vector, zero,
+};
+use crate::derive::laws::{ParsedLaw, argument_bindings, inline_definitions};
 use symbolica::atom::{Atom, AtomCore, Symbol};
 use symbolica::symbol;
-
-pub type Vec3 = [Atom; 3];
-pub type Mat3 = [[Atom; 3]; 3];
-
-/// The name of a time derivative as docs/model.md writes it: `psi -> psid`,
-/// `theta_L -> thetad_L` (the suffix after the first `_` stays last).
-pub fn rate_name(name: &str, order: usize) -> String {
-    let d = "d".repeat(order);
-    match name.split_once('_') {
-        Some((head, tail)) => format!("{head}{d}_{tail}"),
-        None => format!("{name}{d}"),
-    }
-}
-
-/// Symbolica symbols of one model: coordinates, inputs, their rates, and
-/// the parameters, each in spec order.
-pub struct Symbols {
-    pub q: Vec<Symbol>,
-    pub qd: Vec<Symbol>,
-    /// The coordinates' accelerations (only the joint torques read them).
-    pub qdd: Vec<Symbol>,
-    pub u: Vec<Symbol>,
-    pub ud: Vec<Symbol>,
-    pub udd: Vec<Symbol>,
-    pub params: Vec<Symbol>,
-}
-
-impl Symbols {
-    pub fn new(spec: &Spec) -> Symbols {
-        let mk = |names: Vec<String>| {
-            names
-                .iter()
-                .map(|n| symbol!(n.as_str()))
-                .collect::<Vec<_>>()
-        };
-        let coords: Vec<String> = spec.coordinates.iter().map(|c| c.name.clone()).collect();
-        let inputs: Vec<String> = spec.inputs.iter().map(|c| c.name.clone()).collect();
-        Symbols {
-            q: mk(coords.clone()),
-            qd: mk(coords.iter().map(|n| rate_name(n, 1)).collect()),
-            qdd: mk(coords.iter().map(|n| rate_name(n, 2)).collect()),
-            u: mk(inputs.clone()),
-            ud: mk(inputs.iter().map(|n| rate_name(n, 1)).collect()),
-            udd: mk(inputs.iter().map(|n| rate_name(n, 2)).collect()),
-            params: mk(spec.parameters.iter().map(|p| p.name.clone()).collect()),
-        }
-    }
-
-    /// The rate symbol of a rotation angle (a coordinate or an input).
-    pub fn rate_of(&self, spec: &Spec, angle: &str) -> Symbol {
-        match spec.coordinates.iter().position(|c| c.name == angle) {
-            Some(i) => self.qd[i],
-            None => {
-                let j = spec
-                    .inputs
-                    .iter()
-                    .position(|c| c.name == angle)
-                    .expect("validated angle");
-                self.ud[j]
-            }
-        }
-    }
-
-    /// The total time derivative of an expression of (q, u), through the
-    /// chain rule with the rates qd and ud.
-    pub fn time_derivative(&self, expr: &Atom) -> Atom {
-        let mut out = Atom::num(0);
-        for (x, xd) in self
-            .q
-            .iter()
-            .zip(&self.qd)
-            .chain(self.u.iter().zip(&self.ud))
-        {
-            let d = expr.derivative(*x);
-            if !d.is_zero() {
-                out += d * Atom::var(*xd);
-            }
-        }
-        out
-    }
-}
-
-fn zero() -> Atom {
-    Atom::num(0)
-}
-
-fn term_atom(t: &Term) -> Atom {
-    let k = t.coefficient;
-    let coeff = if k.fract() == 0.0 && k.abs() < 1e15 {
-        Atom::num(k as i64)
-    } else {
-        Atom::num(k)
-    };
-    match &t.symbol {
-        Some(s) => coeff * Atom::var(symbol!(s.as_str())),
-        None => coeff,
-    }
-}
-
-pub fn vector(terms: &[Term; 3]) -> Vec3 {
-    [
-        term_atom(&terms[0]),
-        term_atom(&terms[1]),
-        term_atom(&terms[2]),
-    ]
-}
-
-fn identity() -> Mat3 {
-    let one = || Atom::num(1);
-    [
-        [one(), zero(), zero()],
-        [zero(), one(), zero()],
-        [zero(), zero(), one()],
-    ]
-}
 
 /// Elementary rotation by `angle` about `axis` (right-hand rule).
 fn elementary(axis: Axis, angle: &Atom) -> Mat3 {
@@ -133,52 +23,6 @@ fn elementary(axis: Axis, angle: &Atom) -> Mat3 {
         Axis::Y => [[c.clone(), z(), s.clone()], [z(), o, z()], [-&s, z(), c]],
         Axis::Z => [[c.clone(), -&s, z()], [s, c, z()], [z(), z(), o]],
     }
-}
-
-pub fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            let mut s = zero();
-            for (k, bk) in b.iter().enumerate() {
-                if !a[i][k].is_zero() && !bk[j].is_zero() {
-                    s += &a[i][k] * &bk[j];
-                }
-            }
-            s
-        })
-    })
-}
-
-pub fn mat_vec(a: &Mat3, v: &Vec3) -> Vec3 {
-    std::array::from_fn(|i| {
-        let mut s = zero();
-        for (k, vk) in v.iter().enumerate() {
-            if !a[i][k].is_zero() && !vk.is_zero() {
-                s += &a[i][k] * vk;
-            }
-        }
-        s
-    })
-}
-
-pub fn transpose(a: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i].clone()))
-}
-
-pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
-    [
-        &a[1] * &b[2] - &a[2] * &b[1],
-        &a[2] * &b[0] - &a[0] * &b[2],
-        &a[0] * &b[1] - &a[1] * &b[0],
-    ]
-}
-
-pub fn dot(a: &Vec3, b: &Vec3) -> Atom {
-    &a[0] * &b[0] + &a[1] * &b[1] + &a[2] * &b[2]
-}
-
-fn add(a: &Vec3, b: &Vec3) -> Vec3 {
-    std::array::from_fn(|i| &a[i] + &b[i])
 }
 
 /// Kinematics of one frame, all as functions of (q, qd, u, ud).

@@ -22,30 +22,17 @@ use boxfish_model_spec::{Axis, ENERGY_OUTPUT, Spec};
 use symbolica::atom::{Atom, AtomCore, Symbol};
 use symbolica::symbol;
 
-use crate::composite::{
+use crate::derive::algebra::{
+    Mat3, Vec3, add, cross, dot, identity, mat_mul, mat_vec, sub, transpose, vector, zero, zeros,
+};
+use crate::derive::composite::{
     Composite, Inertia6, add6, assemble, bind_composite, mul6, rigid_part, rotate_composite,
     sum_composites, to_parent, twist_of, zero6,
 };
-use crate::derive::{Mat3, Symbols, Vec3, cross, dot, mat_mul, mat_vec, transpose, vector};
-use crate::laws::{ParsedLaw, argument_bindings, inline_definitions};
-use crate::program::symbols_of;
-pub use crate::program::{Item, Program};
-
-fn zero() -> Atom {
-    Atom::num(0)
-}
-
-fn zeros() -> Vec3 {
-    [zero(), zero(), zero()]
-}
-
-fn add(a: &Vec3, b: &Vec3) -> Vec3 {
-    std::array::from_fn(|i| &a[i] + &b[i])
-}
-
-fn sub(a: &Vec3, b: &Vec3) -> Vec3 {
-    std::array::from_fn(|i| &a[i] - &b[i])
-}
+use crate::derive::laws::{ParsedLaw, argument_bindings, inline_definitions};
+use crate::derive::program::symbols_of;
+pub use crate::derive::program::{Item, Program};
+use crate::derive::symbols::Symbols;
 
 /// The twist symbols a Lagrangian term is written in: the fluid-energy
 /// laws' built-ins (docs/model.md 3d), angular first.
@@ -129,15 +116,6 @@ fn elementary(axis: Axis, c: &Atom, s: &Atom) -> Mat3 {
             [zero(), zero(), o],
         ],
     }
-}
-
-fn identity() -> Mat3 {
-    let o = || Atom::num(1);
-    [
-        [o(), zero(), zero()],
-        [zero(), o(), zero()],
-        [zero(), zero(), o()],
-    ]
 }
 
 fn unit(axis: Axis, rate: Atom) -> Vec3 {

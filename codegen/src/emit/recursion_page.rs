@@ -6,15 +6,16 @@ use std::collections::HashMap;
 
 use symbolica::atom::{Atom, Symbol};
 
-use crate::derive::Vec3;
-use crate::emit_recursive::Recursive;
-use crate::emit_rust::Model;
-use crate::recursive::{Program, Water};
+use crate::derive::algebra::Vec3;
+use crate::derive::recursive::{Program, Water};
+use crate::emit::emitter::Emitter;
+use crate::emit::printing::plain;
+use crate::emit::recursive::Recursive;
 
 /// The recursion as the equations page shows it (docs/model.md 12): the
 /// rules, each frame's joint and inertia, and the program of the fused
 /// evaluation, one binding per line.
-pub fn recursion_section(model: &Model<'_>) -> String {
+pub fn recursion_section(model: &Emitter<'_>) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let Some(rec) = model.rec else {
@@ -40,8 +41,8 @@ pub fn recursion_section(model: &Model<'_>) -> String {
     let _ = writeln!(s, "### Each frame's joint and inertia\n");
     for (k, f) in spec.frames.iter().enumerate() {
         let fd = &rec.frames[k];
-        let w: Vec<String> = fd.joint_omega.iter().map(crate::emit_math::plain).collect();
-        let d: Vec<String> = fd.offset.iter().map(crate::emit_math::plain).collect();
+        let w: Vec<String> = fd.joint_omega.iter().map(plain).collect();
+        let d: Vec<String> = fd.offset.iter().map(plain).collect();
         let _ = writeln!(
             s,
             "- `{}` (parent `{}`): $d$ = [{}], $\\omega^J$ = [{}]",
@@ -61,7 +62,7 @@ pub fn recursion_section(model: &Model<'_>) -> String {
                                 "I[{},{}] = {}",
                                 names[i],
                                 names[j],
-                                crate::emit_math::plain(&i6[i][j])
+                                plain(&i6[i][j])
                             ));
                         }
                     }
@@ -83,7 +84,7 @@ pub fn recursion_section(model: &Model<'_>) -> String {
     let w = rec.carry(&mut prog, &e, inertial, "");
     let rhs = r.rhs(&mut prog, &e, &w[0]);
     let mass = rec.mass_matrix(&mut prog, &e, Water::Off);
-    let mut outputs = r.upper(&mass);
+    let mut outputs = crate::derive::algebra::upper_triangle(&mass);
     outputs.extend(rhs.iter().cloned());
     prog.prune(&outputs);
     let _ = writeln!(
@@ -92,23 +93,18 @@ pub fn recursion_section(model: &Model<'_>) -> String {
          generated code computes them (`cos_a`, `sin_a` the cosine and sine of angle `a`):\n\n```text"
     );
     for (sym, expr) in prog.lets() {
-        let _ = writeln!(
-            s,
-            "{} = {}",
-            sym.get_stripped_name(),
-            crate::emit_math::plain(expr)
-        );
+        let _ = writeln!(s, "{} = {}", sym.get_stripped_name(), plain(expr));
     }
     let n = spec.coordinates.len();
     let mut k = 0;
     for i in 0..n {
         for j in i..n {
-            let _ = writeln!(s, "M[{i}][{j}] = {}", crate::emit_math::plain(&outputs[k]));
+            let _ = writeln!(s, "M[{i}][{j}] = {}", plain(&outputs[k]));
             k += 1;
         }
     }
     for (i, f) in rhs.iter().enumerate() {
-        let _ = writeln!(s, "forcing[{i}] = {}", crate::emit_math::plain(f));
+        let _ = writeln!(s, "forcing[{i}] = {}", plain(f));
     }
     let _ = writeln!(s, "```\n");
     s
@@ -117,7 +113,7 @@ pub fn recursion_section(model: &Model<'_>) -> String {
 /// The derivative texts of a spec that only the recursive route derives:
 /// each frame's velocity rule and inertia, and M in terms of the composite
 /// inertias, one section each.
-pub fn derivative_texts(model: &Model<'_>) -> String {
+pub fn derivative_texts(model: &Emitter<'_>) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let Some(rec) = model.rec else {
@@ -149,7 +145,7 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
                     }
                     _ => a.clone(),
                 };
-                crate::emit_math::plain(&a)
+                plain(&a)
             })
             .collect();
         format!("[{}]", parts.join(",\n "))
@@ -160,7 +156,7 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
     }
     for (i, row) in mass.iter().enumerate() {
         for (j, x) in row.iter().enumerate().skip(i) {
-            section(format!("M[{i}][{j}]"), crate::emit_math::plain(x));
+            section(format!("M[{i}][{j}]"), plain(x));
         }
     }
     s

@@ -9,20 +9,8 @@
 
 use symbolica::atom::{Atom, AtomCore};
 
-use crate::derive::{Mat3, Vec3, mat_mul, mat_vec};
-use crate::program::Program;
-
-fn zero() -> Atom {
-    Atom::num(0)
-}
-
-fn zeros() -> Vec3 {
-    [zero(), zero(), zero()]
-}
-
-fn add(a: &Vec3, b: &Vec3) -> Vec3 {
-    std::array::from_fn(|i| &a[i] + &b[i])
-}
+use crate::derive::algebra::{Mat3, Vec3, add, mat_mul, mat_vec, zero, zeros};
+use crate::derive::program::Program;
 
 /// A body's 6x6 inertia in its frame's twist `(w_x, w_y, w_z, v_x, v_y,
 /// v_z)` about the frame's origin, as the Hessian of its Lagrangian terms.

@@ -9,20 +9,21 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 use symbolica::atom::{Atom, AtomCore, Symbol};
 
-use crate::cse::{Block, OpCount};
-use crate::derive::{Mat3, Vec3, cross, mat_mul, mat_vec, transpose, vector};
-use crate::emit_rust::{
-    JOINT_BUILTINS, LawVariant, Model, Stats, VECTOR_BUILTINS, camel, variant_key,
+use crate::derive::algebra::{
+    Mat3, Vec3, cross, mat_mul, mat_vec, transpose, upper_triangle, vector, zeros,
 };
-use crate::laws::ParsedLaw;
-use crate::recursive::{Item, Motion, Program, Recursion, Water, Wrench};
+use crate::derive::laws::ParsedLaw;
+use crate::derive::recursive::{Item, Motion, Program, Recursion, Water, Wrench};
+use crate::emit::cse::Block;
+use crate::emit::emitter::{Emitter, Unpacks};
+use crate::emit::law_calls::{Builtin, LawCall};
+use crate::emit::law_functions::{JOINT_BUILTINS, LawVariant, VECTOR_BUILTINS};
+use crate::emit::lower_instructions::Term;
+use crate::emit::stats::OpCount;
+use crate::emit::stats::Stats;
 
 /// Writes a code piece's statements from the tokens of the values it reads.
 type Writer = Box<dyn Fn(&[TokenStream]) -> TokenStream>;
-
-/// One option of a force's law: its name, its variant's index, and what
-/// the call passes (a built-in's slot, or a parameter).
-type Arm = (String, usize, Vec<(String, Option<String>)>);
 
 /// A force law's call, written at its place in the program.
 struct Call {
@@ -35,7 +36,7 @@ struct Call {
 
 /// The recursive route's functions of one model.
 pub(crate) struct Recursive<'a> {
-    pub model: &'a Model<'a>,
+    pub model: &'a Emitter<'a>,
     pub rec: &'a Recursion<'a>,
     pub variants: &'a [LawVariant],
 }
@@ -147,20 +148,11 @@ impl Recursive<'_> {
             let frame = &spec.frames[f.frame];
             let fd = &self.rec.frames[f.frame];
             let laws: Vec<&ParsedLaw> = f.laws.iter().map(|&li| &self.model.laws[li]).collect();
-            for law in &laws {
-                if law.uses_joint && frame.rotations.len() != 1 {
-                    return Err(format!(
-                        "force `{name}`: law `{}` reads joint_angle/joint_rate, but frame `{}` has {} rotations (exactly 1 needed)",
-                        law.name,
-                        frame.name,
-                        frame.rotations.len()
-                    ));
-                }
-            }
             let r = vector(&f.point);
             let k = f.frame;
+            // What the calls read, in the program; each built-in's slot in it.
             let mut reads: Vec<Atom> = Vec::new();
-            let mut slots: HashMap<&str, std::ops::Range<usize>> = HashMap::new();
+            let mut slots: HashMap<Builtin, std::ops::Range<usize>> = HashMap::new();
             for prefix in VECTOR_BUILTINS {
                 if !laws.iter().any(|l| l.uses_vector(prefix)) {
                     continue;
@@ -177,176 +169,68 @@ impl Recursive<'_> {
                     },
                 };
                 let v = prog.vector(&format!("{prefix}_local_{name}"), v);
-                slots.insert(prefix, reads.len()..reads.len() + 3);
+                slots.insert(Builtin::Vector(prefix), reads.len()..reads.len() + 3);
                 reads.extend(v);
             }
-            let joint = frame.rotations.first().map(|r| {
-                (
-                    Atom::var(symbolica::symbol!(r.angle.as_str())),
-                    Atom::var(sym.rate_of(spec, &r.angle)),
-                )
-            });
             for j in JOINT_BUILTINS {
                 if laws.iter().any(|l| l.builtins.iter().any(|b| b == j)) {
-                    let (angle, rate) = joint.clone().expect("checked above");
-                    slots.insert(j, reads.len()..reads.len() + 1);
-                    reads.push(if j == "joint_angle" { angle } else { rate });
+                    let Some(r) = frame.rotations.first() else {
+                        // LawCall::new names the mistake.
+                        break;
+                    };
+                    slots.insert(Builtin::Joint(j), reads.len()..reads.len() + 1);
+                    reads.push(if j == "joint_angle" {
+                        Atom::var(symbolica::symbol!(r.angle.as_str()))
+                    } else {
+                        Atom::var(sym.rate_of(spec, &r.angle))
+                    });
                 }
             }
             let f_syms: Vec<Symbol> = ["x", "y", "z"]
                 .iter()
                 .map(|a| prog.code_symbol(&format!("F_local_{name}_{a}")))
                 .collect();
-            let observed_names = &spec.force_laws[f.laws[0]].observed;
             let obs_syms: Vec<Symbol> = if observe {
-                observed_names
+                spec.force_laws[f.laws[0]]
+                    .observed
                     .iter()
                     .map(|o| prog.code_symbol(&format!("{o}_{name}")))
                     .collect()
             } else {
                 Vec::new()
             };
+            let ident = |s: &Symbol| format_ident!("{}", s.get_stripped_name());
+            let call = LawCall::new(
+                self.model,
+                f,
+                self.variants,
+                obs_syms.iter().map(ident).collect(),
+            )?;
+            let f_ids: Vec<Ident> = f_syms.iter().map(ident).collect();
+            let (worst, default) = (call.worst, call.default);
+            let write = move |tokens: &[TokenStream]| -> TokenStream {
+                let local = call.local();
+                call.statements(
+                    |b| {
+                        let range = slots[&b].clone();
+                        if range.len() == 3 {
+                            let t = &tokens[range];
+                            quote! { [#(#t),*] }
+                        } else {
+                            tokens[range.start].clone()
+                        }
+                    },
+                    |_| None,
+                    quote! { let [#(#f_ids),*] = #local; },
+                )
+            };
             let mut defines = f_syms.clone();
             defines.extend(&obs_syms);
-            // The call, or a match over the selector's options.
-            let options: Vec<String> = match &f.selector {
-                Some(sel) => spec
-                    .selectors
-                    .iter()
-                    .find(|s| &s.name == sel)
-                    .expect("validated")
-                    .options
-                    .clone(),
-                None => laws.iter().map(|l| l.name.clone()).collect(),
-            };
-            let mut arms: Vec<Arm> = Vec::new();
-            let (mut worst, mut first) = (OpCount::default(), None);
-            for ((&li, law), option) in f.laws.iter().zip(&laws).zip(options) {
-                let key = variant_key(law, f);
-                let vi = self
-                    .variants
-                    .iter()
-                    .position(|v| v.law == li && v.key == key)
-                    .expect("every force's variant was collected");
-                let v = &self.variants[vi];
-                let ops = if observe && !observed_names.is_empty() {
-                    v.ops.observed
-                } else {
-                    v.ops.force
-                };
-                if ops.total() > worst.total() {
-                    worst = ops;
-                }
-                first.get_or_insert(ops);
-                // What the call passes: built-in vectors and joint values by
-                // slot, then the parameters it takes.
-                let mut args: Vec<(String, Option<String>)> = Vec::new();
-                for prefix in VECTOR_BUILTINS {
-                    if law.uses_vector(prefix) {
-                        args.push((prefix.to_string(), None));
-                    }
-                }
-                for j in JOINT_BUILTINS {
-                    if law.builtins.iter().any(|b| b == j) {
-                        args.push((j.to_string(), None));
-                    }
-                }
-                for (a, k) in law.arguments.iter().zip(&v.key) {
-                    if k.is_none() {
-                        args.push((String::new(), Some(f.arguments[a].clone())));
-                    }
-                }
-                arms.push((option, vi, args));
-            }
-            let fnames: Vec<Ident> = self.variants.iter().map(|v| v.name.clone()).collect();
-            let selector = f.selector.as_ref().map(|sel| {
-                let s = spec
-                    .selectors
-                    .iter()
-                    .find(|s| &s.name == sel)
-                    .expect("validated");
-                (
-                    format_ident!("{}", camel(&s.name)),
-                    format_ident!("{}", s.name),
-                )
-            });
-            let local_id = format_ident!("f_local_{name}");
-            let f_ids: Vec<Ident> = f_syms
-                .iter()
-                .map(|s| format_ident!("{}", s.get_stripped_name()))
-                .collect();
-            let obs_ids: Vec<Ident> = obs_syms
-                .iter()
-                .map(|s| format_ident!("{}", s.get_stripped_name()))
-                .collect();
-            let observed_id = format_ident!("observed_{name}");
-            let nobs = Literal::usize_unsuffixed(obs_ids.len());
-            let with_observed = !obs_ids.is_empty();
-            let write = move |tokens: &[TokenStream]| -> TokenStream {
-                let arg_tokens = |args: &[(String, Option<String>)]| -> Vec<TokenStream> {
-                    args.iter()
-                        .map(|(slot, param)| match param {
-                            Some(p) => {
-                                let id = format_ident!("{p}");
-                                quote! { p.#id }
-                            }
-                            None => {
-                                let range = slots[slot.as_str()].clone();
-                                if range.len() == 3 {
-                                    let t = &tokens[range];
-                                    quote! { [#(#t),*] }
-                                } else {
-                                    tokens[range.start].clone()
-                                }
-                            }
-                        })
-                        .collect()
-                };
-                let calls: Vec<(String, TokenStream)> = arms
-                    .iter()
-                    .map(|(option, vi, args)| {
-                        let fname = &fnames[*vi];
-                        let a = arg_tokens(args);
-                        let obs = if with_observed {
-                            quote! { Some(&mut #observed_id) }
-                        } else {
-                            quote! { None }
-                        };
-                        (option.clone(), quote! { #fname(#(#a,)* p, #obs) })
-                    })
-                    .collect();
-                let value = match &selector {
-                    None => calls[0].1.clone(),
-                    Some((ty, field)) => {
-                        let m = calls.iter().map(|(option, call)| {
-                            let variant = format_ident!("{}", camel(option));
-                            quote! { #ty::#variant => #call }
-                        });
-                        quote! { match laws.#field { #(#m),* } }
-                    }
-                };
-                let init = if with_observed {
-                    quote! { let mut #observed_id = [0.0; #nobs]; }
-                } else {
-                    TokenStream::new()
-                };
-                let unpack_obs = if with_observed {
-                    quote! { let [#(#obs_ids),*] = #observed_id; }
-                } else {
-                    TokenStream::new()
-                };
-                quote! {
-                    #init
-                    let #local_id = #value;
-                    let [#(#f_ids),*] = #local_id;
-                    #unpack_obs
-                }
-            };
             let tag = calls.len();
             calls.push(Call {
                 write: Box::new(write),
                 worst,
-                default: first.unwrap_or_default(),
+                default,
             });
             prog.code(tag, reads, defines);
             local.push(std::array::from_fn(|i| Atom::var(f_syms[i])));
@@ -400,13 +284,6 @@ impl Recursive<'_> {
             .collect()
     }
 
-    pub(crate) fn upper(&self, m: &[Vec<Atom>]) -> Vec<Atom> {
-        let n = m.len();
-        (0..n)
-            .flat_map(|i| (i..n).map(move |j| m[i][j].clone()))
-            .collect()
-    }
-
     /// The fused `equations_of_motion`: kinematics, the laws, the inertial
     /// and applied wrenches carried back, and the composite inertias.
     fn fused(&self, water: Water) -> Result<(TokenStream, OpCount, OpCount), String> {
@@ -422,13 +299,13 @@ impl Recursive<'_> {
         let rhs = self.rhs(&mut prog, &e, &w[0]);
         let mass = self.rec.mass_matrix(&mut prog, &e, water);
         let n = rhs.len();
-        let mut outputs = self.upper(&mass);
+        let mut outputs = upper_triangle(&mass);
         outputs.extend(rhs);
         let model = self.model;
         self.body(prog, calls, outputs, |t| {
-            let upper: Vec<crate::optimize::Term> = t[..t.len() - n]
+            let upper: Vec<Term> = t[..t.len() - n]
                 .iter()
-                .map(|x| crate::optimize::Term::code(x.clone()))
+                .map(|x| Term::code(x.clone()))
                 .collect();
             let mass = model.symmetric(&upper);
             let r = &t[t.len() - n..];
@@ -442,11 +319,8 @@ impl Recursive<'_> {
         let e = self.rec.rotations(&mut prog);
         let mass = self.rec.mass_matrix(&mut prog, &e, Water::On);
         let model = self.model;
-        let (b, ops, _) = self.body(prog, Vec::new(), self.upper(&mass), |t| {
-            let upper: Vec<crate::optimize::Term> = t
-                .iter()
-                .map(|x| crate::optimize::Term::code(x.clone()))
-                .collect();
+        let (b, ops, _) = self.body(prog, Vec::new(), upper_triangle(&mass), |t| {
+            let upper: Vec<Term> = t.iter().map(|x| Term::code(x.clone())).collect();
             model.symmetric(&upper)
         })?;
         Ok((b, ops))
@@ -634,29 +508,13 @@ impl Recursive<'_> {
         let nl = Literal::usize_unsuffixed(m.n());
         let ml = Literal::usize_unsuffixed(m.m());
         let order = m.order_doc();
-        let sym = m.sym;
-        let unpack_qqd = m.unpack(&[
-            ("q", &sym.q),
-            ("qd", &sym.qd),
-            ("u", &sym.u),
-            ("ud", &sym.ud),
-        ]);
-        let unpack_qu = m.unpack(&[("q", &sym.q), ("u", &sym.u)]);
-        let unpack_all = m.unpack(&[
-            ("q", &sym.q),
-            ("qd", &sym.qd),
-            ("u", &sym.u),
-            ("ud", &sym.ud),
-            ("udd", &sym.udd),
-        ]);
-        let unpack_torques = m.unpack(&[
-            ("q", &sym.q),
-            ("qd", &sym.qd),
-            ("qdd", &sym.qdd),
-            ("u", &sym.u),
-            ("ud", &sym.ud),
-            ("udd", &sym.udd),
-        ]);
+        let Unpacks {
+            state: unpack_qqd,
+            positions: unpack_qu,
+            with_udd: unpack_all,
+            with_qdd: unpack_torques,
+        } = m.unpacks();
+        let qdd_doc = m.qdd_doc();
         let name = |f: &str| format!("{label}{f}");
         let (lag, ops) = self.lagrangian()?;
         stats.functions.push((name("lagrangian"), ops));
@@ -730,15 +588,6 @@ impl Recursive<'_> {
         };
         let (tau, ops, d) = self.joint_torques()?;
         stats.push(&name("joint_torques"), ops, d);
-        let qdd_names: Vec<String> = sym
-            .qdd
-            .iter()
-            .map(|s| s.get_stripped_name().to_string())
-            .collect();
-        let qdd_doc = crate::emit_rust::doc(&format!(
-            "- `qdd = [{}]`: the accelerations the equations of motion give at this point",
-            qdd_names.join(", ")
-        ));
         Ok(quote! {
             /// The Lagrangian L = T - V (eq. 14): each frame's kinetic energy
             /// `1/2 V . (l, p)` from its own twist and momentum.
@@ -807,8 +656,4 @@ impl Recursive<'_> {
             }
         })
     }
-}
-
-fn zeros() -> Vec3 {
-    std::array::from_fn(|_| Atom::num(0))
 }
