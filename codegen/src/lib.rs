@@ -156,7 +156,7 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
         }
         Err(_) => None,
     };
-    let model = Emitter {
+    let emitter = Emitter {
         spec: &spec,
         sym: &sym,
         kin: closed.as_ref().map(|c| &c.0),
@@ -166,9 +166,9 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
         laws: &laws,
         energy_laws: &energy_laws,
     };
-    let derivatives = closed_texts.unwrap_or_else(|| crate::emit::math::derivative_texts(&model));
-    let (tokens, stats) = model.emit().map_err(CodegenError::Internal)?;
-    let math = crate::emit::math::render(&model);
+    let derivatives = closed_texts.unwrap_or_else(|| crate::emit::math::derivative_texts(&emitter));
+    let (tokens, stats) = emitter.emit().map_err(CodegenError::Internal)?;
+    let math = crate::emit::math::render(&emitter);
     let elapsed = start.elapsed();
     let token_text = tokens.to_string();
     let file: syn::File = syn::parse2(tokens).map_err(|e| {

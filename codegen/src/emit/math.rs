@@ -14,8 +14,8 @@ use crate::emit::emitter::Emitter;
 use crate::emit::printing::{latex, name_latex, plain};
 
 /// The Markdown rendering of a model's equations.
-pub fn render(model: &Emitter<'_>) -> String {
-    let spec = model.spec;
+pub fn render(emitter: &Emitter<'_>) -> String {
+    let spec = emitter.spec;
     let mut s = String::new();
     let q: Vec<String> = spec
         .coordinates
@@ -44,7 +44,7 @@ pub fn render(model: &Emitter<'_>) -> String {
             spec.path,
             q.join(", "),
             u.join(", "),
-            if model.eqs.is_some() {
+            if emitter.eqs.is_some() {
                 "; the closed-form expressions after it are the same equations derived from the whole Lagrangian \
                  (the cross-check, which the tests hold against the recursion)"
             } else {
@@ -82,9 +82,9 @@ pub fn render(model: &Emitter<'_>) -> String {
         );
     }
     if route == boxfish_model_spec::Route::Recursive {
-        s.push_str(&crate::emit::recursion_page::recursion_section(model));
+        s.push_str(&crate::emit::recursion_page::recursion_section(emitter));
     }
-    if let (Some(eqs), Some(kin)) = (model.eqs, model.kin) {
+    if let (Some(eqs), Some(kin)) = (emitter.eqs, emitter.kin) {
         let _ = writeln!(s, "\n# Closed form\n");
         let _ = writeln!(s, "\n## Angular velocities (own coordinates)\n");
         for (f, fk) in spec.frames.iter().zip(&kin.frames) {
@@ -94,7 +94,7 @@ pub fn render(model: &Emitter<'_>) -> String {
                     s,
                     "$$\\omega_{{{},{axis}}} = {}$$\n",
                     f.name.replace('_', "\\_"),
-                    latex(&w, model)
+                    latex(&w, emitter)
                 );
             }
         }
@@ -107,7 +107,7 @@ pub fn render(model: &Emitter<'_>) -> String {
                     "$$M_{{{},{}}} = {}$$\n",
                     i + 1,
                     j + 1,
-                    latex(&eqs.mass_matrix[i][j], model)
+                    latex(&eqs.mass_matrix[i][j], emitter)
                 );
             }
         }
@@ -117,7 +117,7 @@ pub fn render(model: &Emitter<'_>) -> String {
                 s,
                 "$$f_{{{}}} = {}$$\n",
                 name_latex(&spec.coordinates[k].name),
-                latex(f, model)
+                latex(f, emitter)
             );
         }
         let _ = writeln!(
@@ -132,7 +132,7 @@ pub fn render(model: &Emitter<'_>) -> String {
                 s,
                 "$$e_{{{}}} = {}$$\n",
                 name_latex(&spec.inputs[j].name),
-                latex(e, model)
+                latex(e, emitter)
             );
         }
     }
@@ -142,13 +142,13 @@ pub fn render(model: &Emitter<'_>) -> String {
         "Each law gives the force in the coordinates of the frame it acts in. $v$ is the velocity of the point, \
          $vj$ its part due to the frame's own joint, $vp$ the velocity of the parent frame's origin, all in that frame.\n"
     );
-    for law in model.laws {
+    for law in emitter.laws {
         let src = spec
             .force_laws
             .iter()
             .find(|l| l.name == law.name)
             .expect("same laws");
-        law_section(&mut s, law, &src.doc, model);
+        law_section(&mut s, law, &src.doc, emitter);
     }
     if !spec.fluid_energies.is_empty() {
         let scale = spec
@@ -160,8 +160,8 @@ pub fn render(model: &Emitter<'_>) -> String {
             "## Fluid kinetic energy\n\nEach term below is added to the Lagrangian{scale} and differentiated with it. \
              $v$ is the velocity of the frame's origin and $w$ its angular velocity, both in the frame's own axes.\n"
         );
-        for (law, src) in model.energy_laws.iter().zip(&spec.energy_laws) {
-            law_section(&mut s, law, &src.doc, model);
+        for (law, src) in emitter.energy_laws.iter().zip(&spec.energy_laws) {
+            law_section(&mut s, law, &src.doc, emitter);
         }
         let _ = writeln!(s, "| term | frame | law | arguments |\n|---|---|---|---|");
         for e in &spec.fluid_energies {
@@ -200,11 +200,11 @@ pub fn render(model: &Emitter<'_>) -> String {
 }
 
 /// Canonical texts of selected derivatives, one `== title ==` section each.
-pub fn derivative_texts(model: &Emitter<'_>) -> String {
-    let spec = model.spec;
-    let sym = model.sym;
-    let (Some(eqs), Some(kin)) = (model.eqs, model.kin) else {
-        return crate::emit::recursion_page::derivative_texts(model);
+pub fn derivative_texts(emitter: &Emitter<'_>) -> String {
+    let spec = emitter.spec;
+    let sym = emitter.sym;
+    let (Some(eqs), Some(kin)) = (emitter.eqs, emitter.kin) else {
+        return crate::emit::recursion_page::derivative_texts(emitter);
     };
     let mut s = String::new();
     let mut section = |title: String, body: String| {
@@ -245,7 +245,7 @@ pub fn derivative_texts(model: &Emitter<'_>) -> String {
         let mut vj: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
         for r in &frame.rotations {
             let angle = symbol!(r.angle.as_str());
-            let rate = model.sym.rate_of(spec, &r.angle);
+            let rate = emitter.sym.rate_of(spec, &r.angle);
             for (i, x) in vj.iter_mut().enumerate() {
                 *x = &*x + pk.position[i].derivative(angle) * Atom::var(rate);
             }
@@ -274,10 +274,13 @@ pub fn derivative_texts(model: &Emitter<'_>) -> String {
         if frame.rotations.len() == 1 {
             let a = &frame.rotations[0].angle;
             builtins.push((symbol!("joint_angle"), Atom::var(symbol!(a.as_str()))));
-            builtins.push((symbol!("joint_rate"), Atom::var(model.sym.rate_of(spec, a))));
+            builtins.push((
+                symbol!("joint_rate"),
+                Atom::var(emitter.sym.rate_of(spec, a)),
+            ));
         }
         for &li in &f.laws {
-            let law = &model.laws[li];
+            let law = &emitter.laws[li];
             let bindings = argument_bindings(law, &f.arguments);
             for o in &law.observed {
                 if let Some(e) = inline_definitions(law, o, &bindings) {
@@ -294,14 +297,14 @@ pub fn derivative_texts(model: &Emitter<'_>) -> String {
 }
 
 /// A law's heading, its doc and each of its definitions as an equation.
-fn law_section(s: &mut String, law: &crate::derive::laws::ParsedLaw, doc: &str, model: &Emitter) {
+fn law_section(s: &mut String, law: &crate::derive::laws::ParsedLaw, doc: &str, emitter: &Emitter) {
     let _ = writeln!(s, "### `{}`\n\n{}\n", law.name, doc);
     for d in &law.definitions {
         let _ = writeln!(
             s,
             "$${} = {}$$\n",
             name_latex(&d.name),
-            latex(&d.expression, model)
+            latex(&d.expression, emitter)
         );
     }
 }

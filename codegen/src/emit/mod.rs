@@ -14,5 +14,6 @@ pub mod names;
 pub mod printing;
 pub mod recursion_page;
 pub mod recursive;
+pub mod signatures;
 pub mod stats;
 pub mod types;

@@ -109,7 +109,7 @@ impl Emitter<'_> {
             boxfish_model_spec::Route::Recursive => {
                 let rec = self.rec.ok_or("the recursive route was not prepared")?;
                 crate::emit::recursive::Recursive {
-                    model: self,
+                    emitter: self,
                     rec,
                     variants,
                 }

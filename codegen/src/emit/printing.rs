@@ -20,13 +20,13 @@ pub fn plain(a: &Atom) -> String {
 
 /// LaTeX of an expression, with the spec's names typeset as symbols:
 /// `theta_L -> \theta_{L}`, `thetad_L -> \dot{\theta}_{L}`, `psidd -> \ddot{\psi}`.
-pub fn latex(a: &Atom, model: &Emitter<'_>) -> String {
+pub fn latex(a: &Atom, emitter: &Emitter<'_>) -> String {
     let opts = PrintOptions {
         hide_all_namespaces: true,
         ..PrintOptions::latex()
     };
     let raw = format!("{}", a.printer(opts));
-    typeset_names(&raw, model)
+    typeset_names(&raw, emitter)
 }
 
 pub(crate) fn name_latex(name: &str) -> String {
@@ -45,8 +45,8 @@ pub(crate) fn name_latex(name: &str) -> String {
     }
 }
 
-fn typeset_names(raw: &str, model: &Emitter<'_>) -> String {
-    let spec = model.spec;
+fn typeset_names(raw: &str, emitter: &Emitter<'_>) -> String {
+    let spec = emitter.spec;
     let mut map: Vec<(String, String)> = Vec::new();
     for v in spec.coordinates.iter().chain(spec.inputs.iter()) {
         let base = name_latex(&v.name);

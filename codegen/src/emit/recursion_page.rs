@@ -15,13 +15,13 @@ use crate::emit::recursive::Recursive;
 /// The recursion as the equations page shows it (docs/model.md 12): the
 /// rules, each frame's joint and inertia, and the program of the fused
 /// evaluation, one binding per line.
-pub fn recursion_section(model: &Emitter<'_>) -> String {
+pub fn recursion_section(emitter: &Emitter<'_>) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let Some(rec) = model.rec else {
+    let Some(rec) = emitter.rec else {
         return s;
     };
-    let spec = model.spec;
+    let spec = emitter.spec;
     let _ = writeln!(
         s,
         "## Recursion\n\n\
@@ -73,7 +73,7 @@ pub fn recursion_section(model: &Emitter<'_>) -> String {
     }
     let mut prog = Program::new(spec);
     let r = Recursive {
-        model,
+        emitter,
         rec,
         variants: &[],
     };
@@ -113,13 +113,13 @@ pub fn recursion_section(model: &Emitter<'_>) -> String {
 /// The derivative texts of a spec that only the recursive route derives:
 /// each frame's velocity rule and inertia, and M in terms of the composite
 /// inertias, one section each.
-pub fn derivative_texts(model: &Emitter<'_>) -> String {
+pub fn derivative_texts(emitter: &Emitter<'_>) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let Some(rec) = model.rec else {
+    let Some(rec) = emitter.rec else {
         return s;
     };
-    let spec = model.spec;
+    let spec = emitter.spec;
     let mut section = |title: String, body: String| {
         let _ = writeln!(s, "== {title} ==\n{body}\n");
     };
@@ -129,7 +129,7 @@ pub fn derivative_texts(model: &Emitter<'_>) -> String {
     let mass = rec.mass_matrix(&mut prog, &e, Water::On);
     let mut vprog = Program::new(spec);
     let r = Recursive {
-        model,
+        emitter,
         rec,
         variants: &[],
     };

@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use proc_macro2::{Ident, Literal, TokenStream};
+use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 use symbolica::atom::{Atom, AtomCore, Symbol};
 
@@ -15,10 +15,11 @@ use crate::derive::algebra::{
 use crate::derive::laws::ParsedLaw;
 use crate::derive::recursive::{Item, Motion, Program, Recursion, Water, Wrench};
 use crate::emit::cse::Block;
-use crate::emit::emitter::{Emitter, Unpacks};
+use crate::emit::emitter::Emitter;
 use crate::emit::law_calls::{Builtin, LawCall};
 use crate::emit::law_functions::{JOINT_BUILTINS, LawVariant, VECTOR_BUILTINS};
 use crate::emit::lower_instructions::Term;
+use crate::emit::signatures::{self, EquationsOfMotion, Function, RouteFunctions};
 use crate::emit::stats::OpCount;
 use crate::emit::stats::Stats;
 
@@ -34,9 +35,9 @@ struct Call {
     default: OpCount,
 }
 
-/// The recursive route's functions of one model.
+/// The recursive route's functions of one emitter.
 pub(crate) struct Recursive<'a> {
-    pub model: &'a Emitter<'a>,
+    pub emitter: &'a Emitter<'a>,
     pub rec: &'a Recursion<'a>,
     pub variants: &'a [LawVariant],
 }
@@ -50,7 +51,7 @@ struct Forces {
 
 impl Recursive<'_> {
     fn spec(&self) -> &boxfish_model_spec::Spec {
-        self.model.spec
+        self.emitter.spec
     }
 
     /// Emit `prog` with its code pieces as a function body ending in `tail`
@@ -63,7 +64,7 @@ impl Recursive<'_> {
         tail: impl Fn(&[TokenStream]) -> TokenStream,
     ) -> Result<(TokenStream, OpCount, OpCount), String> {
         prog.prune(&outputs);
-        let mut leaves: HashMap<Symbol, TokenStream> = self.model.leaves();
+        let mut leaves: HashMap<Symbol, TokenStream> = self.emitter.leaves();
         for item in &prog.items {
             match item {
                 Item::Let(s, _) => {
@@ -140,14 +141,14 @@ impl Recursive<'_> {
         observe: bool,
     ) -> Result<Forces, String> {
         let spec = self.spec();
-        let sym = self.model.sym;
+        let sym = self.emitter.sym;
         let mut local = Vec::new();
         let mut observed_all = Vec::new();
         for f in &spec.forces {
             let name = f.name.clone();
             let frame = &spec.frames[f.frame];
             let fd = &self.rec.frames[f.frame];
-            let laws: Vec<&ParsedLaw> = f.laws.iter().map(|&li| &self.model.laws[li]).collect();
+            let laws: Vec<&ParsedLaw> = f.laws.iter().map(|&li| &self.emitter.laws[li]).collect();
             let r = vector(&f.point);
             let k = f.frame;
             // What the calls read, in the program; each built-in's slot in it.
@@ -201,7 +202,7 @@ impl Recursive<'_> {
             };
             let ident = |s: &Symbol| format_ident!("{}", s.get_stripped_name());
             let call = LawCall::new(
-                self.model,
+                self.emitter,
                 f,
                 self.variants,
                 obs_syms.iter().map(ident).collect(),
@@ -301,13 +302,13 @@ impl Recursive<'_> {
         let n = rhs.len();
         let mut outputs = upper_triangle(&mass);
         outputs.extend(rhs);
-        let model = self.model;
+        let emitter = self.emitter;
         self.body(prog, calls, outputs, |t| {
             let upper: Vec<Term> = t[..t.len() - n]
                 .iter()
                 .map(|x| Term::code(x.clone()))
                 .collect();
-            let mass = model.symmetric(&upper);
+            let mass = emitter.symmetric(&upper);
             let r = &t[t.len() - n..];
             quote! { (#mass, [#(#r),*]) }
         })
@@ -318,10 +319,10 @@ impl Recursive<'_> {
         self.rec.trigonometry(&mut prog);
         let e = self.rec.rotations(&mut prog);
         let mass = self.rec.mass_matrix(&mut prog, &e, Water::On);
-        let model = self.model;
+        let emitter = self.emitter;
         let (b, ops, _) = self.body(prog, Vec::new(), upper_triangle(&mass), |t| {
             let upper: Vec<Term> = t.iter().map(|x| Term::code(x.clone())).collect();
-            model.symmetric(&upper)
+            emitter.symmetric(&upper)
         })?;
         Ok((b, ops))
     }
@@ -504,17 +505,6 @@ impl Recursive<'_> {
     /// Every function of the route, with the same names and signatures as
     /// the closed-form route's, and their operation counts in `stats`.
     pub fn functions(&self, stats: &mut Stats, label: &str) -> Result<TokenStream, String> {
-        let m = self.model;
-        let nl = Literal::usize_unsuffixed(m.n());
-        let ml = Literal::usize_unsuffixed(m.m());
-        let order = m.order_doc();
-        let Unpacks {
-            state: unpack_qqd,
-            positions: unpack_qu,
-            with_udd: unpack_all,
-            with_qdd: unpack_torques,
-        } = m.unpacks();
-        let qdd_doc = m.qdd_doc();
         let name = |f: &str| format!("{label}{f}");
         let (lag, ops) = self.lagrangian()?;
         stats.functions.push((name("lagrangian"), ops));
@@ -530,130 +520,109 @@ impl Recursive<'_> {
         stats.push(&name("observe"), ops, d);
         let (dry, ops, d) = self.fused(Water::Off)?;
         stats.push(&name("equations_of_motion"), ops, d);
-        let eom = match self
+        let equations_of_motion = match self
             .rec
             .scale
             .filter(|_| self.rec.frames.iter().any(|f| f.water.is_some()))
         {
-            None => quote! {
-                /// The equations of motion `M qdd = rhs` in one pass of the recursion
-                /// (docs/model.md 12): the mass matrix from the composite inertias and
-                /// the right-hand side `forcing + Q` from the frames' wrenches carried
-                /// back to the coordinates.
-                #order
-                /// - `laws`: the force law chosen for each selector
-                pub fn equations_of_motion(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
-                    #unpack_all
-                    #dry
-                }
-            },
+            None => EquationsOfMotion::One(Function {
+                notes: quote! {
+                    /// The equations of motion `M qdd = rhs` in one pass of the recursion
+                    /// (docs/model.md 12): the mass matrix from the composite inertias and
+                    /// the right-hand side `forcing + Q` from the frames' wrenches carried
+                    /// back to the coordinates.
+                },
+                body: dry,
+            }),
             Some(scale) => {
                 let (wet, ops, d) = self.fused(Water::On)?;
                 stats.push(&name("equations_of_motion (water on)"), ops, d);
                 let s = format_ident!("{}", scale.get_stripped_name());
-                quote! {
-                    /// The equations of motion `M qdd = rhs` in one pass of the recursion
-                    /// (docs/model.md 12): [`equations_of_motion_dry`] while the water's
-                    /// scale is 0, else [`equations_of_motion_wet`].
-                    #order
-                    /// - `laws`: the force law chosen for each selector
-                    pub fn equations_of_motion(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
-                        if p.#s == 0.0 {
-                            equations_of_motion_dry(q, qd, u, ud, udd, p, laws)
-                        } else {
-                            equations_of_motion_wet(q, qd, u, ud, udd, p, laws)
-                        }
-                    }
-
-                    /// [`equations_of_motion`] with the water's scale 0: the bodies'
-                    /// inertia and the applied forces.
-                    #order
-                    /// - `laws`: the force law chosen for each selector
-                    pub fn equations_of_motion_dry(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
-                        #unpack_all
-                        #dry
-                    }
-
-                    /// [`equations_of_motion`] with the water's scale not 0: each frame's
-                    /// inertia is its bodies' plus the scaled water's (Kirchhoff's
-                    /// added-mass matrix).
-                    #order
-                    /// - `laws`: the force law chosen for each selector
-                    pub fn equations_of_motion_wet(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
-                        #unpack_all
-                        #wet
-                    }
+                EquationsOfMotion::ByScale {
+                    scale: quote! { p.#s },
+                    notes: quote! {
+                        /// The equations of motion `M qdd = rhs` in one pass of the recursion
+                        /// (docs/model.md 12): [`equations_of_motion_dry`] while the water's
+                        /// scale is 0, else [`equations_of_motion_wet`].
+                    },
+                    dry: Function {
+                        notes: quote! {
+                            /// [`equations_of_motion`] with the water's scale 0: the bodies'
+                            /// inertia and the applied forces.
+                        },
+                        body: dry,
+                    },
+                    wet: Function {
+                        notes: quote! {
+                            /// [`equations_of_motion`] with the water's scale not 0: each frame's
+                            /// inertia is its bodies' plus the scaled water's (Kirchhoff's
+                            /// added-mass matrix).
+                        },
+                        body: wet,
+                    },
                 }
             }
         };
         let (tau, ops, d) = self.joint_torques()?;
         stats.push(&name("joint_torques"), ops, d);
-        Ok(quote! {
-            /// The Lagrangian L = T - V (eq. 14): each frame's kinetic energy
-            /// `1/2 V . (l, p)` from its own twist and momentum.
-            #order
-            pub fn lagrangian(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters) -> f64 {
-                #unpack_qqd
-                #lag
-            }
-
-            /// Generalized momenta dL/dqd, in coordinate order: the frames'
-            /// momenta carried back to the root.
-            #order
-            pub fn momenta(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters) -> [f64; #nl] {
-                #unpack_qqd
-                #mom
-            }
-
-            /// Mass matrix M (eq. 15) from the composite inertias, symmetric; rows and
-            /// columns in coordinate order.
-            #order
-            pub fn mass_matrix(q: &[f64; #nl], u: &[f64; #ml], p: &Parameters) -> [[f64; #nl]; #nl] {
-                #unpack_qu
-                #mass
-            }
-
-            /// The Euler-Lagrange terms other than M qdd and Q (eqs. 15-16), so
-            /// that `M qdd = forcing + Q`: the frames' inertial wrenches at
-            /// `qdd = 0` carried back to the coordinates, negated.
-            #order
-            pub fn forcing(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters) -> [f64; #nl] {
-                #unpack_all
-                #forcing
-            }
-
-            /// Generalized forces Q (eq. 16) of every applied force, carried back
-            /// to the coordinates as wrenches.
-            #order
-            /// - `laws`: the force law chosen for each selector
-            pub fn generalized_forces(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters, laws: &Laws) -> [f64; #nl] {
-                #unpack_qqd
-                #gf
-            }
-
-            #eom
-
-            /// The torque (force, for a sliding input) each input's motor supplies
-            /// to follow the prescribed motion, in input order: the wrench its
-            /// joint transmits, projected on the joint's axis, less the applied
-            /// forces' load (docs/model.md 4b, 12).
-            #order
-            #qdd_doc
-            /// - `laws`: the force law chosen for each selector
-            pub fn joint_torques(q: &[f64; #nl], qd: &[f64; #nl], qdd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> [f64; #ml] {
-                #unpack_torques
-                #tau
-            }
-
-            /// Everything a user may plot besides the state: each applied force, its
-            /// point's position and velocity, each law's observed quantities, each
-            /// frame's origin velocity and angular velocity, and Q.
-            #order
-            /// - `laws`: the force law chosen for each selector
-            pub fn observe(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters, laws: &Laws) -> Observed {
-                #unpack_qqd
-                #obs
-            }
-        })
+        Ok(signatures::write(
+            self.emitter,
+            RouteFunctions {
+                lagrangian: Function {
+                    notes: quote! {
+                        /// The Lagrangian L = T - V (eq. 14): each frame's kinetic energy
+                        /// `1/2 V . (l, p)` from its own twist and momentum.
+                    },
+                    body: lag,
+                },
+                momenta: Function {
+                    notes: quote! {
+                        /// Generalized momenta dL/dqd, in coordinate order: the frames'
+                        /// momenta carried back to the root.
+                    },
+                    body: mom,
+                },
+                mass_matrix: Function {
+                    notes: quote! {
+                        /// Mass matrix M (eq. 15) from the composite inertias, symmetric; rows and
+                        /// columns in coordinate order.
+                    },
+                    body: mass,
+                },
+                forcing: Function {
+                    notes: quote! {
+                        /// The Euler-Lagrange terms other than M qdd and Q (eqs. 15-16), so
+                        /// that `M qdd = forcing + Q`: the frames' inertial wrenches at
+                        /// `qdd = 0` carried back to the coordinates, negated.
+                    },
+                    body: forcing,
+                },
+                generalized_forces: Function {
+                    notes: quote! {
+                        /// Generalized forces Q (eq. 16) of every applied force, carried back
+                        /// to the coordinates as wrenches.
+                    },
+                    body: gf,
+                },
+                equations_of_motion,
+                joint_torques: Function {
+                    notes: quote! {
+                        /// The torque (force, for a sliding input) each input's motor supplies
+                        /// to follow the prescribed motion, in input order: the wrench its
+                        /// joint transmits, projected on the joint's axis, less the applied
+                        /// forces' load (docs/model.md 4b, 12).
+                    },
+                    body: tau,
+                },
+                observe: Function {
+                    notes: quote! {
+                        /// Everything a user may plot besides the state: each applied force, its
+                        /// point's position and velocity, each law's observed quantities, each
+                        /// frame's origin velocity and angular velocity, and Q.
+                    },
+                    body: obs,
+                },
+            },
+        ))
     }
 }

@@ -1,0 +1,185 @@
+//! The interface's functions as both routes write them: one signature and
+//! argument doc per function, around each route's notes and body.
+
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::emit::emitter::{Emitter, Unpacks};
+
+/// A function's notes (its first doc lines) and its body.
+pub(crate) struct Function {
+    pub notes: TokenStream,
+    pub body: TokenStream,
+}
+
+/// `equations_of_motion`: one pass, or one pass per water state.
+pub(crate) enum EquationsOfMotion {
+    One(Function),
+    /// The entry point picks `dry` while `scale` (the water's scale) is 0.
+    ByScale {
+        scale: TokenStream,
+        notes: TokenStream,
+        dry: Function,
+        wet: Function,
+    },
+}
+
+/// Every function of one route, in the order they are written.
+pub(crate) struct RouteFunctions {
+    pub lagrangian: Function,
+    pub momenta: Function,
+    pub mass_matrix: Function,
+    pub forcing: Function,
+    pub generalized_forces: Function,
+    pub equations_of_motion: EquationsOfMotion,
+    pub joint_torques: Function,
+    pub observe: Function,
+}
+
+/// The route's functions with the interface's names and arguments.
+pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
+    let nl = Literal::usize_unsuffixed(e.n());
+    let ml = Literal::usize_unsuffixed(e.m());
+    let order = e.order_doc();
+    let qdd_doc = e.qdd_doc();
+    let Unpacks {
+        state,
+        positions,
+        with_udd,
+        with_qdd,
+    } = e.unpacks();
+    let eom = |name: Ident, notes: &TokenStream, body: TokenStream| {
+        quote! {
+            #notes
+            #order
+            /// - `laws`: the force law chosen for each selector
+            pub fn #name(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
+                #body
+            }
+        }
+    };
+    let eom = match f.equations_of_motion {
+        EquationsOfMotion::One(Function { notes, body }) => eom(
+            format_ident!("equations_of_motion"),
+            &notes,
+            quote! { #with_udd #body },
+        ),
+        EquationsOfMotion::ByScale {
+            scale,
+            notes,
+            dry,
+            wet,
+        } => {
+            let (dry_body, wet_body) = (&dry.body, &wet.body);
+            let mut out = eom(
+                format_ident!("equations_of_motion"),
+                &notes,
+                quote! {
+                    if #scale == 0.0 {
+                        equations_of_motion_dry(q, qd, u, ud, udd, p, laws)
+                    } else {
+                        equations_of_motion_wet(q, qd, u, ud, udd, p, laws)
+                    }
+                },
+            );
+            out.extend(eom(
+                format_ident!("equations_of_motion_dry"),
+                &dry.notes,
+                quote! { #with_udd #dry_body },
+            ));
+            out.extend(eom(
+                format_ident!("equations_of_motion_wet"),
+                &wet.notes,
+                quote! { #with_udd #wet_body },
+            ));
+            out
+        }
+    };
+    let RouteFunctions {
+        lagrangian: Function {
+            notes: lag_notes,
+            body: lag,
+        },
+        momenta: Function {
+            notes: mom_notes,
+            body: mom,
+        },
+        mass_matrix: Function {
+            notes: mass_notes,
+            body: mass,
+        },
+        forcing: Function {
+            notes: forcing_notes,
+            body: forcing,
+        },
+        generalized_forces: Function {
+            notes: gf_notes,
+            body: gf,
+        },
+        joint_torques: Function {
+            notes: tau_notes,
+            body: tau,
+        },
+        observe: Function {
+            notes: obs_notes,
+            body: obs,
+        },
+        ..
+    } = f;
+    quote! {
+        #lag_notes
+        #order
+        pub fn lagrangian(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters) -> f64 {
+            #state
+            #lag
+        }
+
+        #mom_notes
+        #order
+        pub fn momenta(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters) -> [f64; #nl] {
+            #state
+            #mom
+        }
+
+        #mass_notes
+        #order
+        pub fn mass_matrix(q: &[f64; #nl], u: &[f64; #ml], p: &Parameters) -> [[f64; #nl]; #nl] {
+            #positions
+            #mass
+        }
+
+        #forcing_notes
+        #order
+        pub fn forcing(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters) -> [f64; #nl] {
+            #with_udd
+            #forcing
+        }
+
+        #gf_notes
+        #order
+        /// - `laws`: the force law chosen for each selector
+        pub fn generalized_forces(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters, laws: &Laws) -> [f64; #nl] {
+            #state
+            #gf
+        }
+
+        #eom
+
+        #tau_notes
+        #order
+        #qdd_doc
+        /// - `laws`: the force law chosen for each selector
+        pub fn joint_torques(q: &[f64; #nl], qd: &[f64; #nl], qdd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> [f64; #ml] {
+            #with_qdd
+            #tau
+        }
+
+        #obs_notes
+        #order
+        /// - `laws`: the force law chosen for each selector
+        pub fn observe(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters, laws: &Laws) -> Observed {
+            #state
+            #obs
+        }
+    }
+}
