@@ -614,14 +614,7 @@ impl Recursive<'_> {
                     },
                     body: tau,
                 },
-                observe: Function {
-                    notes: quote! {
-                        /// Everything a user may plot besides the state: each applied force, its
-                        /// point's position and velocity, each law's observed quantities, each
-                        /// frame's origin velocity and angular velocity, and Q.
-                    },
-                    body: obs,
-                },
+                observe: obs,
             },
         ))
     }

@@ -33,7 +33,8 @@ pub(crate) struct RouteFunctions {
     pub generalized_forces: Function,
     pub equations_of_motion: EquationsOfMotion,
     pub joint_torques: Function,
-    pub observe: Function,
+    /// `observe`'s body (its notes are the same for both routes).
+    pub observe: TokenStream,
 }
 
 /// The route's functions with the interface's names and arguments.
@@ -120,10 +121,7 @@ pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
             notes: tau_notes,
             body: tau,
         },
-        observe: Function {
-            notes: obs_notes,
-            body: obs,
-        },
+        observe: obs,
         ..
     } = f;
     quote! {
@@ -174,7 +172,9 @@ pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
             #tau
         }
 
-        #obs_notes
+        /// Everything a user may plot besides the state: each applied force, its
+        /// point's position and velocity, each law's observed quantities, each
+        /// frame's origin velocity and angular velocity, and Q.
         #order
         /// - `laws`: the force law chosen for each selector
         pub fn observe(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters, laws: &Laws) -> Observed {
