@@ -1,4 +1,4 @@
-//! Derivation: from the spec's frames and bodies to the Lagrangian, the mass
+//! The closed-form route: from the spec's frames and bodies to the Lagrangian, the mass
 //! matrix, the rest of the Euler-Lagrange equations, and the kinematics every
 //! applied force needs. All algebra is Symbolica's.
 

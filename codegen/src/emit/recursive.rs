@@ -1,6 +1,6 @@
 //! Emission of the recursive route (docs/model.md 12): every function of the
 //! generated interface as one straight-line program over the frame tree
-//! (see `recursive.rs`), the force laws called where their kinematics are
+//! (see `derive/recursive.rs`), the force laws called where their kinematics are
 //! known and their forces carried back with the bodies' wrenches.
 
 use std::collections::HashMap;
