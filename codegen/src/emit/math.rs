@@ -4,107 +4,18 @@
 use std::fmt::Write;
 
 use symbolica::atom::{Atom, AtomCore, Symbol};
-use symbolica::printer::PrintOptions;
 use symbolica::symbol;
 
-use crate::derive::{Vec3, rate_name, trig_reduce, vector};
-use crate::emit_rust::Model;
-use crate::laws::{argument_bindings, bind_arguments, inline_definitions};
-
-const GREEK: &[&str] = &[
-    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa",
-    "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi",
-    "omega",
-];
-
-/// Plain text of an expression, without namespaces: stable across runs.
-pub fn plain(a: &Atom) -> String {
-    format!("{}", a.printer(PrintOptions::file_no_namespace()))
-}
-
-/// LaTeX of an expression, with the spec's names typeset as symbols:
-/// `theta_L -> \theta_{L}`, `thetad_L -> \dot{\theta}_{L}`, `psidd -> \ddot{\psi}`.
-pub fn latex(a: &Atom, model: &Model<'_>) -> String {
-    let opts = PrintOptions {
-        hide_all_namespaces: true,
-        ..PrintOptions::latex()
-    };
-    let raw = format!("{}", a.printer(opts));
-    typeset_names(&raw, model)
-}
-
-fn name_latex(name: &str) -> String {
-    let (head, tail) = match name.split_once('_') {
-        Some((h, t)) => (h, Some(t)),
-        None => (name, None),
-    };
-    let head = if GREEK.contains(&head) {
-        format!("\\{head}")
-    } else {
-        head.to_string()
-    };
-    match tail {
-        Some(t) => format!("{head}_{{{}}}", t.replace('_', ",")),
-        None => head,
-    }
-}
-
-fn typeset_names(raw: &str, model: &Model<'_>) -> String {
-    let spec = model.spec;
-    let mut map: Vec<(String, String)> = Vec::new();
-    for v in spec.coordinates.iter().chain(spec.inputs.iter()) {
-        let base = name_latex(&v.name);
-        let (h, t) = match base.split_once('_') {
-            Some((h, t)) => (h.to_string(), format!("_{t}")),
-            None => (base.clone(), String::new()),
-        };
-        map.push((rate_name(&v.name, 2), format!("\\ddot{{{h}}}{t}")));
-        map.push((rate_name(&v.name, 1), format!("\\dot{{{h}}}{t}")));
-        map.push((v.name.clone(), base));
-    }
-    for p in &spec.parameters {
-        map.push((p.name.clone(), name_latex(&p.name)));
-    }
-    for law in &spec.force_laws {
-        for d in &law.definitions {
-            map.push((d.name.clone(), name_latex(&d.name)));
-        }
-        for a in &law.arguments {
-            map.push((a.clone(), name_latex(a)));
-        }
-    }
-    for b in boxfish_model_spec::KINEMATIC_BUILTINS {
-        map.push((b.to_string(), name_latex(b)));
-    }
-    // Replace whole identifiers only.
-    let mut out = String::new();
-    let chars: Vec<char> = raw.chars().collect();
-    let mut i = 0;
-    while i < chars.len() {
-        let c = chars[i];
-        if c.is_ascii_alphabetic()
-            && (i == 0 || !(chars[i - 1] == '\\' || chars[i - 1].is_ascii_alphanumeric()))
-        {
-            let start = i;
-            while i < chars.len() && (chars[i].is_ascii_alphanumeric() || chars[i] == '_') {
-                i += 1;
-            }
-            let word: String = chars[start..i].iter().collect();
-            match map.iter().find(|(n, _)| *n == word) {
-                Some((_, l)) => out.push_str(&format!("{{{l}}}")),
-                None => out.push_str(&word),
-            }
-        } else {
-            out.push(c);
-            i += 1;
-        }
-    }
-    out
-}
+use crate::derive::algebra::{Vec3, mat_vec, transpose, vector};
+use crate::derive::closed_form::trig_reduce;
+use crate::derive::laws::{argument_bindings, bind_arguments, inline_definitions};
+use crate::derive::symbols::rate_name;
+use crate::emit::emitter::Emitter;
+use crate::emit::printing::{latex, name_latex, plain};
 
 /// The Markdown rendering of a model's equations.
-pub fn render(model: &Model<'_>) -> String {
-    let spec = model.spec;
+pub fn render(emitter: &Emitter<'_>) -> String {
+    let spec = emitter.spec;
     let mut s = String::new();
     let q: Vec<String> = spec
         .coordinates
@@ -133,7 +44,7 @@ pub fn render(model: &Model<'_>) -> String {
             spec.path,
             q.join(", "),
             u.join(", "),
-            if model.eqs.is_some() {
+            if emitter.eqs.is_some() {
                 "; the closed-form expressions after it are the same equations derived from the whole Lagrangian \
                  (the cross-check, which the tests hold against the recursion)"
             } else {
@@ -171,9 +82,9 @@ pub fn render(model: &Model<'_>) -> String {
         );
     }
     if route == boxfish_model_spec::Route::Recursive {
-        s.push_str(&crate::emit_recursion_page::recursion_section(model));
+        s.push_str(&crate::emit::recursion_page::recursion_section(emitter));
     }
-    if let (Some(eqs), Some(kin)) = (model.eqs, model.kin) {
+    if let (Some(eqs), Some(kin)) = (emitter.eqs, emitter.kin) {
         let _ = writeln!(s, "\n# Closed form\n");
         let _ = writeln!(s, "\n## Angular velocities (own coordinates)\n");
         for (f, fk) in spec.frames.iter().zip(&kin.frames) {
@@ -183,7 +94,7 @@ pub fn render(model: &Model<'_>) -> String {
                     s,
                     "$$\\omega_{{{},{axis}}} = {}$$\n",
                     f.name.replace('_', "\\_"),
-                    latex(&w, model)
+                    latex(&w, emitter)
                 );
             }
         }
@@ -196,7 +107,7 @@ pub fn render(model: &Model<'_>) -> String {
                     "$$M_{{{},{}}} = {}$$\n",
                     i + 1,
                     j + 1,
-                    latex(&eqs.mass_matrix[i][j], model)
+                    latex(&eqs.mass_matrix[i][j], emitter)
                 );
             }
         }
@@ -206,7 +117,7 @@ pub fn render(model: &Model<'_>) -> String {
                 s,
                 "$$f_{{{}}} = {}$$\n",
                 name_latex(&spec.coordinates[k].name),
-                latex(f, model)
+                latex(f, emitter)
             );
         }
         let _ = writeln!(
@@ -221,7 +132,7 @@ pub fn render(model: &Model<'_>) -> String {
                 s,
                 "$$e_{{{}}} = {}$$\n",
                 name_latex(&spec.inputs[j].name),
-                latex(e, model)
+                latex(e, emitter)
             );
         }
     }
@@ -231,13 +142,13 @@ pub fn render(model: &Model<'_>) -> String {
         "Each law gives the force in the coordinates of the frame it acts in. $v$ is the velocity of the point, \
          $vj$ its part due to the frame's own joint, $vp$ the velocity of the parent frame's origin, all in that frame.\n"
     );
-    for law in model.laws {
+    for law in emitter.laws {
         let src = spec
             .force_laws
             .iter()
             .find(|l| l.name == law.name)
             .expect("same laws");
-        law_section(&mut s, law, &src.doc, model);
+        law_section(&mut s, law, &src.doc, emitter);
     }
     if !spec.fluid_energies.is_empty() {
         let scale = spec
@@ -249,8 +160,8 @@ pub fn render(model: &Model<'_>) -> String {
             "## Fluid kinetic energy\n\nEach term below is added to the Lagrangian{scale} and differentiated with it. \
              $v$ is the velocity of the frame's origin and $w$ its angular velocity, both in the frame's own axes.\n"
         );
-        for (law, src) in model.energy_laws.iter().zip(&spec.energy_laws) {
-            law_section(&mut s, law, &src.doc, model);
+        for (law, src) in emitter.energy_laws.iter().zip(&spec.energy_laws) {
+            law_section(&mut s, law, &src.doc, emitter);
         }
         let _ = writeln!(s, "| term | frame | law | arguments |\n|---|---|---|---|");
         for e in &spec.fluid_energies {
@@ -289,11 +200,11 @@ pub fn render(model: &Model<'_>) -> String {
 }
 
 /// Canonical texts of selected derivatives, one `== title ==` section each.
-pub fn derivative_texts(model: &Model<'_>) -> String {
-    let spec = model.spec;
-    let sym = model.sym;
-    let (Some(eqs), Some(kin)) = (model.eqs, model.kin) else {
-        return crate::emit_recursion_page::derivative_texts(model);
+pub fn derivative_texts(emitter: &Emitter<'_>) -> String {
+    let spec = emitter.spec;
+    let sym = emitter.sym;
+    let (Some(eqs), Some(kin)) = (emitter.eqs, emitter.kin) else {
+        return crate::emit::recursion_page::derivative_texts(emitter);
     };
     let mut s = String::new();
     let mut section = |title: String, body: String| {
@@ -329,22 +240,22 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         let frame = &spec.frames[f.frame];
         let fk = &kin.frames[f.frame];
         let pk = kin.point(sym, f.frame, &vector(&f.point));
-        let rt = crate::derive::transpose(&fk.rotation);
-        let v_local = crate::derive::mat_vec(&rt, &pk.velocity);
+        let rt = transpose(&fk.rotation);
+        let v_local = mat_vec(&rt, &pk.velocity);
         let mut vj: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
         for r in &frame.rotations {
             let angle = symbol!(r.angle.as_str());
-            let rate = model.sym.rate_of(spec, &r.angle);
+            let rate = emitter.sym.rate_of(spec, &r.angle);
             for (i, x) in vj.iter_mut().enumerate() {
                 *x = &*x + pk.position[i].derivative(angle) * Atom::var(rate);
             }
         }
-        let vj_local = crate::derive::mat_vec(&rt, &vj);
+        let vj_local = mat_vec(&rt, &vj);
         let vp: Vec3 = match frame.parent {
             Some(pi) => std::array::from_fn(|i| sym.time_derivative(&kin.frames[pi].origin[i])),
             None => [Atom::num(0), Atom::num(0), Atom::num(0)],
         };
-        let vp_local = crate::derive::mat_vec(&rt, &vp);
+        let vp_local = mat_vec(&rt, &vp);
         let mut builtins: Vec<(Symbol, Atom)> = Vec::new();
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             builtins.push((
@@ -363,10 +274,13 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
         if frame.rotations.len() == 1 {
             let a = &frame.rotations[0].angle;
             builtins.push((symbol!("joint_angle"), Atom::var(symbol!(a.as_str()))));
-            builtins.push((symbol!("joint_rate"), Atom::var(model.sym.rate_of(spec, a))));
+            builtins.push((
+                symbol!("joint_rate"),
+                Atom::var(emitter.sym.rate_of(spec, a)),
+            ));
         }
         for &li in &f.laws {
-            let law = &model.laws[li];
+            let law = &emitter.laws[li];
             let bindings = argument_bindings(law, &f.arguments);
             for o in &law.observed {
                 if let Some(e) = inline_definitions(law, o, &bindings) {
@@ -383,14 +297,14 @@ pub fn derivative_texts(model: &Model<'_>) -> String {
 }
 
 /// A law's heading, its doc and each of its definitions as an equation.
-fn law_section(s: &mut String, law: &crate::laws::ParsedLaw, doc: &str, model: &Model) {
+fn law_section(s: &mut String, law: &crate::derive::laws::ParsedLaw, doc: &str, emitter: &Emitter) {
     let _ = writeln!(s, "### `{}`\n\n{}\n", law.name, doc);
     for d in &law.definitions {
         let _ = writeln!(
             s,
             "$${} = {}$$\n",
             name_latex(&d.name),
-            latex(&d.expression, model)
+            latex(&d.expression, emitter)
         );
     }
 }
