@@ -12,7 +12,7 @@
 //!   [`sweep`], [`optimize`];
 //! - `boxfish-figures` (`runtime/figures`): [`figures`] — the paper's
 //!   figures and the plots of `simulate` and `optimize`, drawn from studies;
-//! - this crate: the `boxfish` command (`src/cli.rs`, which alone owns the
+//! - this crate: the `boxfish` command (`src/cli/`, which alone owns the
 //!   argument parsing and the progress bars), and these re-exports so a user
 //!   of the library finds every layer in one place.
 
