@@ -55,9 +55,7 @@ pub(crate) struct PyModel {
 }
 
 type Array<'py> = PyArrayLike1<'py, f64, numpy::AllowTypeChange>;
-
 type Vector<'py> = Option<Array<'py>>;
-
 /// `(M, rhs)` as numpy arrays.
 type MassAndRhs<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
 
