@@ -35,13 +35,16 @@ def num(x):
     return repr(float(f"{x:.5g}"))
 
 
-def parameter(name, value, unit, doc):
+def parameter(name, value, unit, doc, range=None):
+    """A [[parameter]] table; `range` is the TOML text of its range, for a
+    length that may be negative (lengths are positive by default)."""
     return (
         "[[parameter]]\n"
         f'name = "{name}"\n'
         f"value = {num(value)}\n"
         f'unit = "{unit}"\n'
         f'doc = "{doc}"\n'
+        + (f"range = {range}\n" if range else "")
     )
 
 
@@ -143,7 +146,7 @@ def main(argv):
         f"head drag coefficient for sway, on S_xz [choice: short elliptic cylinder in cross-flow meeting the section's long axis ({w_mm:.0f} mm along the flow, {h_mm:.0f} mm across), Hoerner's 2-D value about 0.6-0.8]"))
     P.append(parameter("C_Dz", 1.1, "1",
         "head drag coefficient for heave, on S_z [choice: the same short cylinder meeting its flat side; 2-D about 1.6, cut for its aspect ratio of 3]"))
-    P.append(parameter("c", -HEAD_LENGTH / 2, "m", "joint 1 position along the head's x axis [choice: the rear end of the head, -e_h/2]"))
+    P.append(parameter("c", -HEAD_LENGTH / 2, "m", "joint 1 position along the head's x axis [choice: the rear end of the head, -e_h/2]", "[-inf, 0]"))
     for i in range(1, ELEMENTS + 1):
         P.append(parameter(f"e_{i}", ELEMENT_LENGTH, "m", f"element {i} length, joint {i} to joint {i + 1} [choice: AmphiBot II-like element length]"))
     for i in range(1, ELEMENTS + 1):
@@ -284,6 +287,7 @@ HEADER = """\
 [model]
 name = "anguilliform"
 doc = "Anguilliform (eel-like) robot after AmphiBot II: head, {elements} yawing body elements and a caudal fin in series, each link a quasi-steady plate."
+body_length = "{length_mm:.0f} mm"  # head, elements and the fin's chord
 
 # Generalized coordinates q, in this order: the head is a floating base.
 [[coordinate]]

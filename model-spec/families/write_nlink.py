@@ -38,13 +38,16 @@ def num(x):
     return float(f"{x:.6g}").__repr__()
 
 
-def parameter(name, value, unit, doc):
+def parameter(name, value, unit, doc, range=None):
+    """A [[parameter]] table; `range` is the TOML text of its range, for a
+    length that may be negative (lengths are positive by default)."""
     return (
         "[[parameter]]\n"
         f'name = "{name}"\n'
         f"value = {num(value)}\n"
         f'unit = "{unit}"\n'
         f'doc = "{doc}"\n'
+        + (f"range = {range}\n" if range else "")
     )
 
 
@@ -172,7 +175,7 @@ def spec(n, route="recursive"):
     P.append(parameter("rho", RHO, "kg/m^3", "water density; 0 switches every fluid force off"))
     P.append(parameter("C_Lmax", 1.2, "1", "maximum lift coefficient of a link plate, as carangiform.toml"))
     P.append(parameter("C_Dmax", 0.6, "1", "half the broadside drag coefficient of a link plate, as carangiform.toml"))
-    P.append(parameter("c", -A, "m", "joint 1 position along the head's x axis: the head's rear end"))
+    P.append(parameter("c", -A, "m", "joint 1 position along the head's x axis: the head's rear end", "[-inf, 0]"))
     for i in range(1, n + 1):
         caudal = i == n
         P.append(parameter(f"m_{i}", m, "kg", f"link {i} mass: water displaced by its elliptic cylinder"))

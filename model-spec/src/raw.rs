@@ -55,6 +55,9 @@ pub struct RawModel {
     pub name: S<String>,
     #[serde(default)]
     pub doc: String,
+    /// Nose to tail, as `"0.41 m"`: speeds in body lengths per second.
+    #[serde(default)]
+    pub body_length: Option<S<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -74,6 +77,9 @@ pub struct RawParameter {
     pub unit: Option<S<String>>,
     #[serde(default)]
     pub doc: String,
+    /// `[low, high]` in the parameter's unit, either end may be infinite.
+    #[serde(default)]
+    pub range: Option<S<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -4,11 +4,8 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 
 use crate::expr::Expr;
-use crate::load::Loader;
 use crate::units::Dimension;
-use crate::{
-    BOXFISH_SPEC, BOXFISH_SPEC_PATH, CART_ARM_SPEC, CART_ARM_SPEC_PATH, SpecError, SpecWarning,
-};
+use crate::{SpecError, SpecWarning};
 
 /// A coordinate or input: a name with its unit.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,6 +28,65 @@ pub struct Parameter {
     pub written_unit: String,
     pub doc: String,
     pub dimension: Dimension,
+    /// The values a run may set, SI.
+    pub range: ParameterRange,
+}
+
+/// The values a parameter may take, SI: `[low, high]`, the lower end left
+/// out when `open_low`. Unless the spec gives a `range`, a mass, length,
+/// area, inertia or density must be positive (`(0, inf]`) and anything
+/// else is free; a spec gives a range for what may be zero or negative (a
+/// joint's position behind the centre of mass, an area that is switched
+/// off).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParameterRange {
+    pub low: f64,
+    pub high: f64,
+    pub open_low: bool,
+}
+
+impl ParameterRange {
+    /// The range a parameter of this dimension has when its spec gives none.
+    pub fn default_for(dimension: Dimension) -> ParameterRange {
+        let positive = matches!(
+            dimension,
+            Dimension::Mass
+                | Dimension::Length
+                | Dimension::Area
+                | Dimension::Inertia
+                | Dimension::Density
+        );
+        ParameterRange {
+            low: if positive { 0.0 } else { f64::NEG_INFINITY },
+            high: f64::INFINITY,
+            open_low: positive,
+        }
+    }
+
+    /// The range in words, with the SI unit: `> 0 m`, `in [-inf, 0] m`.
+    pub fn describe(&self, unit: &str) -> String {
+        let unit = if unit == "1" {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        if self.open_low && self.high == f64::INFINITY {
+            format!("> {}{unit}", self.low)
+        } else {
+            let open = if self.open_low { '(' } else { '[' };
+            format!("in {open}{}, {}]{unit}", self.low, self.high)
+        }
+    }
+
+    pub fn contains(&self, x: f64) -> bool {
+        x.is_finite()
+            && (if self.open_low {
+                x > self.low
+            } else {
+                x >= self.low
+            })
+            && x <= self.high
+    }
 }
 
 /// `coefficient * symbol`, or a plain number when `symbol` is `None`.
@@ -227,6 +283,8 @@ pub struct Spec {
     pub text: String,
     pub name: String,
     pub doc: String,
+    /// Nose to tail, m, when the spec gives it (`[model] body_length`).
+    pub body_length: Option<f64>,
     pub coordinates: Vec<Variable>,
     pub inputs: Vec<Variable>,
     pub parameters: Vec<Parameter>,
@@ -250,21 +308,6 @@ pub struct Spec {
 }
 
 impl Spec {
-    /// Parse and validate a spec. `path` is only used in error messages.
-    pub fn parse(path: &str, text: &str) -> Result<Spec, SpecError> {
-        Loader { path, text }.load()
-    }
-
-    /// The shipped boxfish spec.
-    pub fn boxfish() -> Spec {
-        Spec::parse(BOXFISH_SPEC_PATH, BOXFISH_SPEC).expect("the shipped boxfish spec is valid")
-    }
-
-    /// The shipped cart-arm spec.
-    pub fn cart_arm() -> Spec {
-        Spec::parse(CART_ARM_SPEC_PATH, CART_ARM_SPEC).expect("the shipped cart-arm spec is valid")
-    }
-
     pub fn parameter(&self, name: &str) -> Option<&Parameter> {
         self.parameters.iter().find(|p| p.name == name)
     }

@@ -175,8 +175,23 @@ fn cycle_of_frames() {
 }
 
 #[test]
+fn parameter_outside_its_range() {
+    // A mass is positive unless its parameter says otherwise.
+    let e = error_of(&edited("value = 0.040", "value = -0.040"));
+    assert_eq!(e.field, "parameter[3].value");
+    assert_mentions(&e, &["`m_T` is outside its range > 0 kg"]);
+    // A stated range is checked as written, in the parameter's unit.
+    let e = error_of(&edited("range = [-inf, 0]", "range = [-0.1, 0]"));
+    assert!(e.field.ends_with("].range"), "{}", e.field);
+    assert_mentions(&e, &["`c` is outside its range in [-0.1, 0] m"]);
+    let e = error_of(&edited("range = [-inf, 0]", "range = [0]"));
+    assert_mentions(&e, &["`[low, high]`"]);
+}
+
+#[test]
 fn body_with_a_negative_mass() {
-    let text = edited("value = 0.040", "value = -0.040");
+    // The parameter's range lets it through; the body still refuses it.
+    let text = edited("value = 0.040", "value = -0.040\nrange = [-1, 1]");
     let e = error_of(&text);
     assert_eq!(e.field, "body[3].mass");
     assert_mentions(&e, &["mass `m_T` = -0.04 must be positive"]);
@@ -184,7 +199,7 @@ fn body_with_a_negative_mass() {
 
 #[test]
 fn body_with_an_inertia_that_is_not_positive_definite() {
-    let text = edited("value = 321\n", "value = 0\n");
+    let text = edited("value = 321\n", "value = 0\nrange = [0, inf]\n");
     let e = error_of(&text);
     assert_eq!(e.field, "body[0].inertia[2]");
     assert_mentions(&e, &["positive definite", "`I_bz`"]);

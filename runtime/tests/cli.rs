@@ -433,6 +433,21 @@ fn nan_value_is_an_input_error() {
 }
 
 #[test]
+fn a_parameter_outside_its_spec_domain_is_an_input_error() {
+    // A length is positive unless the spec gives a range.
+    let d = tmp();
+    let err = assert_input_error(&boxfish(&["simulate", "--set", "l_T=-0.1"], d.path()));
+    assert!(
+        err.contains("`l_T`") && err.contains("must be positive"),
+        "{err}"
+    );
+    // The tail joint sits behind the C.M.: the spec's range = [-inf, 0].
+    let err = assert_input_error(&boxfish(&["simulate", "--set", "c=0.1"], d.path()));
+    assert!(err.contains("`c`") && err.contains("in [-inf, 0]"), "{err}");
+    assert!(files_in(d.path()).is_empty());
+}
+
+#[test]
 fn zero_frequency_is_an_input_error() {
     let d = tmp();
     let err = assert_input_error(&boxfish(&["simulate", "--set", "f=0"], d.path()));

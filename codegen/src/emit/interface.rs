@@ -38,14 +38,21 @@ impl Emitter<'_> {
             .collect();
         let params = spec.parameters.iter().map(|p| {
             let (pn, pu, pd) = (lit_str(&p.name), lit_str(p.si_unit), lit_str(&p.doc));
-            let v = Literal::f64_unsuffixed(p.value.abs());
-            let v = if p.value < 0.0 {
-                quote! { -#v }
-            } else {
-                quote! { #v }
-            };
-            quote! { boxfish_model::ParameterInfo { name: #pn, unit: #pu, doc: #pd, default: #v } }
+            let v = number(p.value);
+            let (low, high, open_low) = (number(p.range.low), number(p.range.high), p.range.open_low);
+            quote! {
+                boxfish_model::ParameterInfo {
+                    name: #pn, unit: #pu, doc: #pd, default: #v, low: #low, high: #high, open_low: #open_low,
+                }
+            }
         });
+        let body_length = match spec.body_length {
+            Some(l) => {
+                let l = number(l);
+                quote! { Some(#l) }
+            }
+            None => quote! { None },
+        };
         let selectors = spec.selectors.iter().map(|s| {
             let (sn, sd) = (lit_str(&s.name), lit_str(&s.doc));
             let ty = format_ident!("{}", camel(&s.name));
@@ -147,6 +154,7 @@ impl Emitter<'_> {
             pub static INFO: boxfish_model::ModelInfo = boxfish_model::ModelInfo {
                 name: #name,
                 doc: #model_doc,
+                body_length: #body_length,
                 coordinates: &COORDINATES,
                 coordinate_units: &[#(#q_units),*],
                 rates: &RATES,
@@ -362,6 +370,22 @@ impl Emitter<'_> {
                 }
             }
 
+        }
+    }
+}
+
+/// A number as a Rust expression: its sign written out, infinities by name.
+fn number(x: f64) -> TokenStream {
+    if x == f64::INFINITY {
+        quote! { f64::INFINITY }
+    } else if x == f64::NEG_INFINITY {
+        quote! { f64::NEG_INFINITY }
+    } else {
+        let v = Literal::f64_unsuffixed(x.abs());
+        if x < 0.0 {
+            quote! { -#v }
+        } else {
+            quote! { #v }
         }
     }
 }

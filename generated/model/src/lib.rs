@@ -22,6 +22,12 @@ pub struct ParameterInfo {
     pub doc: &'static str,
     /// The spec's value, in SI.
     pub default: f64,
+    /// The values a run may set, SI: `[low, high]`, `low` itself excluded
+    /// when `open_low` (the spec's `range`, or its default: a mass, length,
+    /// area, inertia or density is positive, anything else free).
+    pub low: f64,
+    pub high: f64,
+    pub open_low: bool,
 }
 
 /// A run-time choice between force laws (for example the fin law).
@@ -68,6 +74,9 @@ pub struct ModelInfo {
     pub name: &'static str,
     /// One-line description from the spec.
     pub doc: &'static str,
+    /// Nose to tail, m, where the spec gives it (`[model] body_length`):
+    /// speeds in body lengths per second.
+    pub body_length: Option<f64>,
     /// Generalized coordinates, in the order of every `q`.
     pub coordinates: &'static [&'static str],
     /// Their units (`m`, `rad`).

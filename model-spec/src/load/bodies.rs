@@ -4,7 +4,7 @@
 use super::{Loader, Symbols};
 use crate::raw::{RawSpec, S};
 use crate::units::{self, Dimension};
-use crate::*;
+use crate::{Body, Frame, Parameter, SpecError, SpecWarning, nearest};
 
 /// Relative slack of the triangle inequality, so that a body that sits
 /// exactly on its boundary (a thin plate: `I_z = I_x + I_y`) does not warn

@@ -4,7 +4,7 @@
 use super::Loader;
 use crate::raw::RawSpec;
 use crate::units;
-use crate::*;
+use crate::{ForceLaw, Parameter, Preset, Selector, SpecError, nearest};
 
 impl Loader<'_> {
     pub(super) fn selectors(

@@ -2,7 +2,7 @@
 
 use super::Loader;
 use crate::raw::RawSpec;
-use crate::*;
+use crate::{CROSS_CHECK_MAX_FRAMES, Derivation, Route, SpecError};
 
 impl Loader<'_> {
     /// `[derivation]`: the recursive route unless the spec asks for the

@@ -3,7 +3,7 @@
 
 use super::{Loader, Symbols};
 use crate::raw::{RawSpec, S};
-use crate::*;
+use crate::{ENERGY_BUILTINS, ENERGY_OUTPUT, EnergyLaw, FluidEnergy, Frame, SpecError, nearest};
 
 impl Loader<'_> {
     pub(super) fn energy_laws(

@@ -3,7 +3,7 @@
 use super::{Loader, Symbols};
 use crate::raw::RawSpec;
 use crate::units::Dimension;
-use crate::*;
+use crate::{Force, ForceLaw, Frame, Selector, SpecError, nearest};
 
 impl Loader<'_> {
     pub(super) fn forces(

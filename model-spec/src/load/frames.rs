@@ -6,7 +6,7 @@ use std::collections::{HashMap, HashSet};
 use super::{Loader, Symbols};
 use crate::raw::{RawSpec, S};
 use crate::units::Dimension;
-use crate::*;
+use crate::{Axis, EARTH, Frame, Rotation, SpecError, Term, nearest};
 
 impl Loader<'_> {
     pub(super) fn term(

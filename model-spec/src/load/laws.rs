@@ -6,7 +6,10 @@ use std::ops::Range;
 
 use super::{Loader, Symbols};
 use crate::raw::{RawSpec, S};
-use crate::*;
+use crate::{
+    CONSTANTS, Definition, FORCE_OUTPUTS, FUNCTIONS, ForceLaw, KINEMATIC_BUILTINS, SpecError, expr,
+    nearest,
+};
 
 impl Loader<'_> {
     /// Parse one expression, checking its names; `offset` is where its text

@@ -14,7 +14,10 @@ use std::collections::HashMap;
 use std::ops::Range;
 
 use crate::raw::{RawSpec, S};
-use crate::*;
+use crate::{
+    BOXFISH_SPEC, BOXFISH_SPEC_PATH, CART_ARM_SPEC, CART_ARM_SPEC_PATH, CONSTANTS, ENERGY_BUILTINS,
+    FUNCTIONS, KINEMATIC_BUILTINS, Spec, SpecError, nearest,
+};
 pub use bodies::{TRIANGLE_TOLERANCE, triangle_violation};
 pub(crate) use symbols::Symbols;
 
@@ -150,6 +153,7 @@ impl Loader<'_> {
             text: self.text.to_string(),
             name: raw.model.get_ref().name.get_ref().clone(),
             doc: raw.model.get_ref().doc.clone(),
+            body_length: self.body_length(&raw)?,
             coordinates,
             inputs,
             parameters,
@@ -207,4 +211,21 @@ fn enclosing_table(text: &str, offset: usize) -> String {
         .find(|l| l.starts_with('['))
         .map(|l| l.trim_matches(|c| c == '[' || c == ']').to_string())
         .unwrap_or_else(|| "(top level)".to_string())
+}
+
+impl Spec {
+    /// Parse and validate a spec. `path` is only used in error messages.
+    pub fn parse(path: &str, text: &str) -> Result<Spec, SpecError> {
+        Loader { path, text }.load()
+    }
+
+    /// The shipped boxfish spec.
+    pub fn boxfish() -> Spec {
+        Spec::parse(BOXFISH_SPEC_PATH, BOXFISH_SPEC).expect("the shipped boxfish spec is valid")
+    }
+
+    /// The shipped cart-arm spec.
+    pub fn cart_arm() -> Spec {
+        Spec::parse(CART_ARM_SPEC_PATH, CART_ARM_SPEC).expect("the shipped cart-arm spec is valid")
+    }
 }

@@ -4,7 +4,7 @@
 use super::Loader;
 use crate::raw::{self, RawSpec, S};
 use crate::units::{self, Dimension};
-use crate::*;
+use crate::{Parameter, ParameterRange, SpecError, Variable};
 
 impl Loader<'_> {
     pub(super) fn variables(
@@ -82,6 +82,44 @@ impl Loader<'_> {
                     "the value must be a finite number",
                 ));
             }
+            let range = match &r.range {
+                None => ParameterRange::default_for(dimension),
+                Some(written) => match written.get_ref().as_slice() {
+                    &[low, high] if !low.is_nan() && !high.is_nan() && low < high => {
+                        ParameterRange {
+                            low: low * factor,
+                            high: high * factor,
+                            open_low: false,
+                        }
+                    }
+                    _ => {
+                        return Err(self.err(
+                            written.span(),
+                            &format!("parameter[{i}].range"),
+                            "the range must be `[low, high]` with low < high (in the parameter's unit; `-inf` and `inf` for no bound)",
+                        ));
+                    }
+                },
+            };
+            if !range.contains(value * factor) {
+                let (field, span) = match &r.range {
+                    Some(w) => (format!("parameter[{i}].range"), w.span()),
+                    None => (format!("parameter[{i}].value"), r.value.span()),
+                };
+                return Err(self
+                    .err(
+                        span,
+                        &field,
+                        format!(
+                            "the value of `{}` is outside its range {}",
+                            r.name.get_ref(),
+                            range.describe(dimension.si_unit())
+                        ),
+                    )
+                    .with_help(
+                        "a mass, length, area, inertia or density must be positive unless the parameter gives `range = [low, high]` (e.g. `range = [-inf, 0]` for a position behind the centre of mass)",
+                    ));
+            }
             out.push(Parameter {
                 name: r.name.get_ref().clone(),
                 value: value * factor,
@@ -90,9 +128,33 @@ impl Loader<'_> {
                 written_unit: unit.get_ref().clone(),
                 doc: r.doc.clone(),
                 dimension,
+                range,
             });
         }
         Ok(out)
+    }
+
+    /// `[model] body_length`, in m.
+    pub(super) fn body_length(&self, raw: &RawSpec) -> Result<Option<f64>, SpecError> {
+        let Some(written) = &raw.model.get_ref().body_length else {
+            return Ok(None);
+        };
+        let text = written.get_ref().trim();
+        let parsed = text.split_once(' ').and_then(|(number, unit)| {
+            let x: f64 = number.trim().parse().ok()?;
+            match units::lookup(unit)? {
+                (Dimension::Length, factor) if x.is_finite() && x > 0.0 => Some(x * factor),
+                _ => None,
+            }
+        });
+        parsed.map(Some).ok_or_else(|| {
+            self.err(
+                written.span(),
+                "model.body_length",
+                format!("`{text}` is not a positive length"),
+            )
+            .with_help("write the number and a length unit, e.g. `body_length = \"0.41 m\"`")
+        })
     }
 }
 

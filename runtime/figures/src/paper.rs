@@ -13,3 +13,11 @@ pub mod fig5;
 pub mod fig6;
 pub mod fig7;
 pub mod paper_law;
+
+/// The boxfish's body length, m, from its spec (`[model] body_length`).
+pub fn body_length() -> f64 {
+    boxfish_sim::robot::Robot::new("boxfish")
+        .ok()
+        .and_then(|r| r.info().body_length)
+        .expect("the shipped boxfish spec gives its body length")
+}

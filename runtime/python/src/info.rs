@@ -119,7 +119,7 @@ pub(crate) fn info_dict<'py>(py: Python<'py>, model: &Robot) -> PyResult<Bound<'
         presets.append(e)?;
     }
     d.set_item("presets", presets)?;
-    d.set_item("body_length", boxfish::catalog::body_length(info.name))?;
+    d.set_item("body_length", info.body_length)?;
     Ok(d)
 }
 
@@ -130,7 +130,7 @@ pub(crate) fn info_dict<'py>(py: Python<'py>, model: &Robot) -> PyResult<Bound<'
 /// accepts, the built-in scenarios and the presets (name, note, and the
 /// parameter values in SI and selector options each sets).
 #[pyfunction]
-#[pyo3(signature = (model = "boxfish"))]
+#[pyo3(signature = (model = boxfish::catalog::DEFAULT_ROBOT))]
 pub(crate) fn model_info<'py>(py: Python<'py>, model: &str) -> PyResult<Bound<'py, PyDict>> {
     info_dict(py, &new_model(model)?)
 }

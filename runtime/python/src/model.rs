@@ -106,7 +106,7 @@ impl PyModel {
 #[pymethods]
 impl PyModel {
     #[new]
-    #[pyo3(signature = (name = "boxfish", set = None))]
+    #[pyo3(signature = (name = boxfish::catalog::DEFAULT_ROBOT, set = None))]
     fn new(name: &str, set: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut sc =
             load::scenario(Some("forward"), Some(name)).map_err(|e| scenario_error(e.message))?;
@@ -316,7 +316,7 @@ impl PyModel {
 
 /// `Model(model, set).equations_of_motion(q, qd, u, ud, udd)`: `(M, rhs)`.
 #[pyfunction]
-#[pyo3(signature = (q, qd = None, u = None, ud = None, udd = None, *, model = "boxfish", set = None))]
+#[pyo3(signature = (q, qd = None, u = None, ud = None, udd = None, *, model = boxfish::catalog::DEFAULT_ROBOT, set = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn equations_of_motion<'py>(
     py: Python<'py>,
@@ -333,7 +333,7 @@ pub(crate) fn equations_of_motion<'py>(
 
 /// `Model(model, set).mass_matrix(q, u)`: M, n x n.
 #[pyfunction]
-#[pyo3(signature = (q, u = None, *, model = "boxfish", set = None))]
+#[pyo3(signature = (q, u = None, *, model = boxfish::catalog::DEFAULT_ROBOT, set = None))]
 pub(crate) fn mass_matrix<'py>(
     py: Python<'py>,
     q: Array<'py>,
@@ -346,7 +346,7 @@ pub(crate) fn mass_matrix<'py>(
 
 /// `Model(model, set).rhs(q, qd, u, ud, udd)`: the right-hand side of `M qdd = rhs`.
 #[pyfunction]
-#[pyo3(signature = (q, qd = None, u = None, ud = None, udd = None, *, model = "boxfish", set = None))]
+#[pyo3(signature = (q, qd = None, u = None, ud = None, udd = None, *, model = boxfish::catalog::DEFAULT_ROBOT, set = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rhs<'py>(
     py: Python<'py>,

@@ -25,20 +25,10 @@ pub(crate) struct EnergyDef {
 
 /// Where a law reads a kinematic built-in: `v`, `vj`, `vp` (three
 /// components each, the application frame's axes), the joint angle, the
-/// joint rate. Slot `i` of a law's value table holds built-in `BUILTINS[i]`.
-pub(crate) const BUILTINS: [&str; 11] = [
-    "v_x",
-    "v_y",
-    "v_z",
-    "vj_x",
-    "vj_y",
-    "vj_z",
-    "vp_x",
-    "vp_y",
-    "vp_z",
-    "joint_angle",
-    "joint_rate",
-];
+/// joint rate. Slot `i` of a law's value table holds built-in `BUILTINS[i]`:
+/// the spec's own list, whose order the value table follows
+/// (`applied.rs`; the test below holds the two together).
+pub(crate) const BUILTINS: &[&str] = boxfish_model_spec::KINEMATIC_BUILTINS;
 
 /// Slots of `joint_angle` and `joint_rate`.
 pub(crate) const JOINT_SLOTS: [usize; 2] = [9, 10];
@@ -168,4 +158,31 @@ pub(crate) fn compile_energy(
         definitions,
         energy,
     })
+}
+
+#[cfg(test)]
+mod order {
+    use super::{BUILTINS, JOINT_SLOTS};
+
+    #[test]
+    fn the_value_table_follows_the_spec_s_built_ins() {
+        let ours = [
+            "v_x",
+            "v_y",
+            "v_z",
+            "vj_x",
+            "vj_y",
+            "vj_z",
+            "vp_x",
+            "vp_y",
+            "vp_z",
+            "joint_angle",
+            "joint_rate",
+        ];
+        assert_eq!(BUILTINS, ours, "applied.rs fills the slots in this order");
+        assert_eq!(
+            JOINT_SLOTS.map(|i| BUILTINS[i]),
+            ["joint_angle", "joint_rate"]
+        );
+    }
 }

@@ -24,13 +24,13 @@
 //! kinematics are one generic function evaluated with plain `f64` for values
 //! and with dual numbers for derivatives, so there is a single code path to
 //! review.
-use boxfish_model_spec::{Axis, KINEMATIC_BUILTINS, Spec, Term};
+use boxfish_model_spec::{Axis, Spec, Term};
 
 pub use crate::applied::{AppliedForce, AppliedForces, Builtins};
 pub use crate::boxfish_forces::{BoxfishForces, FinForce, FinLaw, WakeLaw};
 use crate::eval::{self, Slotted};
 pub use crate::kinematics::FrameMotion;
-use crate::laws::{Argument, BUILTINS, EnergyDef, LawProgram, compile_energy, compile_law};
+use crate::laws::{Argument, EnergyDef, LawProgram, compile_energy, compile_law};
 use crate::vectors::check_len;
 use num_dual::DualNum;
 
@@ -170,9 +170,6 @@ impl Reference {
                 ],
                 center_of_mass: vector(&b.center_of_mass)?,
             });
-        }
-        if let Some(b) = KINEMATIC_BUILTINS.iter().find(|b| !BUILTINS.contains(b)) {
-            return Err(format!("the reference does not know the built-in `{b}`"));
         }
         let laws = spec
             .force_laws

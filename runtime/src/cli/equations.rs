@@ -21,7 +21,7 @@ pub struct EquationsArgs {
     #[arg(long, value_enum, default_value_t = Format::Latex)]
     pub format: Format,
     /// The model (a spec of model-spec/specs).
-    #[arg(long, value_name = "NAME", default_value = "boxfish")]
+    #[arg(long, value_name = "NAME", default_value = boxfish::catalog::DEFAULT_ROBOT)]
     pub model: String,
 }
 

@@ -4,6 +4,7 @@
 //! name.
 
 use crate::scenario::{ControllerSpec, Scenario, input_short_names};
+use boxfish_sim::cpg::Gait;
 use boxfish_sim::robot::Robot;
 use boxfish_sim::simulate::{Initial, Settings};
 
@@ -62,38 +63,33 @@ fn generic(m: Robot, name: &str) -> Option<Scenario> {
         ),
         _ => return None,
     };
-    Some(Scenario {
+    let duration = Settings::default().duration;
+    Some(open_loop(name, description, m, gait, initial, duration))
+}
+
+/// A scenario of one gait from `initial`, open loop, the solver's default
+/// settings but for its `duration` (s).
+fn open_loop(
+    name: &str,
+    description: impl Into<String>,
+    robot: Robot,
+    gait: Gait,
+    initial: Initial,
+    duration: f64,
+) -> Scenario {
+    Scenario {
         name: name.into(),
         description: description.into(),
-        settings: Settings::default(),
+        settings: Settings {
+            duration,
+            ..Settings::default()
+        },
         gait,
         changes: Vec::new(),
         initial,
-        model: m,
+        model: robot,
         preset: None,
         controller: None,
-    })
-}
-
-/// Body length of the boxfish, used for speeds in body lengths per second,
-/// m **\[choice\]**: not in the paper. A box with Table I's frontal and
-/// side areas (S_xy, S_xz) that holds the robot's displaced volume
-/// (m_b / rho, neutral buoyancy) is 0.276 m long, 0.101 m wide and 0.110 m
-/// tall; with the C.M. at its centre the nose is 0.138 m ahead of it, the
-/// tail joint (c = -0.13 m) sits at its rear, and the 0.14 m tail chord ends
-/// 0.27 m behind the C.M.: 0.41 m from nose to tail tip.
-pub const BOXFISH_BODY_LENGTH: f64 = 0.41;
-
-/// The nose-to-tail length of a robot, m, where it is known.
-pub fn body_length(model: &str) -> Option<f64> {
-    match model {
-        "boxfish" => Some(BOXFISH_BODY_LENGTH),
-        // Head 250 mm and links of 70, 60 and 80 mm (its spec's header).
-        "carangiform" => Some(0.46),
-        // Head 100 mm, eight elements of 70 mm and the 80 mm fin chord (its
-        // spec's header).
-        "anguilliform" => Some(ANGUILLIFORM_BODY_LENGTH),
-        _ => None,
     }
 }
 
@@ -202,25 +198,15 @@ fn carangiform(m: &Robot, name: &str) -> Option<Scenario> {
         }
         _ => return None,
     };
-    Some(Scenario {
-        name: name.into(),
-        description: description.into(),
-        settings: Settings {
-            duration,
-            ..Settings::default()
-        },
+    Some(open_loop(
+        name,
+        description,
+        m.clone(),
         gait,
-        changes: Vec::new(),
         initial,
-        model: m.clone(),
-        preset: None,
-        controller: None,
-    })
+        duration,
+    ))
 }
-
-/// Nose-to-tail length of the anguilliform robot, m: head 100 mm, eight
-/// elements of 70 mm and the caudal fin's 80 mm chord.
-pub const ANGUILLIFORM_BODY_LENGTH: f64 = 0.74;
 
 /// Joints of the anguilliform robot, `theta_1` (behind the head) to
 /// `theta_9` (the caudal fin's).
@@ -287,18 +273,12 @@ fn anguilliform(m: &Robot, name: &str) -> Option<Scenario> {
         }
         _ => return None,
     };
-    Some(Scenario {
-        name: name.into(),
+    Some(open_loop(
+        name,
         description,
-        settings: Settings {
-            duration,
-            ..Settings::default()
-        },
+        m.clone(),
         gait,
-        changes: Vec::new(),
         initial,
-        model: m.clone(),
-        preset: None,
-        controller: None,
-    })
+        duration,
+    ))
 }

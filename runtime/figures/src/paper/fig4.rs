@@ -3,7 +3,6 @@
 //! tail AoA, with the numbers quoted in docs/paper-comparison.md.
 
 use boxfish_sim::simulate::Sample;
-use boxfish_studies::catalog::BOXFISH_BODY_LENGTH as BODY_LENGTH;
 use boxfish_studies::sweep::SWEEP_DURATION;
 use boxfish_studies::{analysis, measure};
 
@@ -82,7 +81,7 @@ pub fn fig4(summary: &mut String) -> Result<Figure, String> {
         "steady ({:.0} s run): speed {:.4} m/s ({:.3} BL/s), yaw p2p {:.2} deg, sway {:.2} mm, tail AoA [{:.1}, {:.1}] deg, mean fin thrust {:.4} N, steady from {}",
         SWEEP_DURATION,
         m.mean_speed,
-        m.mean_speed / BODY_LENGTH,
+        m.mean_speed / super::body_length(),
         m.yaw_p2p.to_degrees(),
         1e3 * m.sway,
         m.aoa_range.0.to_degrees(),

@@ -2,7 +2,6 @@
 //! frequency for K_T = 10, 20, 30 deg, in m/s and body lengths per second,
 //! under each [`Variant`]; its points are also `fig6_speed.csv`.
 
-use boxfish_studies::catalog::BOXFISH_BODY_LENGTH as BODY_LENGTH;
 use boxfish_studies::sweep::SWEEP_DURATION;
 use boxfish_studies::{Progress, analysis, measure};
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
@@ -45,7 +44,11 @@ fn speed_point(variant: Variant, k: f64, f: f64) -> SpeedPoint {
             return Err(format!("diverged at t = {t:.3} s ({why})"));
         }
         let m = measure::settled(&run.samples, f)?;
-        Ok((m.mean_speed, m.mean_speed / BODY_LENGTH, m.steady_from))
+        Ok((
+            m.mean_speed,
+            m.mean_speed / super::body_length(),
+            m.steady_from,
+        ))
     })();
     SpeedPoint {
         variant,
@@ -208,7 +211,10 @@ pub fn fig6(points: &[SpeedPoint], summary: &mut String, csv: &mut String) -> Fi
     )
     .legend(SeriesLabelPosition::UpperLeft);
     let mut b = Panel::new(
-        format!("(b) the same in body lengths per second (BL = {BODY_LENGTH} m)"),
+        format!(
+            "(b) the same in body lengths per second (BL = {} m)",
+            super::body_length()
+        ),
         "tail-beat frequency f (Hz)",
         "speed (BL/s)",
         bls,

@@ -64,7 +64,7 @@ pub struct Settled {
     /// Cycle-mean horizontal speed of the body C.M., m/s.
     pub mean_speed: f64,
     /// The same in body lengths per second, for a model whose body length
-    /// is known ([`crate::catalog::body_length`]).
+    /// is in its spec (`ModelInfo::body_length`).
     pub mean_speed_bl: Option<f64>,
     /// Peak-to-peak yaw over the window after removing the steady turning
     /// trend (a straight line in time), rad.
@@ -232,7 +232,7 @@ pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
     let energy_per_metre = (mean_speed > MIN_SPEED).then(|| mean_power / mean_speed);
     Ok(Settled {
         mean_speed,
-        mean_speed_bl: crate::catalog::body_length(samples[0].info.name).map(|l| mean_speed / l),
+        mean_speed_bl: samples[0].info.body_length.map(|l| mean_speed / l),
         yaw_p2p,
         sway,
         turning_radius: circle.map(|c| c.radius),
@@ -268,7 +268,6 @@ pub fn turning_circle(samples: &[Sample], from: f64) -> Option<Circle> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalog::BOXFISH_BODY_LENGTH as BODY_LENGTH;
     use boxfish_generated::boxfish::INFO;
     use boxfish_sim::cpg::Signals;
     use std::f64::consts::TAU;
@@ -369,7 +368,9 @@ mod tests {
         // Horizontal speed includes the sway velocity: mean of
         // |(v, s w cos)| over a cycle, a little above v.
         assert!(m.mean_speed > v && m.mean_speed < v * 1.01, "{m:?}");
-        assert!((m.mean_speed_bl.unwrap() - m.mean_speed / BODY_LENGTH).abs() < 1e-15);
+        assert!(
+            (m.mean_speed_bl.unwrap() - m.mean_speed / INFO.body_length.unwrap()).abs() < 1e-15
+        );
         // Sampled every 0.01 s, the peaks are missed by up to 0.2 %.
         assert!((m.yaw_p2p - 2.0 * ay).abs() < 5e-4, "{m:?}");
         assert!((m.sway - 2.0 * s).abs() < 1e-5, "{m:?}");

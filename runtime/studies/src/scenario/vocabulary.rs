@@ -525,12 +525,17 @@ pub fn coupling(gains: &Gains) -> f64 {
         .unwrap_or(2.0)
 }
 
-/// The domain of a model parameter: masses and inertias positive.
+/// The domain of a model parameter: its spec's range (`ModelInfo`'s
+/// `low`, `high`, `open_low`).
 fn parameter_domain(p: &boxfish_model::ParameterInfo) -> Domain {
-    if p.unit == "kg" || p.unit == "kg m^2" {
-        Domain::Positive
-    } else {
-        Domain::Real
+    match (p.low, p.high, p.open_low) {
+        (low, high, true) if low == 0.0 && high == f64::INFINITY => Domain::Positive,
+        (low, high, _) if low == f64::NEG_INFINITY && high == f64::INFINITY => Domain::Real,
+        (low, high, open_low) => Domain::Interval {
+            low,
+            high,
+            open_low,
+        },
     }
 }
 
