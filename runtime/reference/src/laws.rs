@@ -100,7 +100,7 @@ pub(crate) fn compile_law(
     let n_arguments = law.arguments.len();
     let first_definition = BUILTINS.len() + n_arguments + spec.parameters.len();
     let definitions =
-        compile_definitions(spec, &law.name, &BUILTINS, &law.arguments, &law.definitions)?;
+        compile_definitions(spec, &law.name, BUILTINS, &law.arguments, &law.definitions)?;
     let slot = |name: &str| -> Result<usize, String> {
         if let Some(i) = law.definitions.iter().rposition(|d| d.name == name) {
             Ok(first_definition + i)
