@@ -14,7 +14,7 @@ use symbolica::atom::{Atom, Symbol};
 use crate::derive::closed_form::{Equations, Kinematics};
 use crate::derive::laws::ParsedLaw;
 use crate::derive::symbols::{Symbols, rate_name};
-use crate::emit::lower_instructions::Term;
+use crate::emit::lower_instructions::Operand;
 use crate::emit::names::doc;
 
 /// Everything emission needs about one model.
@@ -162,7 +162,7 @@ impl Emitter<'_> {
     }
 
     /// The symmetric matrix literal from its upper triangle, row by row.
-    pub(crate) fn symmetric(&self, upper: &[Term]) -> TokenStream {
+    pub(crate) fn symmetric(&self, upper: &[Operand]) -> TokenStream {
         let n = self.n();
         let at = |i: usize, j: usize| {
             let (i, j) = (i.min(j), i.max(j));

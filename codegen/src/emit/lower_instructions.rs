@@ -9,7 +9,7 @@
 //! renames every write (static single assignment), so each emitted
 //! temporary is bound exactly once and an output is whatever temporary
 //! holds it at the end. Numbers known to the generator never reach the
-//! emitted code as variables: they are [`Term::Num`] and fold away in
+//! emitted code as variables: they are [`Operand::Num`] and fold away in
 //! [`dot`] (no multiplications by 1, no products with 0).
 
 use std::collections::{HashMap, HashSet};
@@ -25,7 +25,7 @@ use crate::emit::stats::OpCount;
 /// A value read by the emitted code: a number the generator knows, or Rust
 /// tokens (a temporary, a parameter field, an array element).
 #[derive(Debug, Clone)]
-pub enum Term {
+pub enum Operand {
     Num(f64),
     /// Tokens; `sum` when they are a sum or difference that needs
     /// parentheses as a factor.
@@ -35,41 +35,41 @@ pub enum Term {
     },
 }
 
-impl Term {
+impl Operand {
     /// Tokens that bind as tightly as a primary expression (a name).
-    pub fn code(tokens: TokenStream) -> Term {
-        Term::Code { tokens, sum: false }
+    pub fn code(tokens: TokenStream) -> Operand {
+        Operand::Code { tokens, sum: false }
     }
 
-    pub fn zero() -> Term {
-        Term::Num(0.0)
+    pub fn zero() -> Operand {
+        Operand::Num(0.0)
     }
 
     pub fn is_zero(&self) -> bool {
-        matches!(self, Term::Num(v) if *v == 0.0)
+        matches!(self, Operand::Num(v) if *v == 0.0)
     }
 
     /// Whether this is a value only known at run time.
     pub fn is_code(&self) -> bool {
-        matches!(self, Term::Code { .. })
+        matches!(self, Operand::Code { .. })
     }
 
     /// The value as a standalone Rust expression.
     pub fn tokens(&self) -> TokenStream {
         match self {
-            Term::Num(v) => literal(*v),
-            Term::Code { tokens, .. } => tokens.clone(),
+            Operand::Num(v) => literal(*v),
+            Operand::Code { tokens, .. } => tokens.clone(),
         }
     }
 
     /// The value as an operand of a product.
     fn factor(&self) -> TokenStream {
         match self {
-            Term::Num(v) if *v < 0.0 => {
+            Operand::Num(v) if *v < 0.0 => {
                 let l = literal(*v);
                 quote! { (#l) }
             }
-            Term::Code { tokens, sum: true } => quote! { (#tokens) },
+            Operand::Code { tokens, sum: true } => quote! { (#tokens) },
             other => other.tokens(),
         }
     }
@@ -87,14 +87,14 @@ pub fn literal(v: f64) -> TokenStream {
 
 /// `sum_i a_i * b_i` with known numbers folded: products with 0 vanish, a
 /// factor 1 is dropped, a factor -1 is a subtraction. Counts what it emits.
-pub fn dot(pairs: &[(Term, Term)], ops: &mut OpCount) -> Term {
+pub fn dot(pairs: &[(Operand, Operand)], ops: &mut OpCount) -> Operand {
     let mut constant = 0.0;
     // (negative, tokens of a product)
     let mut parts: Vec<(bool, TokenStream)> = Vec::new();
     for (a, b) in pairs {
         match (a, b) {
-            (Term::Num(x), Term::Num(y)) => constant += x * y,
-            (Term::Num(c), t) | (t, Term::Num(c)) => {
+            (Operand::Num(x), Operand::Num(y)) => constant += x * y,
+            (Operand::Num(c), t) | (t, Operand::Num(c)) => {
                 if *c == 0.0 {
                     continue;
                 }
@@ -117,7 +117,7 @@ pub fn dot(pairs: &[(Term, Term)], ops: &mut OpCount) -> Term {
         }
     }
     if parts.is_empty() {
-        return Term::Num(constant);
+        return Operand::Num(constant);
     }
     let single_positive = parts.len() == 1 && !parts[0].0;
     ops.additions += parts.len() - 1 + usize::from(constant != 0.0);
@@ -138,7 +138,7 @@ pub fn dot(pairs: &[(Term, Term)], ops: &mut OpCount) -> Term {
             quote! { #out + #l }
         };
     }
-    Term::Code {
+    Operand::Code {
         tokens: out,
         // One positive term is a product or a name; anything else needs
         // parentheses as a factor.
@@ -147,8 +147,11 @@ pub fn dot(pairs: &[(Term, Term)], ops: &mut OpCount) -> Term {
 }
 
 /// `a + b + ...` of terms, folded like [`dot`].
-pub fn sum(terms: &[Term], ops: &mut OpCount) -> Term {
-    let pairs: Vec<(Term, Term)> = terms.iter().map(|t| (Term::Num(1.0), t.clone())).collect();
+pub fn sum(terms: &[Operand], ops: &mut OpCount) -> Operand {
+    let pairs: Vec<(Operand, Operand)> = terms
+        .iter()
+        .map(|t| (Operand::Num(1.0), t.clone()))
+        .collect();
     dot(&pairs, ops)
 }
 
@@ -156,7 +159,7 @@ pub fn sum(terms: &[Term], ops: &mut OpCount) -> Term {
 /// term per output, and the operation count.
 pub struct Lowered {
     pub statements: Vec<TokenStream>,
-    pub outputs: Vec<Term>,
+    pub outputs: Vec<Operand>,
     pub ops: OpCount,
 }
 
@@ -176,12 +179,12 @@ enum Register {
 pub fn lower(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Lowered, String> {
     // Numbers (zero entries of M, a constant Jacobian) are not worth a
     // variable: only the other outputs go to the optimizer.
-    let mut results: Vec<Option<Term>> = Vec::with_capacity(outputs.len());
+    let mut results: Vec<Option<Operand>> = Vec::with_capacity(outputs.len());
     let mut symbolic: Vec<Atom> = Vec::new();
     let mut symbolic_index: Vec<usize> = Vec::new();
     for (i, o) in outputs.iter().enumerate() {
         match numeric_value(o)? {
-            Some(v) => results.push(Some(Term::Num(v))),
+            Some(v) => results.push(Some(Operand::Num(v))),
             None => {
                 results.push(None);
                 symbolic_index.push(i);
@@ -220,17 +223,17 @@ pub fn lower(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Lower
 
     // The current value of each register: renaming every write keeps each
     // emitted name bound once.
-    let mut registers: HashMap<Register, Term> = HashMap::new();
+    let mut registers: HashMap<Register, Operand> = HashMap::new();
     let mut names = Names::default();
     let register = |slot: &Slot| match slot {
         Slot::Temp(i) => Ok(Register::Temp(*i)),
         Slot::Out(i) => Ok(Register::Out(*i)),
         other => Err(format!("the optimizer writes to {other:?}")),
     };
-    let read = |slot: &Slot, registers: &HashMap<Register, Term>| -> Result<Term, String> {
+    let read = |slot: &Slot, registers: &HashMap<Register, Operand>| -> Result<Operand, String> {
         Ok(match slot {
-            Slot::Param(i) => Term::code(inputs[*i].1.clone()),
-            Slot::Const(i) => Term::Num(constants[*i]),
+            Slot::Param(i) => Operand::code(inputs[*i].1.clone()),
+            Slot::Const(i) => Operand::Num(constants[*i]),
             Slot::Temp(_) | Slot::Out(_) => registers
                 .get(&register(slot)?)
                 .cloned()
@@ -242,11 +245,11 @@ pub fn lower(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Lower
                 value: TokenStream,
                 names: &mut Names,
                 statements: &mut Vec<TokenStream>,
-                registers: &mut HashMap<Register, Term>|
+                registers: &mut HashMap<Register, Operand>|
      -> Result<(), String> {
         let id = names.fresh(name);
         statements.push(quote! { let #id = #value; });
-        registers.insert(register(slot)?, Term::code(quote! { #id }));
+        registers.insert(register(slot)?, Operand::code(quote! { #id }));
         Ok(())
     };
     // Coordinates whose sine and cosine are both read: one `sin_cos` each
@@ -263,7 +266,7 @@ pub fn lower(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Lower
         }
     }
     let paired = |i: usize| trig.contains_key(&(i, "sin")) && trig.contains_key(&(i, "cos"));
-    let mut pairs_bound: HashMap<usize, (Term, Term)> = HashMap::new();
+    let mut pairs_bound: HashMap<usize, (Operand, Operand)> = HashMap::new();
     for instr in &exported.instructions {
         match instr {
             Instruction::Add(o, args, _) => {
@@ -286,7 +289,7 @@ pub fn lower(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Lower
                 let mut factors = Vec::new();
                 for a in args {
                     match read(a, &registers)? {
-                        Term::Num(c) => coefficient *= c,
+                        Operand::Num(c) => coefficient *= c,
                         t => factors.push(t.factor()),
                     }
                 }
@@ -387,8 +390,10 @@ pub fn lower(outputs: &[Atom], inputs: &[(Symbol, TokenStream)]) -> Result<Lower
                             };
                             ops.functions += 2;
                             statements.push(quote! { let (#s_id, #c_id) = #x.sin_cos(); });
-                            let bound =
-                                (Term::code(quote! { #s_id }), Term::code(quote! { #c_id }));
+                            let bound = (
+                                Operand::code(quote! { #s_id }),
+                                Operand::code(quote! { #c_id }),
+                            );
                             pairs_bound.insert(*i, bound.clone());
                             bound
                         }
@@ -482,9 +487,9 @@ const PLACEHOLDER: &str = "__collected_";
 
 impl Collector {
     /// The term of `expr`'s value: a number, or a placeholder.
-    pub fn emit(&mut self, expr: &Atom) -> Result<Term, String> {
+    pub fn emit(&mut self, expr: &Atom) -> Result<Operand, String> {
         if let Some(v) = numeric_value(expr)? {
-            return Ok(Term::Num(v));
+            return Ok(Operand::Num(v));
         }
         let next = self.atoms.len();
         let i = *self.index.entry(expr.clone()).or_insert(next);
@@ -492,14 +497,14 @@ impl Collector {
             self.atoms.push(expr.clone());
         }
         let id = format_ident!("{PLACEHOLDER}{i}");
-        Ok(Term::code(quote! { #id }))
+        Ok(Operand::code(quote! { #id }))
     }
 
-    pub fn emit_vec(&mut self, v: &[Atom; 3]) -> Result<[Term; 3], String> {
+    pub fn emit_vec(&mut self, v: &[Atom; 3]) -> Result<[Operand; 3], String> {
         Ok([self.emit(&v[0])?, self.emit(&v[1])?, self.emit(&v[2])?])
     }
 
-    pub fn emit_mat(&mut self, m: &[[Atom; 3]; 3]) -> Result<[[Term; 3]; 3], String> {
+    pub fn emit_mat(&mut self, m: &[[Atom; 3]; 3]) -> Result<[[Operand; 3]; 3], String> {
         Ok([
             self.emit_vec(&m[0])?,
             self.emit_vec(&m[1])?,

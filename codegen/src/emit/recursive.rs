@@ -18,7 +18,7 @@ use crate::emit::cse::Block;
 use crate::emit::emitter::Emitter;
 use crate::emit::law_calls::{Builtin, LawCall};
 use crate::emit::law_functions::{JOINT_BUILTINS, LawVariant, VECTOR_BUILTINS};
-use crate::emit::lower_instructions::Term;
+use crate::emit::lower_instructions::Operand;
 use crate::emit::signatures::{self, EquationsOfMotion, Function, RouteFunctions};
 use crate::emit::stats::OpCount;
 use crate::emit::stats::Stats;
@@ -304,9 +304,9 @@ impl Recursive<'_> {
         outputs.extend(rhs);
         let emitter = self.emitter;
         self.body(prog, calls, outputs, |t| {
-            let upper: Vec<Term> = t[..t.len() - n]
+            let upper: Vec<Operand> = t[..t.len() - n]
                 .iter()
-                .map(|x| Term::code(x.clone()))
+                .map(|x| Operand::code(x.clone()))
                 .collect();
             let mass = emitter.symmetric(&upper);
             let r = &t[t.len() - n..];
@@ -321,7 +321,7 @@ impl Recursive<'_> {
         let mass = self.rec.mass_matrix(&mut prog, &e, Water::On);
         let emitter = self.emitter;
         let (b, ops, _) = self.body(prog, Vec::new(), upper_triangle(&mass), |t| {
-            let upper: Vec<Term> = t.iter().map(|x| Term::code(x.clone())).collect();
+            let upper: Vec<Operand> = t.iter().map(|x| Operand::code(x.clone())).collect();
             emitter.symmetric(&upper)
         })?;
         Ok((b, ops))

@@ -17,7 +17,7 @@ use crate::derive::laws::ParsedLaw;
 use crate::emit::emitter::Emitter;
 use crate::emit::law_calls::{Builtin, LawCall};
 use crate::emit::law_functions::{LawVariant, VECTOR_BUILTINS};
-use crate::emit::lower_instructions::{Collector, Term, dot};
+use crate::emit::lower_instructions::{Collector, Operand, dot};
 use crate::emit::stats::OpCount;
 
 /// A function body with its operation counts: for the costliest option of
@@ -25,7 +25,7 @@ use crate::emit::stats::OpCount;
 pub(crate) type Body = (TokenStream, OpCount, OpCount);
 
 /// Per coordinate (or input), the pairs whose dot product is its load.
-pub(crate) type Loads = Vec<Vec<(Term, Term)>>;
+pub(crate) type Loads = Vec<Vec<(Operand, Operand)>>;
 
 /// The applied forces of one emitted function, walked once.
 pub(crate) struct AppliedForces<'a> {
@@ -91,13 +91,13 @@ impl<'a> AppliedForces<'a> {
     }
 
     /// Each entry's total: `own` (when given) plus its loads.
-    pub(crate) fn totals(&mut self, own: Option<&[Term]>, loads: &Loads) -> Vec<TokenStream> {
+    pub(crate) fn totals(&mut self, own: Option<&[Operand]>, loads: &Loads) -> Vec<TokenStream> {
         loads
             .iter()
             .enumerate()
             .map(|(k, load)| {
-                let mut pairs: Vec<(Term, Term)> = own
-                    .map(|o| (Term::Num(1.0), o[k].clone()))
+                let mut pairs: Vec<(Operand, Operand)> = own
+                    .map(|o| (Operand::Num(1.0), o[k].clone()))
                     .into_iter()
                     .collect();
                 pairs.extend(load.iter().cloned());
@@ -194,10 +194,10 @@ impl<'a> AppliedForces<'a> {
                 },
             };
             let terms = block.emit_vec(&earth)?;
-            let full = rot.iter().flatten().chain(&terms).all(Term::is_code);
+            let full = rot.iter().flatten().chain(&terms).all(Operand::is_code);
             let earth_name = if prefix == "v" && (self.observe || (full && users > 0)) {
                 // The point's velocity (observed in earth axes).
-                let t = terms.iter().map(Term::tokens);
+                let t = terms.iter().map(Operand::tokens);
                 stmts.push(quote! { let #v_id = [#(#t),*]; });
                 Some(quote! { #v_id })
             } else {
@@ -226,7 +226,7 @@ impl<'a> AppliedForces<'a> {
         if self.observe {
             let r_id = format_ident!("r_{name}");
             let r = block.emit_vec(&pk.position)?;
-            let r = r.iter().map(Term::tokens);
+            let r = r.iter().map(Operand::tokens);
             stmts.push(quote! { let #r_id = [#(#r),*]; });
         }
         stmts.push(call.statements(
@@ -254,9 +254,9 @@ impl<'a> AppliedForces<'a> {
         self.laws_worst.add(call.worst);
         self.laws_default.add(call.default);
         let local_f = call.local();
-        let f_terms: [Term; 3] = std::array::from_fn(|i| {
+        let f_terms: [Operand; 3] = std::array::from_fn(|i| {
             let il = Literal::usize_unsuffixed(i);
-            Term::code(quote! { #local_f[#il] })
+            Operand::code(quote! { #local_f[#il] })
         });
         let earth_f = rotated(
             &rot,
@@ -277,9 +277,9 @@ impl<'a> AppliedForces<'a> {
 }
 
 /// `let NAME = [[...], ...];` of a rotation's terms.
-pub(crate) fn bind_rotation(id: &Ident, rot: &[[Term; 3]; 3]) -> TokenStream {
+pub(crate) fn bind_rotation(id: &Ident, rot: &[[Operand; 3]; 3]) -> TokenStream {
     let rows = rot.iter().map(|row| {
-        let row = row.iter().map(Term::tokens);
+        let row = row.iter().map(Operand::tokens);
         quote! { [#(#row),*] }
     });
     quote! { let #id = [#(#rows),*]; }
@@ -307,7 +307,7 @@ fn load(
                 continue;
             }
             let il = Literal::usize_unsuffixed(i);
-            loads[k].push((Term::code(quote! { #force[#il] }), t));
+            loads[k].push((Operand::code(quote! { #force[#il] }), t));
         }
     }
     Ok(())
@@ -326,18 +326,18 @@ pub(crate) enum Direction {
 /// caller binds `rotation_F`), else the products written out with known
 /// numbers folded; `[0.0, 0.0, 0.0]` for a zero vector.
 pub(crate) fn rotated(
-    r: &[[Term; 3]; 3],
+    r: &[[Operand; 3]; 3],
     r_name: &Ident,
-    w: &[Term; 3],
+    w: &[Operand; 3],
     w_name: Option<TokenStream>,
     direction: Direction,
     ops: &mut OpCount,
     named: &mut bool,
 ) -> TokenStream {
-    if w.iter().all(Term::is_zero) {
+    if w.iter().all(Operand::is_zero) {
         return quote! { [0.0, 0.0, 0.0] };
     }
-    let full = r.iter().flatten().all(Term::is_code) && w.iter().all(Term::is_code);
+    let full = r.iter().flatten().all(Operand::is_code) && w.iter().all(Operand::is_code);
     if full {
         *named = true;
         ops.multiplications += 9;
@@ -345,7 +345,7 @@ pub(crate) fn rotated(
         let w = match w_name {
             Some(n) => n,
             None => {
-                let t = w.iter().map(Term::tokens);
+                let t = w.iter().map(Operand::tokens);
                 quote! { [#(#t),*] }
             }
         };
@@ -355,7 +355,7 @@ pub(crate) fn rotated(
         };
     }
     let entries = (0..3).map(|i| {
-        let pairs: Vec<(Term, Term)> = (0..3)
+        let pairs: Vec<(Operand, Operand)> = (0..3)
             .map(|j| {
                 let rij = match direction {
                     Direction::Forward => &r[i][j],

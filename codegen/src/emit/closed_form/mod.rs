@@ -21,7 +21,7 @@ use crate::emit::closed_form::observe::observe;
 use crate::emit::closed_form::torques::joint_torques;
 use crate::emit::emitter::Emitter;
 use crate::emit::law_functions::LawVariant;
-use crate::emit::lower_instructions::{Term, lower};
+use crate::emit::lower_instructions::{Operand, lower};
 use crate::emit::names::doc;
 use crate::emit::signatures::{self, EquationsOfMotion, Function, RouteFunctions};
 use crate::emit::stats::{OpCount, Stats};
@@ -94,8 +94,8 @@ impl Emitter<'_> {
         };
         let (tau, ops, default_ops) = joint_torques(self, eqs, &leaves, variants)?;
         stats.push(&name("joint_torques"), ops, default_ops);
-        let values = |v: &[Term]| {
-            let v = v.iter().map(Term::tokens);
+        let values = |v: &[Operand]| {
+            let v = v.iter().map(Operand::tokens);
             quote! { [#(#v),*] }
         };
         let body = |(stmts, value): (Vec<TokenStream>, TokenStream)| quote! { #(#stmts)* #value };
@@ -164,7 +164,7 @@ impl Emitter<'_> {
         &self,
         leaves: &HashMap<Symbol, TokenStream>,
         exprs: &[Atom],
-    ) -> Result<((Vec<TokenStream>, Vec<Term>), OpCount), String> {
+    ) -> Result<((Vec<TokenStream>, Vec<Operand>), OpCount), String> {
         let o = lower(exprs, &self.inputs(leaves, true, false))?;
         Ok(((o.statements, o.outputs), o.ops))
     }

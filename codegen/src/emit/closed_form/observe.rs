@@ -12,7 +12,7 @@ use crate::derive::algebra::{Vec3, vector};
 use crate::emit::closed_form::applied::{AppliedForces, Body, Direction, bind_rotation, rotated};
 use crate::emit::emitter::Emitter;
 use crate::emit::law_functions::LawVariant;
-use crate::emit::lower_instructions::{Collector, Term};
+use crate::emit::lower_instructions::{Collector, Operand};
 
 pub(crate) fn observe(
     e: &Emitter<'_>,
@@ -59,7 +59,7 @@ pub(crate) fn observe(
         if named {
             applied.statements.push(bind_rotation(&rot_id, &rr));
         }
-        let rw = rw.iter().map(Term::tokens);
+        let rw = rw.iter().map(Operand::tokens);
         applied
             .statements
             .push(quote! { let #vid = #local; let #wid = [#(#rw),*]; });
@@ -69,7 +69,7 @@ pub(crate) fn observe(
         let id = format_ident!("cm_{}", b.name);
         let c = kin.point(sym, b.frame, &vector(&b.center_of_mass)).position;
         let rc = block.emit_vec(&c)?;
-        let rc = rc.iter().map(Term::tokens);
+        let rc = rc.iter().map(Operand::tokens);
         applied.statements.push(quote! { let #id = [#(#rc),*]; });
         inits.push(quote! { #id, });
     }

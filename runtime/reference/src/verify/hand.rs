@@ -5,8 +5,8 @@
 use boxfish_model::{Model, ModelInfo, Point};
 use boxfish_model_spec::Spec;
 
+use super::comparison::{Comparison, Comparisons, Config, EARTH_AXES, vector_names};
 use super::observed_slice;
-use super::term::{Config, EARTH_AXES, Term, Terms, vector_names};
 use crate::reference::{self, Reference};
 
 /// The boxfish's fluid forces written by hand ([`Reference::boxfish_forces`])
@@ -93,19 +93,19 @@ impl HandTerms {
         }
     }
 
-    pub(super) fn add_terms(&self, terms: &mut Terms, model: &'static str) {
+    pub(super) fn add_terms(&self, terms: &mut Comparisons, model: &'static str) {
         let coords = ["X", "Y", "Z", "phi", "theta", "psi"];
         let fin_vectors = |prefix: &str| -> Vec<String> {
             FINS.iter()
                 .flat_map(|f| vector_names(&format!("{prefix}_{f}"), EARTH_AXES))
                 .collect()
         };
-        terms.add(Term::new(
+        terms.add(Comparison::new(
             model,
             "hand: fin C.P. positions",
             fin_vectors("r"),
         ));
-        terms.add(Term::new(
+        terms.add(Comparison::new(
             model,
             "hand: fin C.P. velocities",
             fin_vectors("v"),
@@ -114,7 +114,7 @@ impl HandTerms {
             for &(_, law) in &self.fin_laws {
                 let l = Self::fin_law_name(law);
                 let w = Self::wake_law_name(wake);
-                terms.add(Term::new(
+                terms.add(Comparison::new(
                     model,
                     format!("hand: Q {l}, wake {w}"),
                     coords.iter().map(|c| format!("Q_{c}")).collect(),
@@ -122,7 +122,7 @@ impl HandTerms {
             }
             if wake != reference::WakeLaw::None {
                 let w = Self::wake_law_name(wake);
-                terms.add(Term::new(
+                terms.add(Comparison::new(
                     model,
                     format!("hand: wake forces {w}"),
                     fin_vectors("F_wake"),
@@ -133,7 +133,7 @@ impl HandTerms {
             let l = Self::fin_law_name(law);
             for f in FINS {
                 terms.add(
-                    Term::new(
+                    Comparison::new(
                         model,
                         format!("hand: alpha_{f} {l}"),
                         vec![format!("alpha_{f}")],
@@ -142,18 +142,18 @@ impl HandTerms {
                 );
             }
             for f in FINS {
-                terms.add(Term::new(
+                terms.add(Comparison::new(
                     model,
                     format!("hand: F_{f} {l}"),
                     vector_names(&format!("F_{f}"), EARTH_AXES),
                 ));
             }
-            terms.add(Term::new(
+            terms.add(Comparison::new(
                 model,
                 format!("hand: fin speeds {l}"),
                 FINS.iter().map(|f| format!("speed_{f}")).collect(),
             ));
-            terms.add(Term::new(
+            terms.add(Comparison::new(
                 model,
                 format!("hand: F_body {l}"),
                 vector_names("F_body", EARTH_AXES),
@@ -163,7 +163,7 @@ impl HandTerms {
 
     pub(super) fn compare(
         &self,
-        terms: &mut Terms,
+        terms: &mut Comparisons,
         r: &Reference,
         x: &Point,
         config: &Config,

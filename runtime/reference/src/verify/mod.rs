@@ -26,9 +26,9 @@
 //! the whole quantity. The hand-written angles of attack are compared
 //! modulo 2 pi (that law folds them into (-pi, pi]).
 
+mod comparison;
 mod hand;
 mod report;
-mod term;
 
 use std::collections::HashMap;
 
@@ -37,9 +37,11 @@ use boxfish_model_spec::Spec;
 
 use crate::reference::Reference;
 pub use crate::rng::Rng;
+use comparison::{
+    Comparison, Comparisons, Config, EARTH_AXES, OWN_AXES, flatten_ref, matrix_names, vector_names,
+};
 use hand::HandTerms;
 pub use report::{ModelSummary, Report, TermReport};
-use term::{Config, EARTH_AXES, OWN_AXES, Term, Terms, flatten_ref, matrix_names, vector_names};
 
 /// The largest relative error a term may have.
 pub const TOLERANCE: f64 = 1e-9;
@@ -148,12 +150,12 @@ pub fn verify_against(
     let hand = HandTerms::new(model, spec)?;
 
     // The terms, in the order of the table.
-    let mut terms = Terms {
+    let mut terms = Comparisons {
         list: Vec::new(),
         index: HashMap::new(),
     };
     let name = info.name;
-    let new = |t: &str, entries: Vec<String>| Term::new(name, t, entries);
+    let new = |t: &str, entries: Vec<String>| Comparison::new(name, t, entries);
     let coords = info.coordinates;
     terms.add(
         new(
@@ -454,7 +456,7 @@ pub fn verify_against(
         samples,
         seed,
         models: vec![name],
-        terms: terms.list.iter().map(Term::report).collect(),
+        terms: terms.list.iter().map(Comparison::report).collect(),
     })
 }
 

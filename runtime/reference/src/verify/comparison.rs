@@ -8,7 +8,7 @@ use nalgebra::DMatrix;
 use super::report::TermReport;
 
 /// Collects the generated and reference values of one term over the samples.
-pub(super) struct Term {
+pub(super) struct Comparison {
     pub(super) model: &'static str,
     pub(super) name: String,
     pub(super) entry_names: Vec<String>,
@@ -19,13 +19,13 @@ pub(super) struct Term {
     pub(super) pairs: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
-impl Term {
+impl Comparison {
     pub(super) fn new(
         model: &'static str,
         name: impl Into<String>,
         entry_names: Vec<String>,
-    ) -> Term {
-        Term {
+    ) -> Comparison {
+        Comparison {
             model,
             name: name.into(),
             entry_names,
@@ -35,12 +35,12 @@ impl Term {
         }
     }
 
-    pub(super) fn angle(mut self) -> Term {
+    pub(super) fn angle(mut self) -> Comparison {
         self.angle = true;
         self
     }
 
-    pub(super) fn per_entry(mut self) -> Term {
+    pub(super) fn per_entry(mut self) -> Comparison {
         self.per_entry = true;
         self
     }
@@ -146,13 +146,13 @@ pub(super) fn flatten_ref(m: &DMatrix<f64>) -> Vec<f64> {
 }
 
 /// The terms of one model, by name, in the order of the table.
-pub(super) struct Terms {
-    pub(super) list: Vec<Term>,
+pub(super) struct Comparisons {
+    pub(super) list: Vec<Comparison>,
     pub(super) index: HashMap<String, usize>,
 }
 
-impl Terms {
-    pub(super) fn add(&mut self, term: Term) {
+impl Comparisons {
+    pub(super) fn add(&mut self, term: Comparison) {
         self.index.insert(term.name.clone(), self.list.len());
         self.list.push(term);
     }
@@ -196,7 +196,7 @@ mod tests {
 
     #[test]
     fn relative_error_uses_the_term_scale_and_wraps_angles() {
-        let mut t = Term::new("m", "x", vec!["a".into(), "b".into()]);
+        let mut t = Comparison::new("m", "x", vec!["a".into(), "b".into()]);
         t.push(&[1.0, 1e-3 + 1e-6], &[1.0, 1e-3]).unwrap();
         t.push(&[2.0, 0.0], &[2.0 + 2e-6, 0.0]).unwrap();
         let r = t.report();
@@ -205,12 +205,12 @@ mod tests {
         assert!((r.max_relative_error - 2e-6 / (2.0 + 2e-6)).abs() < 1e-15);
         assert_eq!((r.worst_sample, r.worst_entry.as_str()), (1, "a"));
 
-        let mut a = Term::new("m", "alpha", vec!["alpha".into()]).angle();
+        let mut a = Comparison::new("m", "alpha", vec!["alpha".into()]).angle();
         a.push(&[-std::f64::consts::PI + 1e-12], &[std::f64::consts::PI])
             .unwrap();
         assert!(a.report().max_relative_error < 1e-11);
 
-        let mut n = Term::new("m", "nan", vec!["a".into()]);
+        let mut n = Comparison::new("m", "nan", vec!["a".into()]);
         n.push(&[f64::NAN], &[1.0]).unwrap();
         assert!(!n.report().passed(), "a NaN must fail");
     }
