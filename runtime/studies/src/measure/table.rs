@@ -262,9 +262,14 @@ pub const LAST_WINDOW: &[Measure<LastWindow>] = &[
     },
 ];
 
+/// The settled measures the sweep's CSV has a column for, in column order.
+pub fn with_columns() -> impl Iterator<Item = &'static Measure<Settled>> {
+    SETTLED.iter().filter(|m| m.column.is_some())
+}
+
 /// The sweep's measure columns, in order.
 pub fn columns() -> Vec<String> {
-    SETTLED.iter().filter_map(Measure::column_name).collect()
+    with_columns().filter_map(Measure::column_name).collect()
 }
 
 /// The measures of `r` by key, in the table's order, for JSON (`None` is
@@ -275,11 +280,6 @@ pub struct Record(pub Vec<(&'static str, Option<f64>)>);
 impl Record {
     pub fn of<R>(table: &[Measure<R>], r: &R) -> Record {
         Record(table.iter().map(|m| (m.key, (m.value)(r))).collect())
-    }
-
-    /// The value of `key`, `None` where the run has none or no such key.
-    pub fn get(&self, key: &str) -> Option<f64> {
-        self.0.iter().find(|(k, _)| *k == key).and_then(|(_, v)| *v)
     }
 }
 

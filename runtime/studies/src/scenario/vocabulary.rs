@@ -195,34 +195,31 @@ fn gait(info: &ModelInfo) -> Vec<Name> {
     v
 }
 
+/// `names` spelled, the inputs' short names worked out once.
+fn spell_all(info: &ModelInfo, names: &[Name]) -> Vec<String> {
+    let short = short_names(info);
+    names.iter().map(|n| n.spell(info, &short)).collect()
+}
+
 /// Every settable name of a robot, spelled (for messages and completion).
 pub fn settable_names_of(robot: &Robot) -> Vec<String> {
-    names(robot).iter().map(|n| n.spelling(robot)).collect()
+    spell_all(robot.info(), &names(robot))
 }
 
 /// The gait names of a robot, spelled: what a `[[gait_change]]` may set.
 pub fn gait_names(robot: &Robot) -> Vec<String> {
-    gait(robot.info())
-        .iter()
-        .map(|n| n.spelling(robot))
-        .collect()
-}
-
-/// The initial-state names of a robot, spelled: `NAME0` of every
-/// coordinate and rate.
-pub fn initial_names(robot: &Robot) -> Vec<String> {
-    (0..2 * robot.info().n())
-        .map(|i| Name::Initial(i).spelling(robot))
-        .collect()
+    spell_all(robot.info(), &gait(robot.info()))
 }
 
 /// The name `text` of a robot, or an error with the nearest name.
 pub fn resolve(robot: &Robot, text: &str) -> Result<Name, String> {
-    names(robot)
-        .into_iter()
-        .find(|n| n.spelling(robot) == text)
+    let all = names(robot);
+    let known = spell_all(robot.info(), &all);
+    known
+        .iter()
+        .position(|n| n == text)
+        .map(|i| all[i])
         .ok_or_else(|| {
-            let known = settable_names_of(robot);
             let hint = match boxfish_model_spec::nearest(text, known.iter().map(String::as_str)) {
                 Some(n) => format!("did you mean `{n}`?"),
                 None => "valid names are the CPG parameters, initial state, solver settings, the force-law selectors and the model parameters; see `boxfish simulate --help`".into(),
@@ -241,14 +238,16 @@ pub enum Value {
 impl Name {
     /// How the name is written.
     pub fn spelling(&self, robot: &Robot) -> String {
-        let info = robot.info();
+        self.spell(robot.info(), &short_names(robot.info()))
+    }
+
+    /// How the name is written, with the inputs' `short` names.
+    fn spell(&self, info: &ModelInfo, short: &[String]) -> String {
         match *self {
             Name::Setting(s) => word(&SETTINGS, s).into(),
             Name::Gain(g) => word(&GAINS, g).into(),
             Name::EveryFrequency => "f".into(),
-            Name::Gait(field, i) => {
-                format!("{}_{}", word(&GAIT_FIELDS, field), short_names(info)[i])
-            }
+            Name::Gait(field, i) => format!("{}_{}", word(&GAIT_FIELDS, field), short[i]),
             Name::Initial(i) => {
                 let n = info.n();
                 let base = if i < n {
@@ -286,8 +285,16 @@ impl Name {
             Name::Gait(..) => "deg".into(),
             Name::Initial(i) => {
                 let n = info.n();
-                let unit = info.coordinate_units[i % n].replace("rad", "deg");
-                if i < n { unit } else { format!("{unit}/s") }
+                let unit = if in_degrees(info, i) {
+                    "deg"
+                } else {
+                    info.coordinate_units[i % n]
+                };
+                if i < n {
+                    unit.to_string()
+                } else {
+                    format!("{unit}/s")
+                }
             }
             Name::Selector { .. } | Name::Preset => String::new(),
             Name::Parameter(i) => info.parameters[i].unit.into(),
@@ -417,7 +424,7 @@ impl Name {
                 } else {
                     sc.initial.qd[i - n]
                 };
-                number(if info.coordinate_units[i % n] == "rad" {
+                number(if in_degrees(info, i) {
                     v.to_degrees()
                 } else {
                     v
@@ -435,7 +442,6 @@ impl Name {
     /// the syntax and the words are checked here; numeric domains are
     /// checked by [`Scenario::validate`] on the whole scenario.
     pub fn set(&self, sc: &mut Scenario, text: &str) -> Result<(), String> {
-        let spelled = self.spelling(&sc.model);
         if self.takes_word() {
             let word = text.trim().trim_matches('"');
             return match *self {
@@ -452,13 +458,16 @@ impl Name {
                 _ => unreachable!("only selectors and presets take words"),
             };
         }
-        let x: f64 = text
-            .trim()
-            .parse()
-            .map_err(|_| format!("`{spelled}` needs a number, found `{text}`"))?;
+        let x: f64 = text.trim().parse().map_err(|_| {
+            format!(
+                "`{}` needs a number, found `{text}`",
+                self.spelling(&sc.model)
+            )
+        })?;
         if !x.is_finite() {
             return Err(format!(
-                "`{spelled}` must be a finite number, found `{text}`"
+                "`{}` must be a finite number, found `{text}`",
+                self.spelling(&sc.model)
             ));
         }
         let info = sc.model.info();
@@ -473,8 +482,7 @@ impl Name {
             Name::EveryFrequency | Name::Gait(..) => self.set_gait(&mut sc.gait, x),
             Name::Initial(i) => {
                 let n = info.n();
-                // Angles and angular rates in degrees at this interface.
-                let v = if info.coordinate_units[i % n] == "rad" {
+                let v = if in_degrees(info, i) {
                     x.to_radians()
                 } else {
                     x
@@ -502,6 +510,12 @@ impl Name {
             _ => {}
         }
     }
+}
+
+/// Whether initial-state entry `i` (coordinate `i < n`, else rate `i - n`)
+/// is an angle or angular rate, which this interface takes in degrees.
+fn in_degrees(info: &ModelInfo, i: usize) -> bool {
+    info.coordinate_units[i % info.n()] == "rad"
 }
 
 /// A gait field of input `i` in the interface's units (Hz, degrees).

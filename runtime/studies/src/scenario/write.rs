@@ -3,7 +3,9 @@
 use boxfish_sim::cpg::Gait;
 
 use super::Scenario;
-use super::vocabulary::{FIRST_SELECTOR_ALIAS, PRESET, coupling};
+use super::vocabulary::{
+    FIRST_SELECTOR_ALIAS, GaitField, Name, PRESET, Value, coupling, gait_value,
+};
 
 impl Scenario {
     /// A scenario file that reproduces this scenario exactly.
@@ -51,22 +53,11 @@ impl Scenario {
             write_gait(&mut s, &short, c);
         }
         let _ = writeln!(s, "\n[initial] # m, m/s, degrees, deg/s");
-        let n = info.n();
-        for (i, name) in super::vocabulary::initial_names(&self.model)
-            .iter()
-            .enumerate()
-        {
-            let v = if i < n {
-                self.initial.q[i]
-            } else {
-                self.initial.qd[i - n]
-            };
-            let v = if info.coordinate_units[i % n] == "rad" {
-                v.to_degrees()
-            } else {
-                v
-            };
-            let _ = writeln!(s, "{name} = {v:?}");
+        for i in 0..2 * info.n() {
+            let name = Name::Initial(i);
+            if let Some(Value::Number(v)) = name.value(self) {
+                let _ = writeln!(s, "{} = {v:?}", name.spelling(&self.model));
+            }
         }
         let gn = &self.model.gains;
         let mu = coupling(gn);
@@ -94,14 +85,14 @@ fn write_gait(s: &mut String, short: &[String], g: &Gait) {
         let _ = writeln!(
             s,
             "f_{name} = {:?}\nK_{name} = {:?}\nX_{name} = {:?}",
-            g.f[i],
-            g.amplitude[i].to_degrees(),
-            g.offset[i].to_degrees()
+            gait_value(g, GaitField::Frequency, i),
+            gait_value(g, GaitField::Amplitude, i),
+            gait_value(g, GaitField::Offset, i)
         );
     }
     if g.lag.iter().any(|l| *l != 0.0) {
         for (i, name) in short.iter().enumerate() {
-            let _ = writeln!(s, "lag_{name} = {:?}", g.lag[i].to_degrees());
+            let _ = writeln!(s, "lag_{name} = {:?}", gait_value(g, GaitField::Lag, i));
         }
     }
 }

@@ -174,13 +174,13 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<MergeReport, String> {
         if lines.next().map(|h| format!("{h}\n")) != Some(head.clone()) {
             return Err(format!("{shown}:1: the header is not that of this grid"));
         }
+        let width = names.len() + measure_columns().len();
         for (k, line) in lines.enumerate() {
             let at = k + 2;
             let fields = split_csv_line(line);
-            if fields.len() != names.len() + measure_columns().len() {
+            if fields.len() != width {
                 return Err(format!(
-                    "{shown}:{at}: expected {} fields, found {}",
-                    names.len() + measure_columns().len(),
+                    "{shown}:{at}: expected {width} fields, found {}",
                     fields.len()
                 ));
             }

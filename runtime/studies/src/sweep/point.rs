@@ -2,7 +2,7 @@
 //! and measured, its failure caught as a message; its CSV row; and its
 //! expected cost.
 
-use crate::measure::table::{self, SETTLED};
+use crate::measure::table;
 use crate::measure::{self, Settled};
 use crate::scenario::Scenario;
 use crate::sweep::csv::{csv_field, one_line, quoted};
@@ -66,17 +66,12 @@ pub(crate) fn csv_row(point: &[String], outcome: &Outcome, wall_s: f64) -> Strin
     let mut cols: Vec<String> = point.iter().map(|v| csv_field(v)).collect();
     match outcome {
         Outcome::Ok(m) => {
-            cols.extend(
-                SETTLED
-                    .iter()
-                    .filter(|c| c.column.is_some())
-                    .map(|c| c.cell(m)),
-            );
+            cols.extend(table::with_columns().map(|c| c.cell(m)));
             cols.push("ok".into());
             cols.push(String::new());
         }
         Outcome::Failed(msg) => {
-            cols.extend(std::iter::repeat_n(String::new(), table::columns().len()));
+            cols.extend(table::with_columns().map(|_| String::new()));
             cols.push("failed".into());
             cols.push(quoted(msg));
         }
