@@ -21,6 +21,7 @@ fn forward(rtol: f64) -> Scenario {
         rtol,
         atol: rtol * 1e-3,
         output_interval: 0.01,
+        ..Settings::default()
     };
     s
 }

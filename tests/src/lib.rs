@@ -20,6 +20,7 @@ pub fn tight(duration: f64) -> Settings {
         rtol: 1e-10,
         atol: 1e-12,
         output_interval: 0.01,
+        ..Settings::default()
     }
 }
 

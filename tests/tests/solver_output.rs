@@ -24,6 +24,7 @@ fn settings(duration: f64) -> Settings {
         rtol: 1e-10,
         atol: 1e-12,
         output_interval: 0.25,
+        ..Settings::default()
     }
 }
 

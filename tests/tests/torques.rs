@@ -123,6 +123,7 @@ fn energy_balance(model: &Robot) -> (f64, f64, f64) {
         rtol: 1e-11,
         atol: 1e-13,
         output_interval: dt,
+        ..Settings::default()
     };
     let r = run(
         model,

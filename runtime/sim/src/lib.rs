@@ -1,9 +1,16 @@
 //! The simulation layer: a generated model ([`robot`]) driven by its
-//! central pattern generator ([`cpg`]) and integrated ([`simulate`]).
+//! central pattern generator ([`cpg`]), evaluated ([`evaluation`]) and
+//! integrated ([`simulate`], [`integrate`]) into output samples
+//! ([`output`], [`samples`]).
 //!
 //! It knows no robot by name and does no I/O: names and sizes come from the
 //! model's `ModelInfo`, and what a run produced is returned as values.
 
+pub mod control;
 pub mod cpg;
+pub mod evaluation;
+pub mod integrate;
+pub mod output;
 pub mod robot;
+pub mod samples;
 pub mod simulate;

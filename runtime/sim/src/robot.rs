@@ -1,140 +1,17 @@
-//! A robot being simulated: its generated equations put together with its CPG: `M qdd = rhs` solved for
-//! the accelerations with a Cholesky factorization of M, and the layout of
-//! the integrated state.
+//! A robot being simulated: its generated equations put together with the
+//! CPG gains that drive its inputs, looked up and set by name.
 //!
 //! Nothing here knows a particular robot: sizes and names come from the
 //! model's [`ModelInfo`], the equations from its [`boxfish_model::Model`]
-//! implementation.
+//! implementation; one evaluation is [`crate::evaluation`].
 
-use std::ops::Range;
-
-use boxfish_model::{ModelInfo, Point};
-use nalgebra::{Cholesky, DMatrix, DVector};
+use boxfish_model::{Model, ModelInfo, Point};
 
 use crate::cpg::{self, Gains, Gait, Signals};
-
-use boxfish_model::Model;
-
-thread_local! {
-    /// The mass matrix and right-hand side of the last evaluation on this
-    /// thread, reused by the next (each thread integrates its own run).
-    static SCRATCH: std::cell::RefCell<(DMatrix<f64>, DVector<f64>)> =
-        std::cell::RefCell::new((DMatrix::zeros(0, 0), DVector::zeros(0)));
-    /// The joint signals of the last evaluation on this thread.
-    static SIGNALS: std::cell::RefCell<Signals> = std::cell::RefCell::new(Signals::zero(0));
-}
-
-/// Models of up to this many coordinates are solved on the stack with a
-/// statically sized matrix; larger ones in a reused per-thread matrix.
-pub const STATIC_COORDINATES: usize = 12;
-
-fn check_finite(mass: &[f64], rhs: &[f64]) -> Result<(), DynamicsError> {
-    if !rhs.iter().all(|v| v.is_finite()) {
-        return Err(DynamicsError::NonFinite {
-            what: "the generalized forces",
-        });
-    }
-    if !mass.iter().all(|v| v.is_finite()) {
-        return Err(DynamicsError::NonFinite {
-            what: "the mass matrix",
-        });
-    }
-    Ok(())
-}
-
-fn finite_accelerations(qdd: &[f64]) -> Result<(), DynamicsError> {
-    if qdd.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(DynamicsError::NonFinite {
-            what: "the accelerations",
-        })
-    }
-}
-
-/// `M qdd = rhs` in place of `rhs` for `n <= STATIC_COORDINATES`, with
-/// nalgebra's Cholesky on an `n x n` matrix of static size (M symmetric, so
-/// the row-major slice is its column-major storage).
-fn solve_static(n: usize, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
-    macro_rules! sizes {
-        ($($k:literal)*) => {
-            match n {
-                $($k => {
-                    let m = nalgebra::SMatrix::<f64, $k, $k>::from_column_slice(mass);
-                    let chol = m.cholesky().ok_or(DynamicsError::SingularMass)?;
-                    let mut r = nalgebra::SVector::<f64, $k>::from_column_slice(rhs);
-                    chol.solve_mut(&mut r);
-                    rhs.copy_from_slice(r.as_slice());
-                })*
-                _ => unreachable!("solve_static is called for 1..=STATIC_COORDINATES"),
-            }
-        };
-    }
-    sizes!(1 2 3 4 5 6 7 8 9 10 11 12);
-    finite_accelerations(rhs)
-}
-
-/// How close to +-90 deg the middle Euler angle (the pitch of a swimming
-/// body) may come before the angles are called singular (|cos| below this).
-pub const PITCH_SINGULARITY: f64 = 1e-3;
-
-/// Why accelerations could not be computed.
-#[derive(Debug, Clone, PartialEq)]
-pub enum DynamicsError {
-    /// The middle angle of the root's three rotations is at +-90 deg: the
-    /// Euler-angle rates are undefined there.
-    PitchSingular { theta: f64 },
-    /// M is not positive definite (numerically singular).
-    SingularMass,
-    /// A state or a computed term is NaN or infinite.
-    NonFinite { what: &'static str },
-}
-
-impl std::fmt::Display for DynamicsError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            DynamicsError::PitchSingular { theta } => write!(
-                f,
-                "the pitch reached {:.4} deg, where the Euler angles are singular (M is not invertible at +-90 deg)",
-                theta.to_degrees()
-            ),
-            DynamicsError::SingularMass => {
-                write!(f, "the mass matrix is singular (not positive definite)")
-            }
-            DynamicsError::NonFinite { what } => write!(f, "{what} became NaN or infinite"),
-        }
-    }
-}
-
-/// Where each part of the integrated state lives: `q`, then `qd`, then the
-/// CPG's five states per oscillator (one oscillator per input).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Layout {
-    /// Generalized coordinates.
-    pub n: usize,
-    /// Inputs (and oscillators).
-    pub m: usize,
-}
-
-impl Layout {
-    pub fn q(&self) -> Range<usize> {
-        0..self.n
-    }
-    pub fn qd(&self) -> Range<usize> {
-        self.n..2 * self.n
-    }
-    pub fn cpg(&self) -> Range<usize> {
-        2 * self.n..self.len()
-    }
-    /// Length of the whole state.
-    pub fn len(&self) -> usize {
-        2 * self.n + cpg::states(self.m)
-    }
-    /// Whether the state is empty (never, for a model with a coordinate).
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
+pub use crate::evaluation::{
+    DynamicsError, Layout, PITCH_SINGULARITY, STATIC_COORDINATES, finite_state, point,
+};
+use crate::evaluation::{Evaluator, Workspace};
 
 /// A robot being simulated: the generated equations with their parameters
 /// and law choices, and the CPG gains that drive its inputs.
@@ -186,11 +63,7 @@ impl Robot {
     }
 
     pub fn layout(&self) -> Layout {
-        let info = self.info();
-        Layout {
-            n: info.n(),
-            m: info.m(),
-        }
+        Layout::of(&*self.equations)
     }
 
     /// A parameter by its spec name.
@@ -250,92 +123,25 @@ impl Robot {
         Gait::still(self.info().m())
     }
 
-    /// The singular angle of the root's Euler angles, when it has three
-    /// rotations: the middle one.
-    fn pitch_coordinate(&self) -> Option<usize> {
-        let r = self.info().root_rotations;
-        (r.len() == 3).then(|| r[1].1)
+    /// The evaluator of this robot's equations on `dyn Model` (a run
+    /// dispatches to the concrete type instead: `simulate`).
+    pub fn evaluator(&self) -> Evaluator<'_, dyn Model> {
+        Evaluator::new(&*self.equations, &self.gains)
     }
 
-    /// Accelerations qdd from `M qdd = rhs` at one point.
+    /// Accelerations qdd from `M qdd = rhs` at one point (a workspace of
+    /// its own: a run keeps one for all its evaluations).
     pub fn accelerations(&self, x: &Point) -> Result<Vec<f64>, DynamicsError> {
         let mut qdd = vec![0.0; self.info().n()];
-        self.accelerations_into(x, &mut qdd)?;
+        let mut ws = Workspace::new(self.layout());
+        self.evaluator().accelerations_into(x, &mut qdd, &mut ws)?;
         Ok(qdd)
-    }
-
-    /// [`Robot::accelerations`] into `qdd` (length `n`). The mass matrix and
-    /// right-hand side live in a per-thread scratch that is reused, so a run
-    /// allocates nothing per evaluation: nalgebra's Cholesky factorizes the
-    /// matrix in place and hands it back.
-    pub fn accelerations_into(&self, x: &Point, qdd: &mut [f64]) -> Result<(), DynamicsError> {
-        let n = self.info().n();
-        if let Some(c) = self.pitch_coordinate()
-            && x.q[c].cos().abs() < PITCH_SINGULARITY
-        {
-            return Err(DynamicsError::PitchSingular { theta: x.q[c] });
-        }
-        if n == 0 {
-            return Ok(());
-        }
-        if n <= STATIC_COORDINATES {
-            // On the stack, with nalgebra's statically sized Cholesky.
-            let mut mass = [0.0; STATIC_COORDINATES * STATIC_COORDINATES];
-            let mass = &mut mass[..n * n];
-            self.equations.equations_of_motion(x, mass, qdd);
-            check_finite(mass, qdd)?;
-            return solve_static(n, mass, qdd);
-        }
-        SCRATCH.with(|cell| {
-            let mut scratch = cell.borrow_mut();
-            let (mass, rhs) = &mut *scratch;
-            if mass.nrows() != n {
-                *mass = DMatrix::zeros(n, n);
-                *rhs = DVector::zeros(n);
-            }
-            // Row-major from the model; M is symmetric, so column-major
-            // storage holds the same matrix.
-            self.equations
-                .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
-            check_finite(mass.as_slice(), rhs.as_slice())?;
-            let taken = std::mem::replace(mass, DMatrix::zeros(0, 0));
-            let chol = Cholesky::new(taken).ok_or(DynamicsError::SingularMass)?;
-            chol.solve_mut(rhs);
-            *mass = chol.unpack();
-            finite_accelerations(rhs.as_slice())?;
-            qdd.copy_from_slice(rhs.as_slice());
-            Ok(())
-        })
     }
 
     /// The time derivative of the whole state under one gait, into `dy`.
     pub fn derivative(&self, y: &[f64], gait: &Gait, dy: &mut [f64]) -> Result<(), DynamicsError> {
-        finite_state(y)?;
-        let l = self.layout();
-        SIGNALS.with(|cell| {
-            let mut s = cell.borrow_mut();
-            if s.theta.len() != l.m {
-                *s = Signals::zero(l.m);
-            }
-            let Signals {
-                theta,
-                thetad,
-                thetadd,
-            } = &mut *s;
-            let (dq, rest) = dy.split_at_mut(l.n);
-            let (dqd, dcpg) = rest.split_at_mut(l.n);
-            cpg::evaluate(
-                &y[l.cpg()],
-                gait,
-                &self.gains,
-                theta,
-                thetad,
-                thetadd,
-                Some(dcpg),
-            );
-            dq.copy_from_slice(&y[l.qd()]);
-            self.accelerations_into(&point(y, &l, &s), dqd)
-        })
+        let mut ws = Workspace::new(self.layout());
+        self.evaluator().derivative(y, gait, dy, &mut ws)
     }
 
     /// The joint signals at state `y` under `gait`.
@@ -383,25 +189,5 @@ impl Robot {
             udd: &s.thetadd,
         };
         self.equations.kinetic_energy(&x)
-    }
-}
-
-/// A state with a NaN or an infinity is refused before any evaluation.
-pub fn finite_state(y: &[f64]) -> Result<(), DynamicsError> {
-    if y.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(DynamicsError::NonFinite { what: "the state" })
-    }
-}
-
-/// The point of state `y` with inputs from `s`.
-pub fn point<'a>(y: &'a [f64], l: &Layout, s: &'a Signals) -> Point<'a> {
-    Point {
-        q: &y[l.q()],
-        qd: &y[l.qd()],
-        u: &s.theta,
-        ud: &s.thetad,
-        udd: &s.thetadd,
     }
 }

@@ -18,6 +18,7 @@ use std::time::Instant;
 
 use crate::control::HeadingController;
 use crate::load;
+use crate::measure::Settled;
 use crate::record::{self, Summary};
 use crate::scenario::{Scenario, ScenarioError};
 use boxfish_sim::cpg::Schedule;
@@ -142,6 +143,25 @@ pub fn integrate(
 }
 
 /// Why [`execute`] or [`simulate_scenario`] produced no summary.
+/// The settled measures of a summary-only run (a sweep's row, an
+/// optimiser's evaluation), with the cost of transport from the robot's
+/// mass. The samples carry their states only
+/// ([`simulate::Detail::States`]); after the run, those the measures read
+/// beyond the state (the window's) are completed, so the values are those
+/// of a full run.
+pub fn settle(sc: &Scenario, schedule: &Schedule) -> Result<Settled, String> {
+    let mut states = sc.clone();
+    states.settings.detail = simulate::Detail::States;
+    let f = crate::measure::beat_frequency(schedule.gait_at(sc.settings.duration));
+    let (mut run, _) = integrate(&states, schedule, |_| {}).map_err(|e| e.to_string())?;
+    let from = crate::measure::first_detailed(&run.samples, f)?;
+    let all = run.samples.len();
+    run.complete(&sc.model, from..all)
+        .map_err(|e| format!("the run's window cannot be evaluated: {e}"))?;
+    let m = crate::measure::settled(&run.samples, f)?;
+    Ok(m.with_mass(sc.model.mass()))
+}
+
 #[derive(Debug, Clone)]
 pub enum RunError {
     /// Bad input found before the run (see [`prepare`]).
@@ -214,4 +234,35 @@ pub fn execute(
 pub fn simulate_scenario(sc: &Scenario) -> Result<RunOutput, RunError> {
     let schedule = prepare(sc).map_err(RunError::Input)?;
     execute(sc, &schedule, |_| {})
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catalog;
+
+    /// A summary-only run measures what the full run measures: the same
+    /// window, and the forces, power and torques of the completed samples.
+    #[test]
+    fn a_summary_only_run_measures_what_the_full_run_measures() {
+        for (model, scenario, duration) in [
+            ("boxfish", "forward", "12"),
+            ("boxfish", "turning", "25"),
+            ("carangiform", "turning", "25"),
+        ] {
+            let mut sc = catalog::builtin(model, scenario)
+                .unwrap()
+                .expect("built-in");
+            sc.set("duration", duration).unwrap();
+            let schedule = sc.schedule();
+            let f = crate::measure::beat_frequency(schedule.gait_at(sc.settings.duration));
+            let (full, _) = integrate(&sc, &schedule, |_| {}).unwrap();
+            let whole = crate::measure::settled(&full.samples, f)
+                .unwrap()
+                .with_mass(sc.model.mass());
+            let lean = settle(&sc, &schedule).unwrap();
+            assert_eq!(whole, lean, "{model} {scenario}");
+            assert!(lean.mean_power > 0.0 && lean.peak_torque > 0.0);
+        }
+    }
 }

@@ -35,7 +35,9 @@ pub mod oscillator;
 pub mod state;
 
 pub use gait::{Gait, Schedule};
-pub use oscillator::{Gains, Signals, derivative, evaluate, signals, signals_into};
+pub use oscillator::{
+    Gains, Scratch, Signals, derivative, evaluate, evaluate_in, signals, signals_into,
+};
 pub use state::{
     AMPLITUDE, AMPLITUDE_RATE, FIELD_NAMES, OFFSET, OFFSET_RATE, PHASE, STATES_PER_OSCILLATOR,
     initial_state, settled_state, state_index, states,

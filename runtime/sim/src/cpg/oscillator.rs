@@ -155,6 +155,44 @@ pub fn evaluate(
     }
 }
 
+/// Room for the sines and cosines of the coupling angles of a CPG's
+/// oscillators, kept from one evaluation to the next so that a run's steps
+/// allocate nothing (the eel's nine oscillators are more than the stack
+/// scratch of [`evaluate`] holds).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Scratch {
+    sin: Vec<f64>,
+    cos: Vec<f64>,
+}
+
+impl Scratch {
+    /// Scratch for `oscillators` oscillators.
+    pub fn new(oscillators: usize) -> Self {
+        let len = oscillators * (oscillators + 1);
+        Scratch {
+            sin: vec![0.0; len],
+            cos: vec![0.0; len],
+        }
+    }
+}
+
+/// [`evaluate`] with the caller's scratch (sized for the gait's
+/// oscillators by [`Scratch::new`]).
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_in(
+    state: &[f64],
+    gait: &Gait,
+    gains: &Gains,
+    theta: &mut [f64],
+    thetad: &mut [f64],
+    thetadd: &mut [f64],
+    d: Option<&mut [f64]>,
+    scratch: &mut Scratch,
+) {
+    let Scratch { sin, cos } = scratch;
+    evaluate_with(state, gait, gains, theta, thetad, thetadd, d, sin, cos);
+}
+
 #[allow(clippy::too_many_arguments)]
 fn evaluate_with(
     state: &[f64],

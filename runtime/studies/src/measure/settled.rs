@@ -130,11 +130,18 @@ impl Settled {
     }
 }
 
-/// Measure a run whose tail beats at `f` Hz (the gait's tail frequency).
-///
-/// Fails for a record shorter than one whole cycle, a non-positive
-/// frequency, or non-finite samples.
-pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
+/// The cycles a settled measure averages over, found from the states alone.
+struct Window {
+    period: f64,
+    steady_from: Option<f64>,
+    cycles: usize,
+    /// The window's start, s, and its first sample.
+    w0: f64,
+    first: usize,
+}
+
+/// The window of a run whose tail beats at `f` Hz, from its speed.
+fn window(samples: &[Sample], f: f64) -> Result<Window, String> {
     if !(f.is_finite() && f > 0.0) {
         return Err(format!("the gait frequency must be positive, found {f} Hz"));
     }
@@ -162,13 +169,53 @@ pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
         Some(ts) => (((t_end - ts) / period).round() as usize).clamp(1, WINDOW_CYCLES),
         None => whole.min(UNSETTLED_CYCLES),
     };
+    let w0 = (t_end - cycles as f64 * period).max(t0);
+    let first = t.partition_point(|&x| x < w0 - 1e-9 * period);
+    Ok(Window {
+        period,
+        steady_from,
+        cycles,
+        w0,
+        first,
+    })
+}
+
+/// The first sample whose forces, torques and signals [`settled`] reads
+/// (the one before its window, for the interpolation at the window's
+/// start): a summary-only run completes the samples from there on
+/// ([`boxfish_sim::simulate::Run::complete`]) and leaves the rest as states.
+pub fn first_detailed(samples: &[Sample], f: f64) -> Result<usize, String> {
+    window(samples, f).map(|w| w.first.saturating_sub(1))
+}
+
+/// Measure a run whose tail beats at `f` Hz (the gait's tail frequency).
+/// Every sample's state is read; forces, torques and signals only from
+/// [`first_detailed`] on.
+///
+/// Fails for a record shorter than one whole cycle, a non-positive
+/// frequency, or non-finite samples.
+pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
+    let Window {
+        period,
+        steady_from,
+        cycles,
+        w0,
+        first,
+    } = window(samples, f)?;
+    let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
+    let speed: Vec<f64> = samples.iter().map(horizontal_speed).collect();
+    let t_end = t[t.len() - 1];
     let bad = |what: &str| format!("the run's {what} is not finite or cannot be averaged");
     let mean_speed =
         analysis::cycle_mean(&t, &speed, period, cycles).ok_or_else(|| bad("speed"))?;
-    let w0 = (t_end - cycles as f64 * period).max(t0);
-    let first = t.partition_point(|&x| x < w0 - 1e-9 * period);
     let win = &samples[first..];
     let tw = &t[first..];
+    // Forces and power from the sample before the window on (the cycle
+    // means interpolate at the window's start): the same means as over the
+    // whole record.
+    let lo = first.saturating_sub(1);
+    let detailed = &samples[lo..];
+    let td = &t[lo..];
 
     // Yaw, less its steady trend. The trend is the change of the cycle-mean
     // yaw from the window's first cycle to its last, which is exact for a
@@ -216,15 +263,15 @@ pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
     let alpha: Vec<f64> = win.iter().map(caudal_alpha).collect();
     let aoa_range = analysis::range(&alpha).ok_or_else(|| bad("tail angle of attack"))?;
 
-    let thrust: Vec<f64> = samples.iter().map(|s| fin_force_body(s)[0]).collect();
+    let thrust: Vec<f64> = detailed.iter().map(|s| fin_force_body(s)[0]).collect();
     let mean_thrust =
-        analysis::cycle_mean(&t, &thrust, period, cycles).ok_or_else(|| bad("fin force"))?;
+        analysis::cycle_mean(td, &thrust, period, cycles).ok_or_else(|| bad("fin force"))?;
 
     let circle = steady_from.and_then(|ts| turning_circle(samples, ts));
 
-    let drawn: Vec<f64> = samples.iter().map(motor_power).collect();
+    let drawn: Vec<f64> = detailed.iter().map(motor_power).collect();
     let mean_power =
-        analysis::cycle_mean(&t, &drawn, period, cycles).ok_or_else(|| bad("motor power"))?;
+        analysis::cycle_mean(td, &drawn, period, cycles).ok_or_else(|| bad("motor power"))?;
     let peak_torque = win
         .iter()
         .flat_map(|s| s.torques.iter().map(|x| x.abs()))

@@ -2,8 +2,8 @@
 //! and measured, its failure caught as a message; its CSV row; and its
 //! expected cost.
 
+use crate::measure::Settled;
 use crate::measure::table;
-use crate::measure::{self, Settled};
 use crate::scenario::Scenario;
 use crate::sweep::csv::{csv_field, one_line, quoted};
 use crate::sweep::grid::Point;
@@ -23,17 +23,13 @@ pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Ou
             return Outcome::Failed(one_line(&format!("{n}={v}: {}", e.message)));
         }
     }
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let schedule = sc.schedule();
-        let f = measure::beat_frequency(schedule.gait_at(sc.settings.duration));
-        match crate::run::integrate(&sc, &schedule, |_| {}) {
-            Ok((run, _)) => match measure::settled(&run.samples, f) {
-                Ok(m) => Outcome::Ok(m.with_mass(sc.model.mass())),
+    let caught =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            match crate::run::settle(&sc, &sc.schedule()) {
+                Ok(m) => Outcome::Ok(m),
                 Err(e) => Outcome::Failed(one_line(&e)),
-            },
-            Err(failure) => Outcome::Failed(one_line(&failure.to_string())),
-        }
-    }));
+            }
+        }));
     caught.unwrap_or_else(|p| {
         let msg = p
             .downcast_ref::<String>()

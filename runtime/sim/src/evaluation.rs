@@ -1,0 +1,307 @@
+//! One evaluation of a robot's equations: `M qdd = rhs` solved for the
+//! accelerations with a Cholesky factorization of M, and the time
+//! derivative of the whole integrated state (mechanics and CPG).
+//!
+//! The [`Evaluator`] is generic over the equations' type. A run dispatches
+//! once to the concrete generated type (the static path: direct calls that
+//! the compiler can inline, see `simulate`) or runs on `dyn Model` (a model
+//! the dispatch does not list); both paths run this same code. What an
+//! evaluation writes besides its outputs lives in a [`Workspace`] made once
+//! per run, so that a step allocates nothing.
+
+use std::ops::Range;
+
+use boxfish_model::{Model, Point};
+use nalgebra::{Cholesky, DMatrix, DVector};
+
+use crate::cpg::{self, Gains, Gait, Signals};
+
+/// Models of up to this many coordinates are solved on the stack with a
+/// statically sized matrix; larger ones in the workspace's matrix.
+pub const STATIC_COORDINATES: usize = 12;
+
+/// How close to +-90 deg the middle Euler angle (the pitch of a swimming
+/// body) may come before the angles are called singular (|cos| below this).
+pub const PITCH_SINGULARITY: f64 = 1e-3;
+
+/// Why accelerations could not be computed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DynamicsError {
+    /// The middle angle of the root's three rotations is at +-90 deg: the
+    /// Euler-angle rates are undefined there.
+    PitchSingular { theta: f64 },
+    /// M is not positive definite (numerically singular).
+    SingularMass,
+    /// A state or a computed term is NaN or infinite.
+    NonFinite { what: &'static str },
+}
+
+impl std::fmt::Display for DynamicsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DynamicsError::PitchSingular { theta } => write!(
+                f,
+                "the pitch reached {:.4} deg, where the Euler angles are singular (M is not invertible at +-90 deg)",
+                theta.to_degrees()
+            ),
+            DynamicsError::SingularMass => {
+                write!(f, "the mass matrix is singular (not positive definite)")
+            }
+            DynamicsError::NonFinite { what } => write!(f, "{what} became NaN or infinite"),
+        }
+    }
+}
+
+/// Where each part of the integrated state lives: `q`, then `qd`, then the
+/// CPG's five states per oscillator (one oscillator per input).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    /// Generalized coordinates.
+    pub n: usize,
+    /// Inputs (and oscillators).
+    pub m: usize,
+}
+
+impl Layout {
+    /// The layout of a model's state.
+    pub fn of(equations: &(impl Model + ?Sized)) -> Layout {
+        let info = equations.info();
+        Layout {
+            n: info.n(),
+            m: info.m(),
+        }
+    }
+    pub fn q(&self) -> Range<usize> {
+        0..self.n
+    }
+    pub fn qd(&self) -> Range<usize> {
+        self.n..2 * self.n
+    }
+    pub fn cpg(&self) -> Range<usize> {
+        2 * self.n..self.len()
+    }
+    /// Length of the whole state.
+    pub fn len(&self) -> usize {
+        2 * self.n + cpg::states(self.m)
+    }
+    /// Whether the state is empty (never, for a model with a coordinate).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A state with a NaN or an infinity is refused before any evaluation.
+pub fn finite_state(y: &[f64]) -> Result<(), DynamicsError> {
+    if y.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(DynamicsError::NonFinite { what: "the state" })
+    }
+}
+
+/// The point of state `y` with inputs from `s`.
+pub fn point<'a>(y: &'a [f64], l: &Layout, s: &'a Signals) -> Point<'a> {
+    Point {
+        q: &y[l.q()],
+        qd: &y[l.qd()],
+        u: &s.theta,
+        ud: &s.thetad,
+        udd: &s.thetadd,
+    }
+}
+
+/// What an evaluation writes besides its outputs, made once per run.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    /// M, row-major from the model (symmetric, so also its column-major
+    /// storage), for models solved on the stack.
+    mass: Vec<f64>,
+    /// M and the right-hand side of a model with more than
+    /// [`STATIC_COORDINATES`] coordinates, factorized in place.
+    large: Option<(DMatrix<f64>, DVector<f64>)>,
+    /// The joint signals of the last evaluation.
+    pub signals: Signals,
+    coupling: cpg::Scratch,
+}
+
+impl Workspace {
+    /// A workspace for a state of this layout.
+    pub fn new(layout: Layout) -> Workspace {
+        let n = layout.n;
+        let large = n > STATIC_COORDINATES;
+        Workspace {
+            mass: if large { Vec::new() } else { vec![0.0; n * n] },
+            large: large.then(|| (DMatrix::zeros(n, n), DVector::zeros(n))),
+            signals: Signals::zero(layout.m),
+            coupling: cpg::Scratch::new(layout.m),
+        }
+    }
+}
+
+fn check_finite(mass: &[f64], rhs: &[f64]) -> Result<(), DynamicsError> {
+    if !rhs.iter().all(|v| v.is_finite()) {
+        return Err(DynamicsError::NonFinite {
+            what: "the generalized forces",
+        });
+    }
+    if !mass.iter().all(|v| v.is_finite()) {
+        return Err(DynamicsError::NonFinite {
+            what: "the mass matrix",
+        });
+    }
+    Ok(())
+}
+
+fn finite_accelerations(qdd: &[f64]) -> Result<(), DynamicsError> {
+    if qdd.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(DynamicsError::NonFinite {
+            what: "the accelerations",
+        })
+    }
+}
+
+/// `M qdd = rhs` in place of `rhs` for `n <= STATIC_COORDINATES`, with
+/// nalgebra's Cholesky on an `n x n` matrix of static size (M symmetric, so
+/// the row-major slice is its column-major storage).
+fn solve_static(n: usize, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
+    macro_rules! sizes {
+        ($($k:literal)*) => {
+            match n {
+                $($k => {
+                    let m = nalgebra::SMatrix::<f64, $k, $k>::from_column_slice(mass);
+                    let chol = m.cholesky().ok_or(DynamicsError::SingularMass)?;
+                    let mut r = nalgebra::SVector::<f64, $k>::from_column_slice(rhs);
+                    chol.solve_mut(&mut r);
+                    rhs.copy_from_slice(r.as_slice());
+                })*
+                _ => unreachable!("solve_static is called for 1..=STATIC_COORDINATES"),
+            }
+        };
+    }
+    sizes!(1 2 3 4 5 6 7 8 9 10 11 12);
+    finite_accelerations(rhs)
+}
+
+/// The equations of one robot with the CPG gains that drive them: what
+/// every evaluation of a run reads.
+#[derive(Debug)]
+pub struct Evaluator<'a, E: Model + ?Sized> {
+    pub equations: &'a E,
+    pub gains: &'a Gains,
+    pub layout: Layout,
+    /// The middle angle of the root's three rotations, where it has three.
+    pitch: Option<usize>,
+}
+
+// By hand: a derive would ask `E: Copy` of the equations themselves.
+impl<E: Model + ?Sized> Clone for Evaluator<'_, E> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<E: Model + ?Sized> Copy for Evaluator<'_, E> {}
+
+impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
+    pub fn new(equations: &'a E, gains: &'a Gains) -> Self {
+        let r = equations.info().root_rotations;
+        Evaluator {
+            equations,
+            gains,
+            layout: Layout::of(equations),
+            pitch: (r.len() == 3).then(|| r[1].1),
+        }
+    }
+
+    /// Accelerations qdd (length `n`) from `M qdd = rhs` at one point.
+    pub fn accelerations_into(
+        &self,
+        x: &Point,
+        qdd: &mut [f64],
+        ws: &mut Workspace,
+    ) -> Result<(), DynamicsError> {
+        let n = self.layout.n;
+        if let Some(c) = self.pitch
+            && x.q[c].cos().abs() < PITCH_SINGULARITY
+        {
+            return Err(DynamicsError::PitchSingular { theta: x.q[c] });
+        }
+        if n == 0 {
+            return Ok(());
+        }
+        let Some((mass, rhs)) = ws.large.as_mut() else {
+            self.equations.equations_of_motion(x, &mut ws.mass, qdd);
+            check_finite(&ws.mass, qdd)?;
+            return solve_static(n, &ws.mass, qdd);
+        };
+        self.equations
+            .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
+        check_finite(mass.as_slice(), rhs.as_slice())?;
+        // nalgebra's Cholesky factorizes the matrix in place and hands it back.
+        let taken = std::mem::replace(mass, DMatrix::zeros(0, 0));
+        let chol = Cholesky::new(taken);
+        let result = match chol {
+            Some(chol) => {
+                chol.solve_mut(rhs);
+                *mass = chol.unpack();
+                finite_accelerations(rhs.as_slice())
+            }
+            None => {
+                *mass = DMatrix::zeros(n, n);
+                Err(DynamicsError::SingularMass)
+            }
+        };
+        qdd.copy_from_slice(rhs.as_slice());
+        result
+    }
+
+    /// The time derivative of the whole state under one gait, into `dy`;
+    /// the joint signals are left in `ws.signals`.
+    pub fn derivative(
+        &self,
+        y: &[f64],
+        gait: &Gait,
+        dy: &mut [f64],
+        ws: &mut Workspace,
+    ) -> Result<(), DynamicsError> {
+        finite_state(y)?;
+        let l = self.layout;
+        let (dq, rest) = dy.split_at_mut(l.n);
+        let (dqd, dcpg) = rest.split_at_mut(l.n);
+        let mut signals = std::mem::replace(&mut ws.signals, Signals::zero(0));
+        self.signals_in(y, gait, &mut signals, Some(dcpg), ws);
+        dq.copy_from_slice(&y[l.qd()]);
+        let result = self.accelerations_into(&point(y, &l, &signals), dqd, ws);
+        ws.signals = signals;
+        result
+    }
+
+    /// The joint signals at state `y` under `gait`, into `signals`, and the
+    /// CPG's derivative into `d` when given.
+    pub fn signals_in(
+        &self,
+        y: &[f64],
+        gait: &Gait,
+        signals: &mut Signals,
+        d: Option<&mut [f64]>,
+        ws: &mut Workspace,
+    ) {
+        let Signals {
+            theta,
+            thetad,
+            thetadd,
+        } = signals;
+        cpg::evaluate_in(
+            &y[self.layout.cpg()],
+            gait,
+            self.gains,
+            theta,
+            thetad,
+            thetadd,
+            d,
+            &mut ws.coupling,
+        );
+    }
+}
