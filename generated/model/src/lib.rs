@@ -9,7 +9,10 @@
 //! [`support`] holds the few helpers the generated code calls (rotations,
 //! the guarded `sgn` and `atan`), once for every model.
 
+pub mod scalar;
 pub mod support;
+
+pub use scalar::{LANES, Lanes, Scalar};
 
 /// A model parameter as the spec declares it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -210,14 +213,15 @@ impl ModelInfo {
 
 /// The state of the motion at one instant: coordinates and rates, and the
 /// prescribed inputs with their first two time derivatives. Lengths are the
-/// model's `n` (q, qd) and `m` (u, ud, udd).
+/// model's `n` (q, qd) and `m` (u, ud, udd). `Point<Lanes>` is the points
+/// of [`LANES`] runs, one a lane.
 #[derive(Debug, Clone, Copy)]
-pub struct Point<'a> {
-    pub q: &'a [f64],
-    pub qd: &'a [f64],
-    pub u: &'a [f64],
-    pub ud: &'a [f64],
-    pub udd: &'a [f64],
+pub struct Point<'a, S = f64> {
+    pub q: &'a [S],
+    pub qd: &'a [S],
+    pub u: &'a [S],
+    pub ud: &'a [S],
+    pub udd: &'a [S],
 }
 
 /// A generated model with its parameter values and law choices.
@@ -247,6 +251,42 @@ pub trait Model: Send + Sync + std::fmt::Debug {
     /// One pass of the generated `equations_of_motion` (common subexpressions
     /// shared across M, the forcing and Q).
     fn equations_of_motion(&self, x: &Point, mass: &mut [f64], rhs: &mut [f64]);
+
+    /// [`Model::equations_of_motion`] of [`LANES`] runs at once, one a lane
+    /// (the same parameters and laws for every lane): each lane's M and
+    /// right-hand side are bit for bit those of its own evaluation. This
+    /// default evaluates lane by lane; a generated model evaluates its
+    /// generic equations on [`Lanes`] (SIMD arithmetic).
+    fn equations_of_motion_lanes(&self, x: &Point<Lanes>, mass: &mut [Lanes], rhs: &mut [Lanes]) {
+        let lanes = |v: &[Lanes], i: usize| -> Vec<f64> { v.iter().map(|l| l.lane(i)).collect() };
+        let (n, m) = (x.q.len(), mass.len());
+        let mut out: Vec<(Vec<f64>, Vec<f64>)> = Vec::with_capacity(LANES);
+        for i in 0..LANES {
+            let (q, qd, u, ud, udd) = (
+                lanes(x.q, i),
+                lanes(x.qd, i),
+                lanes(x.u, i),
+                lanes(x.ud, i),
+                lanes(x.udd, i),
+            );
+            let point = Point {
+                q: &q,
+                qd: &qd,
+                u: &u,
+                ud: &ud,
+                udd: &udd,
+            };
+            let (mut mi, mut ri) = (vec![0.0; m], vec![0.0; n]);
+            self.equations_of_motion(&point, &mut mi, &mut ri);
+            out.push((mi, ri));
+        }
+        for (k, v) in mass.iter_mut().enumerate() {
+            *v = Lanes::new(std::array::from_fn(|i| out[i].0[k]));
+        }
+        for (k, v) in rhs.iter_mut().enumerate() {
+            *v = Lanes::new(std::array::from_fn(|i| out[i].1[k]));
+        }
+    }
 
     /// The same from the three separate generated functions `mass_matrix`,
     /// `forcing` and `generalized_forces` (equal to [`Model::equations_of_motion`]

@@ -90,9 +90,16 @@ impl Layout {
     }
 }
 
+/// Whether every value is finite: one pass without an early exit, which
+/// the compiler turns into vector compares (each evaluation checks some
+/// seventy values).
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
+}
+
 /// A state with a NaN or an infinity is refused before any evaluation.
 pub fn finite_state(y: &[f64]) -> Result<(), DynamicsError> {
-    if y.iter().all(|v| v.is_finite()) {
+    if all_finite(y) {
         Ok(())
     } else {
         Err(DynamicsError::NonFinite { what: "the state" })
@@ -139,12 +146,12 @@ impl Workspace {
 }
 
 fn check_finite(mass: &[f64], rhs: &[f64]) -> Result<(), DynamicsError> {
-    if !rhs.iter().all(|v| v.is_finite()) {
+    if !all_finite(rhs) {
         return Err(DynamicsError::NonFinite {
             what: "the generalized forces",
         });
     }
-    if !mass.iter().all(|v| v.is_finite()) {
+    if !all_finite(mass) {
         return Err(DynamicsError::NonFinite {
             what: "the mass matrix",
         });
@@ -153,7 +160,7 @@ fn check_finite(mass: &[f64], rhs: &[f64]) -> Result<(), DynamicsError> {
 }
 
 fn finite_accelerations(qdd: &[f64]) -> Result<(), DynamicsError> {
-    if qdd.iter().all(|v| v.is_finite()) {
+    if all_finite(qdd) {
         Ok(())
     } else {
         Err(DynamicsError::NonFinite {

@@ -14,15 +14,15 @@ use std::cell::RefCell;
 use boxfish_model::Model;
 use nalgebra::allocator::Allocator;
 use nalgebra::{Const, DefaultAllocator, Dim, OVector};
-use ode_solvers::continuous_output_model::ContinuousOutputModel;
+use ode_solvers::System;
 use ode_solvers::dop_shared::IntegrationError;
-use ode_solvers::{Dopri5, System};
 
 use crate::control::Controller;
 use crate::cpg::{Gait, Schedule};
 use crate::evaluation::{DynamicsError, Evaluator, Workspace};
 use crate::output::{Cause, Counts, Detail, Failure, Run, Sample, Settings};
 use crate::samples as sample;
+use crate::solver;
 
 /// The system seen by the solver during one gait segment.
 struct Segment<'a, E: Model + ?Sized> {
@@ -161,44 +161,34 @@ where
             }
         }
         let error = RefCell::new(None);
-        let segment = Segment {
+        let segment = || Segment {
             ev,
             gait: gait.clone(),
             ws: &ws,
             error: &error,
         };
         let y0 = OVector::<f64, D>::from_column_slice_generic(dim, Const::<1>, &y);
-        // Continuous output: samples on the global grid k*dt come from the
-        // solver's dense output, and the segment's last state is the exact
-        // end of its last step (plain output would extrapolate it).
-        let mut stepper = Dopri5::new(segment, t0, t1, dt, y0, settings.rtol, settings.atol);
-        let mut dense = ContinuousOutputModel::new();
-        let result = stepper.integrate_with_continuous_output_model(&mut dense);
-        let end_state = stepper.y_out().last().cloned();
-        let reached = stepper.x_out().last().copied().unwrap_or(t0);
-        drop(stepper);
-        if let Ok(stats) = &result {
-            counts.evaluations += u64::from(stats.num_eval);
-            counts.accepted_steps += u64::from(stats.accepted_steps);
-            counts.rejected_steps += u64::from(stats.rejected_steps);
-        }
-        let mut k = (t0 / dt + 1e-9).floor() as u64 + 1;
-        loop {
-            let t = k as f64 * dt;
-            if t > t1 + 1e-9 * dt || t > reached + 1e-12 {
-                break;
-            }
-            k += 1;
-            let Some(yv) = dense.evaluate(t.min(t1)) else {
-                break;
-            };
+        let stretch = solver::stretch(
+            settings.solver,
+            segment,
+            t0,
+            t1,
+            dt,
+            y0,
+            settings.rtol,
+            settings.atol,
+        );
+        counts.evaluations += stretch.counts.evaluations;
+        counts.accepted_steps += stretch.counts.accepted_steps;
+        counts.rejected_steps += stretch.counts.rejected_steps;
+        for (t, yv) in stretch.grid {
             let ya: Vec<f64> = yv.as_slice().to_vec();
             if !ya.iter().all(|v| v.is_finite()) {
                 break;
             }
             let s = match settings.detail {
-                Detail::Full => sample::full(&ev, &gait, t.min(t1), ya, &mut ws.borrow_mut()),
-                Detail::States => sample::state_only(&ev, t.min(t1), ya),
+                Detail::Full => sample::full(&ev, &gait, t, ya, &mut ws.borrow_mut()),
+                Detail::States => sample::state_only(&ev, t, ya),
             };
             match s {
                 Ok(s) => samples.push(s),
@@ -208,22 +198,22 @@ where
         if let Some((t, state, e)) = error.borrow_mut().take() {
             return Err(fail(t, state, Cause::Dynamics(e), samples, counts));
         }
-        match result {
-            Err(IntegrationError::StepSizeUnderflow { x }) => {
+        match stretch.error {
+            Some(IntegrationError::StepSizeUnderflow { x }) => {
                 let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::StepSizeTooSmall, samples, counts));
             }
-            Err(IntegrationError::MaxNumStepReached { x, .. }) => {
+            Some(IntegrationError::MaxNumStepReached { x, .. }) => {
                 let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::MaxStepsReached, samples, counts));
             }
-            Err(IntegrationError::StiffnessDetected { x }) => {
+            Some(IntegrationError::StiffnessDetected { x }) => {
                 let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::Stiff, samples, counts));
             }
-            Ok(_) => {}
+            None => {}
         }
-        let Some(last) = end_state else {
+        let Some(last) = stretch.end_state else {
             return Err(fail(t0, y, Cause::StepSizeTooSmall, samples, counts));
         };
         y = last.as_slice().to_vec();

@@ -14,3 +14,4 @@ pub mod output;
 pub mod robot;
 pub mod samples;
 pub mod simulate;
+pub mod solver;

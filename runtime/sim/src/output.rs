@@ -4,6 +4,7 @@
 
 use crate::cpg::{Gait, Signals};
 use crate::evaluation::DynamicsError;
+use crate::solver::Solver;
 use boxfish_model::ModelInfo;
 
 /// Solver settings of one run.
@@ -17,6 +18,7 @@ pub struct Settings {
     pub output_interval: f64,
     /// What each sample carries.
     pub detail: Detail,
+    pub solver: Solver,
 }
 
 /// What each output sample carries. Every sample is the solver's dense
@@ -43,6 +45,7 @@ impl Default for Settings {
             atol: 1e-9,
             output_interval: 0.01,
             detail: Detail::Full,
+            solver: Solver::default(),
         }
     }
 }

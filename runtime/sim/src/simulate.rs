@@ -20,6 +20,7 @@ use crate::robot::Robot;
 
 pub use crate::control::Controller;
 pub use crate::output::{Cause, Counts, Detail, Failure, Initial, Run, Sample, Settings};
+pub use crate::solver::Solver;
 
 /// Integrate from `init` for `settings.duration` seconds. `progress` is told
 /// the simulated time reached after each gait segment.

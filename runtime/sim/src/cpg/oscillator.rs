@@ -73,6 +73,7 @@ struct Osc {
     zeta: f64,
 }
 
+#[inline(always)]
 fn osc(state: &[f64], i: usize) -> Osc {
     Osc {
         k: state[state_index(i, AMPLITUDE)],
@@ -206,11 +207,14 @@ fn evaluate_with(
     cos: &mut [f64],
 ) {
     let n = gait.len();
+    let (theta, thetad, thetadd) = (&mut theta[..n], &mut thetad[..n], &mut thetadd[..n]);
     // The sine and cosine of each phase zeta_i, once (after the n x n block).
     let (sin, sin_zeta) = sin.split_at_mut(n * n);
     let (cos, cos_zeta) = cos.split_at_mut(n * n);
+    let (sin_zeta, cos_zeta) = (&mut sin_zeta[..n], &mut cos_zeta[..n]);
+    let osc = |i: usize| osc(state, i);
     for i in 0..n {
-        (sin_zeta[i], cos_zeta[i]) = osc(state, i).zeta.sin_cos();
+        (sin_zeta[i], cos_zeta[i]) = osc(i).zeta.sin_cos();
     }
     // sin and cos of a_ij = zeta_j - zeta_i - phi_ij = w_j - w_i (eq. 1c,
     // phi_ij = lag_i - lag_j), row-major, from the sine and cosine of each
@@ -222,7 +226,7 @@ fn evaluate_with(
         let (sw, cw) = if gait.lag[i] == 0.0 {
             (sin_zeta[i], cos_zeta[i])
         } else {
-            (osc(state, i).zeta + gait.lag[i]).sin_cos()
+            (osc(i).zeta + gait.lag[i]).sin_cos()
         };
         sin[i * n + i] = sw;
         cos[i * n + i] = cw;
@@ -241,15 +245,14 @@ fn evaluate_with(
     }
     // The phase rates zd go into `thetad` first, as scratch: every
     // acceleration needs all of them.
-    for (i, zd) in thetad.iter_mut().enumerate().take(n) {
-        let coupling: f64 = (0..n)
-            .map(|j| gains.mu[i][j] * osc(state, j).k * sin[i * n + j])
-            .sum();
+    for (i, zd) in thetad.iter_mut().enumerate() {
+        let (mu, sin) = (&gains.mu[i][..n], &sin[i * n..(i + 1) * n]);
+        let coupling: f64 = (0..n).map(|j| mu[j] * osc(j).k * sin[j]).sum();
         *zd = TAU * gait.f[i] + coupling;
     }
     if let Some(d) = d {
         for i in 0..n {
-            let o = osc(state, i);
+            let o = osc(i);
             d[state_index(i, AMPLITUDE)] = o.kd;
             d[state_index(i, AMPLITUDE_RATE)] =
                 filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
@@ -259,14 +262,18 @@ fn evaluate_with(
         }
     }
     for i in 0..n {
-        let o = osc(state, i);
+        let o = osc(i);
         let zd_i = thetad[i];
+        let (mu, sin, cos) = (
+            &gains.mu[i][..n],
+            &sin[i * n..(i + 1) * n],
+            &cos[i * n..(i + 1) * n],
+        );
         // zdd_i = sum_j mu_ij [kd_j sin(a_ij) + k_j cos(a_ij) (zd_j - zd_i)]
         let zdd: f64 = (0..n)
             .map(|j| {
-                let oj = osc(state, j);
-                gains.mu[i][j]
-                    * (oj.kd * sin[i * n + j] + oj.k * cos[i * n + j] * (thetad[j] - zd_i))
+                let oj = osc(j);
+                mu[j] * (oj.kd * sin[j] + oj.k * cos[j] * (thetad[j] - zd_i))
             })
             .sum();
         let (s, c) = (sin_zeta[i], cos_zeta[i]);
@@ -275,8 +282,8 @@ fn evaluate_with(
         theta[i] = o.x + o.k * s;
         thetadd[i] = xdd + kdd * s + 2.0 * o.kd * c * zd_i + o.k * (c * zdd - s * zd_i * zd_i);
     }
-    for (i, rate) in thetad.iter_mut().enumerate().take(n) {
-        let o = osc(state, i);
+    for (i, rate) in thetad.iter_mut().enumerate() {
+        let o = osc(i);
         let (s, c) = (sin_zeta[i], cos_zeta[i]);
         *rate = o.xd + o.kd * s + o.k * c * *rate;
     }

@@ -16,6 +16,7 @@
 use boxfish_model::ModelInfo;
 use boxfish_sim::cpg::{Gains, Gait};
 use boxfish_sim::robot::Robot;
+use boxfish_sim::solver::Solver;
 
 use super::Scenario;
 
@@ -50,6 +51,8 @@ pub enum GaitField {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Name {
     Setting(Setting),
+    /// The solver's method (a word: `dopri5`, `dop853`).
+    Method,
     Gain(Gain),
     /// `f`: every oscillator's frequency at once.
     EveryFrequency,
@@ -122,6 +125,8 @@ impl Domain {
 pub const FIRST_SELECTOR_ALIAS: &str = "force_law";
 /// The name that applies one of the robot's presets.
 pub const PRESET: &str = "preset";
+/// The name of the solver's method.
+pub const METHOD: &str = "method";
 
 const SETTINGS: [(Setting, &str); 4] = [
     (Setting::Duration, "duration"),
@@ -167,6 +172,7 @@ pub fn names(robot: &Robot) -> Vec<Name> {
     let mut v = gait(info);
     v.extend((0..2 * info.n()).map(Name::Initial));
     v.extend(SETTINGS.iter().map(|(s, _)| Name::Setting(*s)));
+    v.push(Name::Method);
     v.extend(GAINS.iter().map(|(g, _)| Name::Gain(*g)));
     if !info.selectors.is_empty() {
         v.push(Name::Selector {
@@ -245,6 +251,7 @@ impl Name {
     fn spell(&self, info: &ModelInfo, short: &[String]) -> String {
         match *self {
             Name::Setting(s) => word(&SETTINGS, s).into(),
+            Name::Method => METHOD.into(),
             Name::Gain(g) => word(&GAINS, g).into(),
             Name::EveryFrequency => "f".into(),
             Name::Gait(field, i) => format!("{}_{}", word(&GAIT_FIELDS, field), short[i]),
@@ -266,7 +273,7 @@ impl Name {
 
     /// Whether the name takes a word (a law or preset name), not a number.
     pub fn takes_word(&self) -> bool {
-        matches!(self, Name::Selector { .. } | Name::Preset)
+        matches!(self, Name::Selector { .. } | Name::Preset | Name::Method)
     }
 
     /// Whether the name is part of the gait (what a gait change may set).
@@ -296,7 +303,7 @@ impl Name {
                     format!("{unit}/s")
                 }
             }
-            Name::Selector { .. } | Name::Preset => String::new(),
+            Name::Selector { .. } | Name::Preset | Name::Method => String::new(),
             Name::Parameter(i) => info.parameters[i].unit.into(),
         }
     }
@@ -306,9 +313,13 @@ impl Name {
         let info = robot.info();
         match *self {
             Name::Setting(Setting::Duration) => "simulated time".into(),
-            Name::Setting(Setting::Rtol) => {
-                "relative tolerance of the solver (Dormand-Prince 5(4))".into()
-            }
+            Name::Setting(Setting::Rtol) => "relative tolerance of the solver".into(),
+            Name::Method => format!(
+                "the solver: {} (docs/performance.md compares them)",
+                Solver::ALL
+                    .map(|m| format!("{} ({})", m.name(), m.describe()))
+                    .join(", ")
+            ),
             Name::Setting(Setting::Atol) => "absolute tolerance of the solver".into(),
             Name::Setting(Setting::OutputInterval) => "spacing of the output samples".into(),
             Name::Gain(Gain::Gamma) => "CPG amplitude filter gain".into(),
@@ -390,6 +401,7 @@ impl Name {
             Name::Gain(Gain::Mu) | Name::Gait(..) | Name::Initial(_) => Domain::Real,
             Name::Selector { index, .. } => Domain::Choice(info.selectors[index].options.to_vec()),
             Name::Preset => Domain::Choice(info.presets.iter().map(|p| p.name).collect()),
+            Name::Method => Domain::Choice(Solver::ALL.map(Solver::name).to_vec()),
             Name::Parameter(i) => parameter_domain(&info.parameters[i]),
         }
     }
@@ -434,6 +446,7 @@ impl Name {
                 info.selectors[index].options[sc.model.equations.selector(index)].into(),
             )),
             Name::Preset => sc.preset.clone().map(Value::Word),
+            Name::Method => Some(Value::Word(st.solver.name().into())),
             Name::Parameter(i) => number(sc.model.equations.parameter(i)),
         }
     }
@@ -446,6 +459,15 @@ impl Name {
             let word = text.trim().trim_matches('"');
             return match *self {
                 Name::Preset => sc.apply_preset(word),
+                Name::Method => {
+                    sc.settings.solver = Solver::from_name(word).ok_or_else(|| {
+                        format!(
+                            "unknown method `{word}`; expected one of {}",
+                            Solver::ALL.map(Solver::name).join(", ")
+                        )
+                    })?;
+                    Ok(())
+                }
                 Name::Selector { index, .. } => {
                     let sel = &sc.model.info().selectors[index];
                     sc.model.set_selector(sel.name, word).map_err(|_| {
@@ -494,7 +516,9 @@ impl Name {
                 }
             }
             Name::Parameter(i) => sc.model.equations.set_parameter(i, x),
-            Name::Selector { .. } | Name::Preset => unreachable!("words are set above"),
+            Name::Selector { .. } | Name::Preset | Name::Method => {
+                unreachable!("words are set above")
+            }
         }
         Ok(())
     }

@@ -4,7 +4,7 @@ use boxfish_sim::cpg::Gait;
 
 use super::Scenario;
 use super::vocabulary::{
-    FIRST_SELECTOR_ALIAS, GaitField, Name, PRESET, Value, coupling, gait_value,
+    FIRST_SELECTOR_ALIAS, GaitField, METHOD, Name, PRESET, Value, coupling, gait_value,
 };
 
 impl Scenario {
@@ -43,8 +43,12 @@ impl Scenario {
         let st = &self.settings;
         let _ = writeln!(
             s,
-            "[solver]\nduration = {:?}\nrtol = {:?}\natol = {:?}\noutput_interval = {:?}\n",
-            st.duration, st.rtol, st.atol, st.output_interval
+            "[solver]\n{METHOD} = {:?}\nduration = {:?}\nrtol = {:?}\natol = {:?}\noutput_interval = {:?}\n",
+            st.solver.name(),
+            st.duration,
+            st.rtol,
+            st.atol,
+            st.output_interval
         );
         let _ = writeln!(s, "[gait] # Hz and degrees");
         write_gait(&mut s, &short, &self.gait);
