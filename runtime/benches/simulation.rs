@@ -87,7 +87,7 @@ fn scheduled_sweep(c: &mut Criterion) {
     for jobs in [1, 2] {
         group.bench_function(format!("{jobs} job(s)"), |b| {
             b.iter(|| {
-                let rows = sweep_rows(&base, &grid, jobs, None, &stop, |_, _| {}).unwrap();
+                let rows = sweep_rows(&base, &grid, jobs, None, true, &stop, |_, _| {}).unwrap();
                 assert_eq!(rows.len(), 32);
                 rows.len()
             })

@@ -230,18 +230,13 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         ws: &mut Workspace,
     ) -> Result<(), DynamicsError> {
         let n = self.layout.n;
-        if let Some(c) = self.pitch
-            && x.q[c].cos().abs() < PITCH_SINGULARITY
-        {
-            return Err(DynamicsError::PitchSingular { theta: x.q[c] });
-        }
+        self.check_pitch(x.q)?;
         if n == 0 {
             return Ok(());
         }
         let Some((mass, rhs)) = ws.large.as_mut() else {
             self.equations.equations_of_motion(x, &mut ws.mass, qdd);
-            check_finite(&ws.mass, qdd)?;
-            return solve_static(n, &ws.mass, qdd);
+            return self.solve_small(&ws.mass, qdd);
         };
         self.equations
             .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
@@ -262,6 +257,23 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         };
         qdd.copy_from_slice(rhs.as_slice());
         result
+    }
+
+    /// Refuses coordinates `q` at the singularity of the root's Euler angles.
+    pub(crate) fn check_pitch(&self, q: &[f64]) -> Result<(), DynamicsError> {
+        match self.pitch {
+            Some(c) if q[c].cos().abs() < PITCH_SINGULARITY => {
+                Err(DynamicsError::PitchSingular { theta: q[c] })
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// `M qdd = rhs` solved in place of `rhs`, for a model of at most
+    /// [`STATIC_COORDINATES`] coordinates (M row-major, symmetric).
+    pub(crate) fn solve_small(&self, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
+        check_finite(mass, rhs)?;
+        solve_static(self.layout.n, mass, rhs)
     }
 
     /// The time derivative of the whole state under one gait, into `dy`;

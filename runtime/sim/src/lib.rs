@@ -10,6 +10,7 @@ pub mod control;
 pub mod cpg;
 pub mod evaluation;
 pub mod integrate;
+pub mod lanes;
 pub mod output;
 pub mod robot;
 pub mod samples;

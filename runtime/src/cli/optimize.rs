@@ -7,7 +7,7 @@ use clap::Args;
 
 use super::CliError;
 use super::base::BaseArgs;
-use super::output::print_out;
+use super::output::{print_out, throughput};
 use super::progress::TerminalProgress;
 
 #[derive(Args, Debug, Clone)]
@@ -78,17 +78,17 @@ pub(super) fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
         optimize::PENALTY,
     )
     .map_err(CliError::Failed)?;
+    let simulated = r.evaluations - r.reused - r.repeated;
     let mut text = format!(
-        "optimize: {} evaluations ({} particles x {} generations), {} simulated, {} reused from {}, {} proposed twice, {} failed, {:.1} s\n",
+        "optimize: {} evaluations ({} particles x {} generations), {simulated} simulated, {} reused from {}, {} proposed twice, {} failed\n{}\n",
         r.evaluations,
         r.particles,
         r.generations,
-        r.evaluations - r.reused - r.repeated,
         r.reused,
         r.csv.display(),
         r.repeated,
         r.failed,
-        r.wall_s
+        throughput(simulated, r.wall_s)
     );
     let files: Vec<String> = r
         .best_scenario

@@ -53,3 +53,14 @@ pub(super) fn write_file(
     record::write_atomically(path, f)
         .map_err(|e| CliError::Failed(format!("cannot write the {what} {}: {e}", path.display())))
 }
+
+/// `N runs in T s (R runs/s)`: what a sweep or an optimisation ran, over
+/// the wall time it took.
+pub(super) fn throughput(runs: usize, wall_s: f64) -> String {
+    let rate = if wall_s > 0.0 {
+        runs as f64 / wall_s
+    } else {
+        0.0
+    };
+    format!("{runs} runs in {wall_s:.2} s ({rate:.0} runs/s)")
+}

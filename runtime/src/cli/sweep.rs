@@ -10,7 +10,7 @@ use boxfish::sweep::{self, SweepArgs};
 use super::CliError;
 use super::base::BaseArgs;
 use super::merge::{MergeArgs, merge_command};
-use super::output::{check_output_path, print_out};
+use super::output::{check_output_path, print_out, throughput};
 use super::progress::TerminalProgress;
 
 #[derive(Args, Debug, Clone)]
@@ -32,6 +32,10 @@ pub struct SweepCliArgs {
     /// Run only part I of N disjoint parts of the grid (1-based), e.g. `--shard 2/4`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// Run every point alone: by default points that can share lanes (the
+    /// same robot and solver settings) run side by side, four at a time.
+    #[arg(long)]
+    pub no_lanes: bool,
 }
 
 #[derive(Subcommand, Debug, Clone)]
@@ -77,16 +81,20 @@ pub(super) fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         out,
         jobs,
         shard,
+        lanes: !a.no_lanes,
     };
+    let start = std::time::Instant::now();
     let report = sweep::run_sweep(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;
+    let wall = start.elapsed().as_secs_f64();
     print_out(&format!(
-        "sweep: {} grid points, {} ran, {} skipped (already in {}), {} failed, {} not settled\n",
+        "sweep: {} grid points, {} ran, {} skipped (already in {}), {} failed, {} not settled\n{}\n",
         report.total,
         report.ran,
         report.skipped,
         args.out.display(),
         report.failed,
-        report.unsettled
+        report.unsettled,
+        throughput(report.ran, wall)
     ))
 }
 

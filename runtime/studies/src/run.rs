@@ -21,7 +21,9 @@ use crate::load;
 use crate::measure::Settled;
 use crate::record::{self, Summary};
 use crate::scenario::{Scenario, ScenarioError};
+use boxfish_model::LANES;
 use boxfish_sim::cpg::Schedule;
+use boxfish_sim::lanes::{self, Lane};
 use boxfish_sim::simulate::{self, Failure, Run};
 
 /// The largest number of output samples a run may keep in memory.
@@ -152,14 +154,63 @@ pub fn integrate(
 pub fn settle(sc: &Scenario, schedule: &Schedule) -> Result<Settled, String> {
     let mut states = sc.clone();
     states.settings.detail = simulate::Detail::States;
+    let (run, _) = integrate(&states, schedule, |_| {}).map_err(|e| e.to_string())?;
+    measure_states(sc, schedule, run)
+}
+
+/// The settled measures of a state-only run of `sc`.
+fn measure_states(sc: &Scenario, schedule: &Schedule, mut run: Run) -> Result<Settled, String> {
     let f = crate::measure::beat_frequency(schedule.gait_at(sc.settings.duration));
-    let (mut run, _) = integrate(&states, schedule, |_| {}).map_err(|e| e.to_string())?;
     let from = crate::measure::first_detailed(&run.samples, f)?;
     let all = run.samples.len();
     run.complete(&sc.model, from..all)
         .map_err(|e| format!("the run's window cannot be evaluated: {e}"))?;
     let m = crate::measure::settled(&run.samples, f)?;
     Ok(m.with_mass(sc.model.mass()))
+}
+
+/// Whether two scenarios may run side by side ([`lanes::run_lanes`]): the
+/// same robot (equations, parameters, laws, CPG gains), the same solver
+/// settings, open loop.
+pub fn can_share_lanes(a: &Scenario, b: &Scenario) -> bool {
+    a.model == b.model
+        && a.settings == b.settings
+        && a.controller.is_none()
+        && b.controller.is_none()
+}
+
+/// [`settle`] for up to [`LANES`] scenarios at once: run side by side when
+/// they can share lanes, else one by one. A lane that fails is run alone,
+/// so a failure's message is the one [`settle`] gives.
+pub fn settle_lanes(scs: &[Scenario]) -> Vec<Result<Settled, String>> {
+    let alone = || scs.iter().map(|sc| settle(sc, &sc.schedule())).collect();
+    let Some(first) = scs.first() else {
+        return Vec::new();
+    };
+    if scs.len() < 2 || scs.len() > LANES || !scs.iter().all(|sc| can_share_lanes(first, sc)) {
+        return alone();
+    }
+    let schedules: Vec<Schedule> = scs.iter().map(Scenario::schedule).collect();
+    let lanes: Vec<Lane> = scs
+        .iter()
+        .zip(&schedules)
+        .map(|(sc, schedule)| Lane {
+            schedule,
+            init: &sc.initial,
+        })
+        .collect();
+    let mut settings = first.settings;
+    settings.detail = simulate::Detail::States;
+    let Ok(runs) = lanes::run_lanes(&first.model, &lanes, &settings) else {
+        return alone();
+    };
+    runs.into_iter()
+        .zip(scs.iter().zip(&schedules))
+        .map(|(run, (sc, schedule))| match run {
+            Some(run) => measure_states(sc, schedule, run),
+            None => settle(sc, schedule),
+        })
+        .collect()
 }
 
 #[derive(Debug, Clone)]

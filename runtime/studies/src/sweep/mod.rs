@@ -78,6 +78,8 @@ pub struct SweepArgs {
     pub jobs: usize,
     /// `Some((i, n))`: run only the i-th (1-based) of n disjoint parts.
     pub shard: Option<(usize, usize)>,
+    /// Run points that can share lanes side by side (SIMD batches).
+    pub lanes: bool,
 }
 
 /// Counts of a finished sweep.
@@ -129,6 +131,7 @@ pub fn sweep_rows(
     grid: &[(String, Vec<String>)],
     jobs: usize,
     shard: Option<(usize, usize)>,
+    lanes: bool,
     stop: &AtomicBool,
     progress: impl Fn(usize, usize) + Sync,
 ) -> Result<Vec<SweepRow>, String> {
@@ -136,7 +139,7 @@ pub fn sweep_rows(
     let names: Vec<&str> = grid.iter().map(|(n, _)| n.as_str()).collect();
     let total = mine.len();
     let rows = Mutex::new(Vec::with_capacity(total));
-    run_points(base, &names, mine, jobs, stop, |row| {
+    run_points(base, &names, mine, jobs, lanes, stop, |row| {
         let mut r = rows
             .lock()
             .map_err(|_| "a sweep worker panicked".to_string())?;
@@ -189,29 +192,37 @@ pub fn run_sweep(args: &SweepArgs, progress: &dyn crate::Progress) -> Result<Swe
     let out = args.out.display().to_string();
     let sink = Mutex::new((file, report));
     let stop = AtomicBool::new(false);
-    let result = run_points(&args.base, &names, pending, args.jobs, &stop, |row| {
-        let line = csv_row(&row.point, &row.outcome, row.wall_s);
-        let mut s = sink
-            .lock()
-            .map_err(|_| "a sweep worker panicked while writing".to_string())?;
-        let (file, report) = &mut *s;
-        // One write of the whole row, then flush: a killed sweep leaves
-        // at most one partial line, which the next run drops.
-        file.write_all(line.as_bytes())
-            .and_then(|_| file.flush())
-            .map_err(|e| format!("cannot write a row to {out}: {e}"))?;
-        report.ran += 1;
-        match &row.outcome {
-            Outcome::Failed(_) => report.failed += 1,
-            Outcome::Ok(m) if m.steady_from.is_none() => report.unsettled += 1,
-            Outcome::Ok(_) => {}
-        }
-        if report.failed > 0 {
-            progress.note(&format!("({} failed)", report.failed));
-        }
-        progress.advance(1);
-        Ok(())
-    });
+    let result = run_points(
+        &args.base,
+        &names,
+        pending,
+        args.jobs,
+        args.lanes,
+        &stop,
+        |row| {
+            let line = csv_row(&row.point, &row.outcome, row.wall_s);
+            let mut s = sink
+                .lock()
+                .map_err(|_| "a sweep worker panicked while writing".to_string())?;
+            let (file, report) = &mut *s;
+            // One write of the whole row, then flush: a killed sweep leaves
+            // at most one partial line, which the next run drops.
+            file.write_all(line.as_bytes())
+                .and_then(|_| file.flush())
+                .map_err(|e| format!("cannot write a row to {out}: {e}"))?;
+            report.ran += 1;
+            match &row.outcome {
+                Outcome::Failed(_) => report.failed += 1,
+                Outcome::Ok(m) if m.steady_from.is_none() => report.unsettled += 1,
+                Outcome::Ok(_) => {}
+            }
+            if report.failed > 0 {
+                progress.note(&format!("({} failed)", report.failed));
+            }
+            progress.advance(1);
+            Ok(())
+        },
+    );
     progress.finish();
     result?;
     report = sink

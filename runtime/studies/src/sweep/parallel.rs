@@ -4,9 +4,12 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+use boxfish_model::LANES;
+
+use crate::run::can_share_lanes;
 use crate::scenario::Scenario;
 use crate::sweep::grid::Point;
-use crate::sweep::point::{Outcome, expected_cost, run_point};
+use crate::sweep::point::{Outcome, expected_cost, point_scenario, run_batch};
 
 /// One finished run of a sweep.
 #[derive(Debug, Clone)]
@@ -20,16 +23,63 @@ pub struct SweepRow {
     pub wall_s: f64,
 }
 
+/// How many open batches a point may join: the nearest in cost order.
+const OPEN_BATCHES: usize = 8;
+
+/// The points (indices into `order`) grouped into batches of up to `lanes`
+/// that can share lanes, in cost order: each point joins the first of the
+/// last [`OPEN_BATCHES`] unfilled batches whose first point it can share
+/// lanes with, else starts a batch.
+fn batches(base: &Scenario, names: &[&str], order: &[Point], lanes: usize) -> Vec<Vec<usize>> {
+    let scenarios: Vec<Option<Scenario>> = order
+        .iter()
+        .map(|p| point_scenario(base, names, p).ok())
+        .collect();
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    let mut open: Vec<usize> = Vec::new();
+    for (k, sc) in scenarios.iter().enumerate() {
+        let join = sc.as_ref().and_then(|sc| {
+            open.iter().position(|&b| {
+                scenarios[out[b][0]]
+                    .as_ref()
+                    .is_some_and(|first| can_share_lanes(first, sc))
+            })
+        });
+        match join {
+            Some(at) => {
+                let b = open[at];
+                out[b].push(k);
+                if out[b].len() == lanes {
+                    open.remove(at);
+                }
+            }
+            None => {
+                out.push(vec![k]);
+                if lanes > 1 && sc.is_some() {
+                    open.push(out.len() - 1);
+                    if open.len() > OPEN_BATCHES {
+                        open.remove(0);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Run `pending` grid points from `base` on `jobs` threads (0: one per
-/// core), longest first, each worker taking the next point when it is
-/// free; `on_row` is called with each finished run, one call at a time. No
-/// new run starts once `stop` is set or `on_row` has failed (runs under way
-/// finish). Returns the number of runs reported.
+/// core), longest first, each worker taking the next batch when it is
+/// free; points of similar cost that can share lanes run side by side in
+/// batches of up to [`LANES`] when `lanes` is set (a batch's rows share its
+/// wall time equally). `on_row` is called with each finished run, one call
+/// at a time. No new batch starts once `stop` is set or `on_row` has failed
+/// (batches under way finish). Returns the number of runs reported.
 pub(crate) fn run_points(
     base: &Scenario,
     names: &[&str],
     pending: Vec<(usize, Point)>,
     jobs: usize,
+    lanes: bool,
     stop: &AtomicBool,
     on_row: impl Fn(SweepRow) -> Result<(), String> + Sync,
 ) -> Result<usize, String> {
@@ -42,6 +92,8 @@ pub(crate) fn run_points(
     if pending.is_empty() {
         return Ok(0);
     }
+    let order: Vec<Point> = pending.iter().map(|(_, _, p)| p.clone()).collect();
+    let work_items = batches(base, names, &order, if lanes { LANES } else { 1 });
     let jobs = if jobs == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {
@@ -53,12 +105,12 @@ pub(crate) fn run_points(
         .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
     // The first error of `on_row`, and the runs reported.
     let sink = Mutex::new((None::<String>, 0usize));
-    // Each worker takes the next run in cost order when it is free (a
+    // Each worker takes the next batch in cost order when it is free (a
     // parallel iterator would split the list into halves instead).
     let next = std::sync::atomic::AtomicUsize::new(0);
     let work = || loop {
         let k = next.fetch_add(1, Ordering::Relaxed);
-        let Some((_, index, point)) = pending.get(k) else {
+        let Some(batch) = work_items.get(k) else {
             return;
         };
         let failed = || sink.lock().map(|s| s.0.is_some()).unwrap_or(true);
@@ -66,27 +118,31 @@ pub(crate) fn run_points(
             return;
         }
         let start = Instant::now();
-        let outcome = run_point(base, names, point);
-        let row = SweepRow {
-            index: *index,
-            point: point.clone(),
-            outcome,
-            wall_s: start.elapsed().as_secs_f64(),
-        };
+        let points: Vec<&[String]> = batch.iter().map(|&j| order[j].as_slice()).collect();
+        let outcomes: Vec<Outcome> = run_batch(base, names, &points);
+        let wall_s = start.elapsed().as_secs_f64() / batch.len() as f64;
         let Ok(mut s) = sink.lock() else { return };
-        if s.0.is_some() {
-            return;
-        }
-        match on_row(row) {
-            Ok(()) => s.1 += 1,
-            Err(e) => {
-                s.0 = Some(e);
+        for (&j, outcome) in batch.iter().zip(outcomes) {
+            if s.0.is_some() {
                 return;
+            }
+            let row = SweepRow {
+                index: pending[j].1,
+                point: order[j].clone(),
+                outcome,
+                wall_s,
+            };
+            match on_row(row) {
+                Ok(()) => s.1 += 1,
+                Err(e) => {
+                    s.0 = Some(e);
+                    return;
+                }
             }
         }
     };
     pool.scope(|scope| {
-        for _ in 0..jobs.min(pending.len()) {
+        for _ in 0..jobs.min(work_items.len()) {
             scope.spawn(|_| work());
         }
     });

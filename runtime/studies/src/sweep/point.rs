@@ -16,33 +16,71 @@ pub enum Outcome {
 }
 
 /// Run one grid point from the base scenario.
-pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Outcome {
+/// The base scenario with a point's values set, or the failed outcome that
+/// names the value it refused.
+pub(crate) fn point_scenario(
+    base: &Scenario,
+    names: &[&str],
+    point: &[String],
+) -> Result<Scenario, Outcome> {
     let mut sc = base.clone();
     for (n, v) in names.iter().zip(point) {
         if let Err(e) = sc.set(n, v) {
-            return Outcome::Failed(one_line(&format!("{n}={v}: {}", e.message)));
+            return Err(Outcome::Failed(one_line(&format!(
+                "{n}={v}: {}",
+                e.message
+            ))));
         }
     }
-    let caught =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            match crate::run::settle(&sc, &sc.schedule()) {
-                Ok(m) => Outcome::Ok(m),
-                Err(e) => Outcome::Failed(one_line(&e)),
-            }
-        }));
-    caught.unwrap_or_else(|p| {
-        let msg = p
-            .downcast_ref::<String>()
-            .cloned()
-            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-            .unwrap_or_else(|| "unknown panic".into());
-        Outcome::Failed(one_line(&format!("the run panicked: {msg}")))
-    })
+    Ok(sc)
 }
 
-/// The expected cost of a run, for ordering: duration times the highest
-/// frequency of its gaits (0 for a point whose values are invalid: it
-/// fails at once).
+pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Outcome {
+    run_batch(base, names, &[point]).remove(0)
+}
+
+/// Run `points` side by side where they can share lanes
+/// ([`crate::run::settle_lanes`]), each outcome as [`run_point`] alone
+/// would give it; a panic fails every point of the batch with its message.
+pub(crate) fn run_batch(base: &Scenario, names: &[&str], points: &[&[String]]) -> Vec<Outcome> {
+    let made: Vec<Result<Scenario, Outcome>> = points
+        .iter()
+        .map(|p| point_scenario(base, names, p))
+        .collect();
+    let runnable: Vec<Scenario> = made
+        .iter()
+        .filter_map(|m| m.as_ref().ok().cloned())
+        .collect();
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        crate::run::settle_lanes(&runnable)
+    }));
+    let mut settled = match caught {
+        Ok(results) => results
+            .into_iter()
+            .map(|r| match r {
+                Ok(m) => Outcome::Ok(m),
+                Err(e) => Outcome::Failed(one_line(&e)),
+            })
+            .collect::<Vec<_>>()
+            .into_iter(),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".into());
+            let failed = Outcome::Failed(one_line(&format!("the run panicked: {msg}")));
+            vec![failed; runnable.len()].into_iter()
+        }
+    };
+    made.into_iter()
+        .map(|m| match m {
+            Ok(_) => settled.next().expect("one outcome per runnable point"),
+            Err(failed) => failed,
+        })
+        .collect()
+}
+
 pub(crate) fn expected_cost(base: &Scenario, names: &[&str], point: &Point) -> f64 {
     let mut sc = base.clone();
     for (n, v) in names.iter().zip(point) {
