@@ -15,7 +15,6 @@ pub enum Outcome {
     Failed(String),
 }
 
-/// Run one grid point from the base scenario.
 /// The base scenario with a point's values set, or the failed outcome that
 /// names the value it refused.
 pub(crate) fn point_scenario(
@@ -35,13 +34,9 @@ pub(crate) fn point_scenario(
     Ok(sc)
 }
 
-pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Outcome {
-    run_batch(base, names, &[point]).remove(0)
-}
-
 /// Run `points` side by side where they can share lanes
-/// ([`crate::run::settle_lanes`]), each outcome as [`run_point`] alone
-/// would give it; a panic fails every point of the batch with its message.
+/// ([`crate::run::settle_lanes`]), each outcome as [`crate::run::settle`]
+/// alone would give it; a panic fails every point of the batch with its message.
 pub(crate) fn run_batch(base: &Scenario, names: &[&str], points: &[&[String]]) -> Vec<Outcome> {
     let made: Vec<Result<Scenario, Outcome>> = points
         .iter()
