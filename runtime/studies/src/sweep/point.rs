@@ -15,20 +15,17 @@ pub enum Outcome {
     Failed(String),
 }
 
-/// The base scenario with a point's values set, or the failed outcome that
-/// names the value it refused.
+/// The base scenario with a point's values set, or the one-line message
+/// that names the value it refused.
 pub(crate) fn point_scenario(
     base: &Scenario,
     names: &[&str],
     point: &[String],
-) -> Result<Scenario, Outcome> {
+) -> Result<Scenario, String> {
     let mut sc = base.clone();
     for (n, v) in names.iter().zip(point) {
         if let Err(e) = sc.set(n, v) {
-            return Err(Outcome::Failed(one_line(&format!(
-                "{n}={v}: {}",
-                e.message
-            ))));
+            return Err(one_line(&format!("{n}={v}: {}", e.message)));
         }
     }
     Ok(sc)
@@ -38,7 +35,7 @@ pub(crate) fn point_scenario(
 /// ([`crate::run::settle_lanes`]), each outcome as [`crate::run::settle`]
 /// alone would give it; a panic fails every point of the batch with its message.
 pub(crate) fn run_batch(base: &Scenario, names: &[&str], points: &[&[String]]) -> Vec<Outcome> {
-    let made: Vec<Result<Scenario, Outcome>> = points
+    let made: Vec<Result<Scenario, String>> = points
         .iter()
         .map(|p| point_scenario(base, names, p))
         .collect();
@@ -71,7 +68,7 @@ pub(crate) fn run_batch(base: &Scenario, names: &[&str], points: &[&[String]]) -
     made.into_iter()
         .map(|m| match m {
             Ok(_) => settled.next().expect("one outcome per runnable point"),
-            Err(failed) => failed,
+            Err(message) => Outcome::Failed(message),
         })
         .collect()
 }
