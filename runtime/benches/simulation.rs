@@ -1,4 +1,6 @@
-//! Whole runs: the 20 s forward gait (Fig. 4) at two tolerances, and a sweep
+//! Whole runs: the 20 s forward gait (Fig. 4) at two tolerances; each
+//! robot's 20 s forward gait as a sweep's row runs it (summary only, the
+//! default solver and tolerance), alone and four side by side; and a sweep
 //! of 32 gaits of 20 s with one and with two threads: once as a plain rayon
 //! iterator over the grid (which splits the list into halves, the cheap
 //! low-frequency half on one thread), and once through the sweep's own
@@ -87,7 +89,7 @@ fn scheduled_sweep(c: &mut Criterion) {
     for jobs in [1, 2] {
         group.bench_function(format!("{jobs} job(s)"), |b| {
             b.iter(|| {
-                let rows = sweep_rows(&base, &grid, jobs, None, true, &stop, |_, _| {}).unwrap();
+                let rows = sweep_rows(&base, &grid, jobs, None, false, &stop, |_, _| {}).unwrap();
                 assert_eq!(rows.len(), 32);
                 rows.len()
             })
@@ -112,5 +114,51 @@ fn sweep(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, forward_gait, sweep, scheduled_sweep);
+/// The built-in forward gait of `model`, 20 s, default solver settings,
+/// and three more with other frequencies and amplitudes.
+fn four_gaits(model: &str) -> Vec<Scenario> {
+    (0..4)
+        .map(|i| {
+            let mut s = catalog::builtin(model, "forward").unwrap().unwrap();
+            s.set("duration", "20").unwrap();
+            if i > 0 {
+                let f = boxfish::measure::beat_frequency(&s.gait) * (1.0 + 0.1 * i as f64);
+                s.set("f", &f.to_string()).unwrap();
+            }
+            s
+        })
+        .collect()
+}
+
+fn summary_only(c: &mut Criterion) {
+    let mut group = c.benchmark_group("20 s forward gait, summary only");
+    group.sample_size(20);
+    for model in ["boxfish", "carangiform", "anguilliform"] {
+        let gaits = four_gaits(model);
+        let one = &gaits[0];
+        let schedule = one.schedule();
+        group.bench_function(format!("{model}, one run"), |b| {
+            b.iter(|| boxfish::run::settle(black_box(one), &schedule).unwrap())
+        });
+        group.bench_function(format!("{model}, four runs alone"), |b| {
+            b.iter(|| {
+                gaits
+                    .iter()
+                    .map(|s| boxfish::run::settle(s, &s.schedule()).unwrap().mean_speed)
+                    .sum::<f64>()
+            })
+        });
+        group.bench_function(format!("{model}, four runs side by side"), |b| {
+            b.iter(|| {
+                boxfish::run::settle_lanes(black_box(&gaits))
+                    .into_iter()
+                    .map(|m| m.unwrap().mean_speed)
+                    .sum::<f64>()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, summary_only, forward_gait, sweep, scheduled_sweep);
 criterion_main!(benches);

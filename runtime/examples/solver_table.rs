@@ -1,11 +1,11 @@
 //! The table of solvers and tolerances that docs/performance.md chooses the
-//! default by: for each robot's built-in `forward` gait (20 s), each method
-//! and each relative tolerance (atol = rtol / 1000), the solver's
+//! default by: for each robot's built-in gaits (20 s), each method and each
+//! relative tolerance (atol = rtol / 1000), the solver's
 //! evaluations and steps, the wall time of a summary-only run (the median
 //! of `REPEATS`), and the relative error of the settled cycle-mean speed
 //! and peak-to-peak yaw against the same method at rtol 1e-11.
 //!
-//!     cargo run --release -p boxfish --example solver_table [MODEL ...]
+//!     cargo run --release -p boxfish --example solver_table [MODEL:SCENARIO ...]
 
 use std::time::Instant;
 
@@ -19,10 +19,10 @@ const RTOLS: [f64; 7] = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 1e-6, 1e-7];
 const REFERENCE_RTOL: f64 = 1e-11;
 const REPEATS: usize = 7;
 
-fn scenario(model: &str, method: Solver, rtol: f64) -> Scenario {
-    let mut sc = catalog::builtin(model, "forward")
+fn scenario(model: &str, gait: &str, method: Solver, rtol: f64) -> Scenario {
+    let mut sc = catalog::builtin(model, gait)
         .expect("a known robot")
-        .expect("a forward built-in");
+        .expect("a built-in of that robot");
     sc.set("duration", "20").unwrap();
     sc.set("method", method.name()).unwrap();
     sc.set("rtol", &rtol.to_string()).unwrap();
@@ -43,20 +43,28 @@ fn measured(sc: &Scenario) -> (Settled, boxfish::simulate::Counts) {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let models: Vec<&str> = if args.is_empty() {
-        vec!["boxfish", "carangiform", "anguilliform"]
+    let runs: Vec<(&str, &str)> = if args.is_empty() {
+        vec![
+            ("boxfish", "forward"),
+            ("boxfish", "turning"),
+            ("carangiform", "forward"),
+            ("carangiform", "turning"),
+            ("anguilliform", "forward"),
+        ]
     } else {
-        args.iter().map(String::as_str).collect()
+        args.iter()
+            .map(|a| a.split_once(':').unwrap_or((a.as_str(), "forward")))
+            .collect()
     };
     println!(
-        "| model | method | rtol | evaluations | steps (rejected) | summary-only run | speed error | yaw error |"
+        "| model | gait | method | rtol | evaluations | steps (rejected) | summary-only run | speed error | yaw error |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
-    for model in models {
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for (model, gait) in runs {
         for method in Solver::ALL {
-            let (reference, _) = measured(&scenario(model, method, REFERENCE_RTOL));
+            let (reference, _) = measured(&scenario(model, gait, method, REFERENCE_RTOL));
             for rtol in RTOLS {
-                let sc = scenario(model, method, rtol);
+                let sc = scenario(model, gait, method, rtol);
                 let (m, counts) = measured(&sc);
                 let schedule = sc.schedule();
                 let mut times: Vec<f64> = (0..REPEATS)
@@ -69,7 +77,7 @@ fn main() {
                 times.sort_by(f64::total_cmp);
                 let rel = |a: f64, b: f64| ((a - b) / b).abs();
                 println!(
-                    "| {model} | {} | {rtol:.0e} | {} | {} ({}) | {:.2} ms | {:.1e} | {:.1e} |",
+                    "| {model} | {gait} | {} | {rtol:.0e} | {} | {} ({}) | {:.2} ms | {:.1e} | {:.1e} |",
                     method.name(),
                     counts.evaluations,
                     counts.accepted_steps,

@@ -92,7 +92,7 @@ fn real_main() -> Result<(), String> {
         out,
         jobs,
         shard,
-        lanes: true,
+        lanes: false,
     };
     let start = Instant::now();
     let report = run_sweep(&args, &boxfish::Silent)?;

@@ -35,7 +35,7 @@ fn args(base: Scenario, grid: &[&str], out: &Path) -> SweepArgs {
         out: out.to_path_buf(),
         jobs: 2,
         shard: None,
-        lanes: true,
+        lanes: false,
     }
 }
 

@@ -8,7 +8,7 @@
 
 use boxfish::cpg::Gait;
 use boxfish::robot::Robot;
-use boxfish::simulate::{Initial, Sample, Settings, run};
+use boxfish::simulate::{Initial, Sample, Settings, Solver, run};
 use boxfish_generated::boxfish as generated;
 use boxfish_tests::boxfish_view::{
     self, LEFT, N, RIGHT, assert_mirrored, at_rest, forward, params, qv, with_preset,
@@ -70,8 +70,12 @@ fn added_mass_off_leaves_the_forward_run_unchanged() {
         ("psid", -0.4414510336102104),
     ];
     let sc = boxfish::catalog::default_builtin("forward").unwrap();
+    // The solver settings of that run (the defaults then).
     let settings = Settings {
         duration: 2.0,
+        rtol: 1e-6,
+        atol: 1e-9,
+        solver: Solver::Dopri5,
         ..sc.settings
     };
     let r = run(&sc.model, &sc.schedule(), &sc.initial, &settings, |_| {}).unwrap();

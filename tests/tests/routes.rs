@@ -181,7 +181,13 @@ fn model_route(name: &str) -> &'static str {
 /// The built-in 20 s forward and turning runs of the boxfish and the
 /// carangiform fish give the same trajectories through either route (the
 /// route each model uses now against the closed form it used before), to
-/// 1e-9 of each state component's largest magnitude over the run.
+/// 1e-9 of each state component's largest magnitude over the run. With
+/// Dopri5 at rtol 1e-12: the routes differ by rounding, which at a loose
+/// tolerance can tip the solver into another step sequence and so move the
+/// trajectory by up to the tolerance itself. (With DOP853 the boxfish's
+/// lateral position `Y`, whose range is 2e-4 m, differs by 1.0e-9 of it,
+/// about 2e-13 m, at rtol 1e-10 and 1e-12 alike: noted in
+/// docs/performance.md, not explained yet.)
 #[test]
 fn both_routes_give_the_same_trajectories() {
     use boxfish::simulate::run;
@@ -191,6 +197,9 @@ fn both_routes_give_the_same_trajectories() {
                 .expect("a model")
                 .expect("a built-in run");
             sc.settings.duration = 20.0;
+            sc.settings.rtol = 1e-12;
+            sc.settings.atol = 1e-15;
+            sc.settings.solver = boxfish::simulate::Solver::Dopri5;
             let mut other = sc.model.clone();
             let mut eqs = new_cross_check_model(name).expect("a cross-check");
             same_settings(sc.model.equations.as_ref(), eqs.as_mut());

@@ -7,7 +7,7 @@
 
 use boxfish::cpg::{Gait, Schedule};
 use boxfish::robot::Robot;
-use boxfish::simulate::{Initial, Run, Settings, initial_state, run};
+use boxfish::simulate::{Initial, Run, Settings, Solver, initial_state, run};
 use boxfish_tests::boxfish_view::{LEFT, RIGHT, at_rest, forward};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -18,12 +18,13 @@ fn gait() -> Gait {
         .with_amplitude(RIGHT, 10.0 * DEG)
 }
 
-fn settings(duration: f64) -> Settings {
+fn settings(duration: f64, solver: Solver) -> Settings {
     Settings {
         duration,
         rtol: 1e-10,
         atol: 1e-12,
         output_interval: 0.25,
+        solver,
         ..Settings::default()
     }
 }
@@ -34,12 +35,12 @@ fn init() -> Initial {
     i
 }
 
-fn go(schedule: &Schedule, duration: f64) -> Run {
+fn go(schedule: &Schedule, duration: f64, solver: Solver) -> Run {
     run(
         &Robot::new("boxfish").unwrap(),
         schedule,
         &init(),
-        &settings(duration),
+        &settings(duration, solver),
         |_| {},
     )
     .unwrap_or_else(|f| panic!("the run failed: {f}"))
@@ -68,32 +69,42 @@ fn max_state_difference(a: &Run, b: &Run, until: f64) -> (f64, f64, usize) {
 fn last_sample_equals_the_same_time_in_a_longer_run() {
     // The sample at t = duration is the run's end state; it must be the
     // solution there, as the same instant of a longer run is.
-    let schedule = Schedule::constant(gait());
-    let short = go(&schedule, 2.0);
-    let long = go(&schedule, 2.5);
-    assert!(
-        (short.samples.last().expect("samples").t - 2.0).abs() < 1e-9,
-        "the run does not end with a sample at t = 2"
-    );
-    let (d, t, k) = max_state_difference(&short, &long, 2.0);
-    assert!(
-        d < 1e-7,
-        "the 2 s run and the 2.5 s run differ by {d:e} in state {k} at t = {t} s (the end of the shorter run)"
-    );
+    // Both solvers: DOP853's dense output ends with an extrapolated point
+    // when a run ends on the output grid (solver.rs), which must not reach
+    // the samples.
+    for solver in Solver::ALL {
+        let schedule = Schedule::constant(gait());
+        let short = go(&schedule, 2.0, solver);
+        let long = go(&schedule, 2.5, solver);
+        assert!(
+            (short.samples.last().expect("samples").t - 2.0).abs() < 1e-9,
+            "the run does not end with a sample at t = 2"
+        );
+        let (d, t, k) = max_state_difference(&short, &long, 2.0);
+        assert!(
+            d < 1e-7,
+            "{solver:?}: the 2 s run and the 2.5 s run differ by {d:e} in state {k} at t = {t} s (the end of the shorter run)"
+        );
+    }
 }
 
 #[test]
 fn a_switch_to_the_same_gait_does_not_change_the_trajectory() {
     // A gait segment boundary must hand the exact state to the next segment.
-    let plain = Schedule::constant(gait());
-    let split = Schedule::new(gait(), vec![(1.0, gait())]).expect("valid schedule");
-    let a = go(&plain, 2.0);
-    let b = go(&split, 2.0);
-    let (d, t, k) = max_state_difference(&a, &b, 2.0);
-    assert!(
-        d < 1e-7,
-        "a no-op gait switch at t = 1 s changed state {k} by {d:e} (at t = {t} s)"
-    );
+    for solver in Solver::ALL {
+        // On the output grid (1 s) and between two grid times (1.1 s).
+        for at in [1.0, 1.1] {
+            let plain = Schedule::constant(gait());
+            let split = Schedule::new(gait(), vec![(at, gait())]).expect("valid schedule");
+            let a = go(&plain, 2.0, solver);
+            let b = go(&split, 2.0, solver);
+            let (d, t, k) = max_state_difference(&a, &b, 2.0);
+            assert!(
+                d < 1e-7,
+                "{solver:?}: a no-op gait switch at t = {at} s changed state {k} by {d:e} (at t = {t} s)"
+            );
+        }
+    }
 }
 
 /// Classic RK4 of `Robot::derivative` under one gait, from `y0` for `steps` steps of `h`.
@@ -135,7 +146,7 @@ fn samples_before_the_end_match_a_fixed_step_rk4_reference() {
         h,
         2000,
     );
-    let r = go(&Schedule::constant(gait()), 2.0);
+    let r = go(&Schedule::constant(gait()), 2.0, Solver::default());
     let mut compared = 0;
     let mut worst = 0.0f64;
     for s in r.samples.iter().filter(|s| s.t < 2.0 - 1e-9) {

@@ -125,7 +125,7 @@ pub(crate) fn sweep<'py>(
     let rows = std::thread::scope(|s| -> PyResult<Vec<rsweep::SweepRow>> {
         let (lock, cv) = &state;
         let worker = s.spawn(|| {
-            let r = rsweep::sweep_rows(&base, &axes, jobs, shard, true, &stop, |done, total| {
+            let r = rsweep::sweep_rows(&base, &axes, jobs, shard, false, &stop, |done, total| {
                 if let Ok(mut p) = lock.lock() {
                     p.done = done;
                     p.total = total;

@@ -37,12 +37,19 @@ pub enum Detail {
     States,
 }
 
+/// The default tolerances: the cheapest for which every shipped robot's
+/// built-in gaits give their settled speed and yaw within 1e-4 of a run at
+/// rtol 1e-11, with the default method ([`Solver::Dop853`]; the table is in
+/// docs/performance.md, `cargo run --release --example solver_table`).
+pub const DEFAULT_RTOL: f64 = 3e-5;
+pub const DEFAULT_ATOL: f64 = 3e-8;
+
 impl Default for Settings {
     fn default() -> Self {
         Settings {
             duration: 20.0,
-            rtol: 1e-6,
-            atol: 1e-9,
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
             output_interval: 0.01,
             detail: Detail::Full,
             solver: Solver::default(),

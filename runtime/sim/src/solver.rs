@@ -5,12 +5,14 @@
 //! - **Dopri5**, order 5(4): its continuous output (order 4) is evaluated at
 //!   the grid times, and its last step's end is the segment's end state.
 //! - **Dop853**, order 8(5,3): `ode_solvers` gives its dense output (order
-//!   7) only at `x0 + j * dx` from a leg's start, so a segment is integrated
-//!   in up to three legs: from its start to the first grid time (when it
-//!   starts between two), over the grid times with dense output, and from
-//!   the last grid time to its end (when it ends between two). A dense
+//!   7) only at `x0 + j * dx` from a leg's start, so a segment that starts
+//!   between two grid times is integrated in two legs: to its first grid
+//!   time, then over the grid times with dense output to its end. A dense
 //!   point's time is `x0 + j * dx` summed by the solver, within a few
-//!   rounding errors of `k * dx`; the sample carries `k * dx`.
+//!   rounding errors of `k * dx`; the sample carries `k * dx`. The end state
+//!   is the last step's end, recorded as it is evaluated ([`StepEnds`]).
+
+use std::cell::RefCell;
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
@@ -24,9 +26,12 @@ use crate::output::Counts;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Solver {
     /// Dormand-Prince 5(4), 7 stages (6 evaluations a step, first same as last).
-    #[default]
     Dopri5,
-    /// Dormand-Prince 8(5,3), 12 stages (12 evaluations a step).
+    /// Dormand-Prince 8(5,3), 12 stages (12 evaluations a step, 15 where
+    /// its dense output is taken). The default: at the accuracy a sweep
+    /// needs it takes about 1.6 times fewer evaluations than Dopri5
+    /// (docs/performance.md).
+    #[default]
     Dop853,
 }
 
@@ -155,6 +160,43 @@ where
     }
 }
 
+/// `f` with the end of each accepted step recorded: `ode_solvers`' DOP853
+/// (0.6) keeps its dense output's points but not the state at the end of
+/// its last step, and when a leg ends on the output grid its last dense
+/// point is extrapolated from the step before (it is pushed as soon as it
+/// is the next output time). Every accepted step ends with an evaluation at
+/// the step's end (first same as last) after the stages at that same time,
+/// so at `solout(x, ...)` the latest call at `t == x` is the step's end.
+struct StepEnds<'a, F, D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    f: F,
+    /// The calls since the last accepted step.
+    calls: RefCell<Vec<(f64, OVector<f64, D>)>>,
+    end: &'a RefCell<Option<OVector<f64, D>>>,
+}
+
+impl<F, D: Dim> System<f64, OVector<f64, D>> for StepEnds<'_, F, D>
+where
+    F: System<f64, OVector<f64, D>>,
+    DefaultAllocator: Allocator<D>,
+{
+    fn system(&self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>) {
+        self.calls.borrow_mut().push((t, y.clone()));
+        self.f.system(t, y, dy);
+    }
+
+    fn solout(&mut self, x: f64, y: &OVector<f64, D>, dy: &OVector<f64, D>) -> bool {
+        let calls = self.calls.get_mut();
+        if let Some((_, at_end)) = calls.iter().rev().find(|(t, _)| *t == x) {
+            *self.end.borrow_mut() = Some(at_end.clone());
+        }
+        calls.clear();
+        self.f.solout(x, y, dy)
+    }
+}
+
 fn dop853<F, D>(
     f: impl Fn() -> F,
     t0: f64,
@@ -176,30 +218,36 @@ where
         grid: Vec::new(),
         counts: Counts::default(),
     };
-    // The first and last grid times of the segment (k * dt).
+    // The first grid time of the segment (k * dt).
     let k0 = (t0 / dt - ON_GRID).ceil();
-    let k1 = (t1 / dt + ON_GRID).floor();
-    let at = |k: f64| (k * dt).clamp(t0, t1);
-    let mut y = y0;
-    let mut x = t0;
-    // One leg from x to b: the end state, and the dense points when `dense`.
+    let g0 = (k0 * dt).clamp(t0, t1);
+    // One leg from x to b: its end state, and its dense points when `dense`.
     let leg = |out: &mut Stretch<D>, x: f64, b: f64, y: OVector<f64, D>, dense: bool| {
-        let mut stepper = Dop853::new(f(), x, b, dt, y, rtol, atol);
+        let end = RefCell::new(None);
+        let wrapped = StepEnds {
+            f: f(),
+            calls: RefCell::new(Vec::with_capacity(16)),
+            end: &end,
+        };
+        let mut stepper = Dop853::new(wrapped, x, b, dt, y, rtol, atol);
         if !dense {
             stepper.set_output(OutputType::Sparse);
         }
         let result = stepper.integrate();
-        let (xs, ys) = (stepper.x_out(), stepper.y_out());
         if dense {
-            // The first point is the leg's start.
-            for (xj, yj) in xs.iter().zip(ys).skip(1) {
-                out.grid.push((at((xj / dt).round()), yj.clone()));
+            // The first point is the leg's start; one at the leg's end may
+            // be extrapolated (above), and the end state replaces it.
+            for (xj, yj) in stepper.x_out().iter().zip(stepper.y_out()).skip(1) {
+                let t = ((xj / dt).round() * dt).clamp(t0, t1);
+                if t < b - ON_GRID * dt {
+                    out.grid.push((t, yj.clone()));
+                }
             }
         }
         match result {
             Ok(stats) => {
                 add(&mut out.counts, &stats);
-                ys.last().cloned()
+                end.into_inner()
             }
             Err(e) => {
                 out.error = Some(e);
@@ -207,29 +255,22 @@ where
             }
         }
     };
-    if k0 > k1 {
-        // No grid time inside: one leg.
-        out.end_state = leg(&mut out, x, t1, y, false);
-        return out;
-    }
-    let (g0, g1) = (at(k0), at(k1));
-    if g0 > x + ON_GRID * dt {
+    let (mut x, mut y) = (t0, y0);
+    if g0 > x + ON_GRID * dt && g0 < t1 - ON_GRID * dt {
+        // From the segment's start to its first grid time.
         let Some(end) = leg(&mut out, x, g0, y, false) else {
             return out;
         };
         out.grid.push((g0, end.clone()));
         (x, y) = (g0, end);
     }
-    if g1 > x + ON_GRID * dt {
-        let Some(end) = leg(&mut out, x, g1, y, true) else {
-            return out;
-        };
-        (x, y) = (g1, end);
-    }
-    out.end_state = if t1 > x + ON_GRID * dt {
-        leg(&mut out, x, t1, y, false)
-    } else {
-        Some(y)
+    // Over the grid times to the segment's end.
+    let Some(end) = leg(&mut out, x, t1, y, true) else {
+        return out;
     };
+    if (t1 / dt - (t1 / dt).round()).abs() <= ON_GRID {
+        out.grid.push((t1, end.clone()));
+    }
+    out.end_state = Some(end);
     out
 }

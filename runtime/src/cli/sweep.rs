@@ -32,10 +32,12 @@ pub struct SweepCliArgs {
     /// Run only part I of N disjoint parts of the grid (1-based), e.g. `--shard 2/4`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Run every point alone: by default points that can share lanes (the
-    /// same robot and solver settings) run side by side, four at a time.
+    /// Run points that can share lanes (the same robot and solver settings)
+    /// side by side, four at a time with SIMD arithmetic. They share the
+    /// solver's steps, so a row may then differ from its point run alone
+    /// within the solver's tolerance (docs/performance.md).
     #[arg(long)]
-    pub no_lanes: bool,
+    pub lanes: bool,
 }
 
 #[derive(Subcommand, Debug, Clone)]
@@ -81,7 +83,7 @@ pub(super) fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         out,
         jobs,
         shard,
-        lanes: !a.no_lanes,
+        lanes: a.lanes,
     };
     let start = std::time::Instant::now();
     let report = sweep::run_sweep(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;

@@ -62,14 +62,7 @@ fn finds_the_faster_frequency_and_a_rerun_reuses_every_row() {
     let replay = boxfish_studies::run::simulate_scenario(&sc).unwrap();
     assert_eq!(replay.summary.steady.unwrap().mean_speed, -cost);
     assert_eq!(r.costs.len(), r.evaluations);
-    // The best's row ran side by side with other points (shared solver
-    // steps): within the tolerance of the cost of its run alone.
-    assert!(
-        r.costs
-            .iter()
-            .any(|c| (c - cost).abs() <= 1e-5 * cost.abs()),
-        "{cost} is not among the rows' costs"
-    );
+    assert!(r.costs.contains(&cost));
 
     // A rerun runs nothing and finds the same best.
     let before = std::fs::read_to_string(tmp.path().join("evaluations.csv")).unwrap();

@@ -21,6 +21,11 @@ use crate::optimize::objective::{FAILED_COST, PENALTY, Verdict, cost};
 use crate::sweep::point::run_batch;
 use boxfish_model::LANES;
 
+/// Whether the search runs its particles side by side: not yet, while side
+/// by side runs share the solver's steps (a row would then depend on which
+/// particles it ran with).
+const LANES_IN_SEARCH: bool = false;
+
 /// What a finished optimisation found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimizeReport {
@@ -34,10 +39,7 @@ pub struct OptimizeReport {
     pub particles: usize,
     pub generations: usize,
     pub failed: usize,
-    /// The best feasible point's values (in `--vary` order), its cost run
-    /// alone (what its scenario file replays to; its row, run side by side
-    /// with others, agrees within the solver's tolerance) and its
-    /// evaluation's number.
+    /// The best feasible point's values (in `--vary` order) and cost.
     pub best: Option<(Vec<f64>, f64, usize)>,
     /// The best point's scenario file, when there is a feasible point.
     pub best_scenario: Option<PathBuf>,
@@ -184,7 +186,7 @@ impl Problem<'_> {
         }
         let start = Instant::now();
         let texts: Vec<&[String]> = to_run.iter().map(|(_, _, p)| p.as_slice()).collect();
-        let outcomes = run_batch(&self.args.base, &self.names, &texts);
+        let outcomes = run_batch(&self.args.base, &self.names, &texts, LANES_IN_SEARCH);
         let wall = start.elapsed().as_secs_f64() / to_run.len() as f64;
         for ((k, values, point), outcome) in to_run.into_iter().zip(outcomes) {
             let judged = cost(&outcome, &self.args.objective, &self.args.constraints);
@@ -293,16 +295,6 @@ pub fn run_optimize(
         .filter(|(_, _, c)| *c < PENALTY)
         .min_by(|a, b| a.2.total_cmp(&b.2))
         .map(|(i, v, c)| (v.clone(), *c, *i));
-    // The best point once more, alone: points that ran side by side shared
-    // the solver's steps, so its row may differ from a run of best.toml
-    // within the solver's tolerance; the report gives the cost that
-    // `boxfish simulate best.toml` reproduces.
-    let best = best.map(|(values, batched, index)| {
-        let point: Vec<String> = values.iter().map(|v| text(*v)).collect();
-        let outcome = run_batch(&args.base, &names, &[point.as_slice()]).remove(0);
-        let (alone, _, _) = cost(&outcome, &args.objective, &args.constraints);
-        (values, if alone < PENALTY { alone } else { batched }, index)
-    });
     let best_scenario = match &best {
         Some((values, _, index)) => Some(write_best(args, &names, values, *index)?),
         None => None,

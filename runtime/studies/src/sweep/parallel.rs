@@ -119,7 +119,7 @@ pub(crate) fn run_points(
         }
         let start = Instant::now();
         let points: Vec<&[String]> = batch.iter().map(|&j| order[j].as_slice()).collect();
-        let outcomes: Vec<Outcome> = run_batch(base, names, &points);
+        let outcomes: Vec<Outcome> = run_batch(base, names, &points, lanes);
         let wall_s = start.elapsed().as_secs_f64() / batch.len() as f64;
         let Ok(mut s) = sink.lock() else { return };
         for (&j, outcome) in batch.iter().zip(outcomes) {

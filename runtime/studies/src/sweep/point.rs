@@ -31,10 +31,16 @@ pub(crate) fn point_scenario(
     Ok(sc)
 }
 
-/// Run `points` side by side where they can share lanes
-/// ([`crate::run::settle_lanes`]), each outcome as [`crate::run::settle`]
-/// alone would give it; a panic fails every point of the batch with its message.
-pub(crate) fn run_batch(base: &Scenario, names: &[&str], points: &[&[String]]) -> Vec<Outcome> {
+/// Run `points`, side by side where they can share lanes when `lanes` is
+/// set ([`crate::run::settle_lanes`]), else one by one
+/// ([`crate::run::settle`]); a panic fails every point of the batch with
+/// its message.
+pub(crate) fn run_batch(
+    base: &Scenario,
+    names: &[&str],
+    points: &[&[String]],
+    lanes: bool,
+) -> Vec<Outcome> {
     let made: Vec<Result<Scenario, String>> = points
         .iter()
         .map(|p| point_scenario(base, names, p))
@@ -44,7 +50,14 @@ pub(crate) fn run_batch(base: &Scenario, names: &[&str], points: &[&[String]]) -
         .filter_map(|m| m.as_ref().ok().cloned())
         .collect();
     let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        crate::run::settle_lanes(&runnable)
+        if lanes {
+            crate::run::settle_lanes(&runnable)
+        } else {
+            runnable
+                .iter()
+                .map(|sc| crate::run::settle(sc, &sc.schedule()))
+                .collect()
+        }
     }));
     let mut settled = match caught {
         Ok(results) => results
