@@ -58,6 +58,17 @@ pub trait Scalar:
     fn powi(self, n: i32) -> Self {
         self.map(|v| v.powi(n))
     }
+    fn exp(self) -> Self {
+        self.map(f64::exp)
+    }
+    /// The natural logarithm, as `f64::ln`.
+    fn ln(self) -> Self {
+        self.map(f64::ln)
+    }
+    /// `self` to the power `n`, as `f64::powf`.
+    fn powf(self, n: Self) -> Self {
+        self.zip(n, f64::powf)
+    }
 }
 
 impl Scalar for f64 {
@@ -104,6 +115,18 @@ impl Scalar for f64 {
     #[inline(always)]
     fn powi(self, n: i32) -> Self {
         f64::powi(self, n)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        f64::ln(self)
+    }
+    #[inline(always)]
+    fn powf(self, n: Self) -> Self {
+        f64::powf(self, n)
     }
 }
 
@@ -227,6 +250,10 @@ mod tests {
         assert_eq!(bits(x.sin_cos().1), each(&|p, _| p.cos()));
         assert_eq!(bits(x.atan2(y)), each(&|p, q| p.atan2(q)));
         assert_eq!(bits(x.atan()), each(&|p, _| p.atan()));
+        assert_eq!(bits(x.exp()), each(&|p, _| p.exp()));
+        assert_eq!(bits(x.abs().ln()), each(&|p, _| p.abs().ln()));
+        assert_eq!(bits(x.abs().powf(y)), each(&|p, q| p.abs().powf(q)));
+        assert_eq!(bits(x.powi(3)), each(&|p, _| p.powi(3)));
         assert_eq!(bits(Lanes::splat(2.0) * x), each(&|p, _| 2.0 * p));
         let mut z = x;
         z += y;

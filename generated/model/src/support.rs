@@ -1,8 +1,16 @@
 //! The helpers the generated code calls, written once for every model.
+//!
+//! The arithmetic ones (`rotate`, `rotate_back`, `dot`) are written over any
+//! [`Scalar`]: their `+` and `*` are IEEE operations in each lane, so one
+//! definition serves `f64` and [`crate::Lanes`]. The guarded ones (`sgn`,
+//! `atan_folded`, ...) branch on their value and are written for `f64`;
+//! [`lanewise`] applies each to every lane.
+
+use crate::Scalar;
 
 /// `r v`: a vector in a frame's axes to its parent's.
 #[inline]
-pub fn rotate(r: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+pub fn rotate<S: Scalar>(r: &[[S; 3]; 3], v: &[S; 3]) -> [S; 3] {
     [
         r[0][0] * v[0] + r[0][1] * v[1] + r[0][2] * v[2],
         r[1][0] * v[0] + r[1][1] * v[1] + r[1][2] * v[2],
@@ -12,7 +20,7 @@ pub fn rotate(r: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
 
 /// `r^T v`: a vector in the parent's axes to the frame's.
 #[inline]
-pub fn rotate_back(r: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+pub fn rotate_back<S: Scalar>(r: &[[S; 3]; 3], v: &[S; 3]) -> [S; 3] {
     [
         r[0][0] * v[0] + r[1][0] * v[1] + r[2][0] * v[2],
         r[0][1] * v[0] + r[1][1] * v[1] + r[2][1] * v[2],
@@ -42,7 +50,7 @@ pub fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 
 /// The dot product.
 #[inline]
-pub fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+pub fn dot<S: Scalar>(a: &[S; 3], b: &[S; 3]) -> S {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
@@ -85,9 +93,72 @@ pub fn cos_2atan2(y: f64, x: f64) -> f64 {
     if r2 > 0.0 { (x * x - y * y) / r2 } else { 1.0 }
 }
 
+/// The guarded helpers over any [`Scalar`]: each the `f64` helper of the
+/// same name applied lane by lane (for `f64`, that helper itself), so each
+/// lane is bit for bit the `f64` result and the arithmetic is written once.
+pub mod lanewise {
+    use crate::Scalar;
+
+    /// [`super::sgn`] in each lane.
+    #[inline]
+    pub fn sgn<S: Scalar>(x: S) -> S {
+        x.map(super::sgn)
+    }
+
+    /// [`super::atan_folded`] in each lane.
+    #[inline]
+    pub fn atan_folded<S: Scalar>(num: S, den: S) -> S {
+        num.zip(den, super::atan_folded)
+    }
+
+    /// [`super::sin_2atan2`] in each lane.
+    #[inline]
+    pub fn sin_2atan2<S: Scalar>(y: S, x: S) -> S {
+        y.zip(x, super::sin_2atan2)
+    }
+
+    /// [`super::cos_2atan2`] in each lane.
+    #[inline]
+    pub fn cos_2atan2<S: Scalar>(y: S, x: S) -> S {
+        y.zip(x, super::cos_2atan2)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Lanes;
+
+    /// Each lane of the helpers over `Lanes` is the `f64` helper's result.
+    #[test]
+    fn lanes_are_the_f64_helpers_lane_by_lane() {
+        let a = [0.3, -1.7, 0.0, f64::NAN];
+        let b = [-0.9, 0.0, 0.0, 2.0];
+        let (x, y) = (Lanes::new(a), Lanes::new(b));
+        let bits = |v: Lanes| v.to_array().map(f64::to_bits);
+        let each =
+            |f: fn(f64, f64) -> f64| std::array::from_fn::<u64, 4, _>(|i| f(a[i], b[i]).to_bits());
+        assert_eq!(bits(lanewise::sgn(x)), each(|p, _| sgn(p)));
+        assert_eq!(bits(lanewise::atan_folded(x, y)), each(atan_folded));
+        assert_eq!(bits(lanewise::sin_2atan2(x, y)), each(sin_2atan2));
+        assert_eq!(bits(lanewise::cos_2atan2(x, y)), each(cos_2atan2));
+        let r = [[x, y, x], [y, x, y], [x, x, y]];
+        let rf = |i: usize| [[a[i], b[i], a[i]], [b[i], a[i], b[i]], [a[i], a[i], b[i]]];
+        let v = [y, x, y];
+        for i in 0..4 {
+            let vf = [b[i], a[i], b[i]];
+            let (f, g) = (rotate(&rf(i), &vf), rotate_back(&rf(i), &vf));
+            let (lf, lg) = (rotate(&r, &v), rotate_back(&r, &v));
+            for k in 0..3 {
+                assert_eq!(lf[k].lane(i).to_bits(), f[k].to_bits());
+                assert_eq!(lg[k].lane(i).to_bits(), g[k].to_bits());
+            }
+            assert_eq!(
+                dot(&v, &r[0]).lane(i).to_bits(),
+                dot(&vf, &rf(i)[0]).to_bits()
+            );
+        }
+    }
 
     #[test]
     fn rotate_back_undoes_rotate() {
