@@ -147,6 +147,29 @@ impl Emitter<'_> {
         lines.iter().map(|l| doc(l)).collect()
     }
 
+    /// The doc lines of a function generic over the number `S`.
+    pub(crate) fn scalar_doc(&self) -> TokenStream {
+        [
+            "- `S`: the number of every state entry and result: `f64` for one run, or",
+            "  `boxfish_model::Lanes` for four runs side by side, one a lane (each lane bit",
+            "  for bit its own `f64` run); the parameters are `f64`, the same in every lane,",
+            "  splat once at the top as `p_NAME`, and a number read twice is bound once as",
+            "  `k_DIGITS` (`k_0_5` is 0.5)",
+        ]
+        .iter()
+        .map(|l| doc(l))
+        .collect()
+    }
+
+    /// The spec's parameter names, in declaration order.
+    pub(crate) fn parameter_names(&self) -> Vec<String> {
+        self.spec
+            .parameters
+            .iter()
+            .map(|p| p.name.clone())
+            .collect()
+    }
+
     /// The route emitted beside the model's own as its cross-check, if any.
     pub fn cross_check_route(&self) -> Option<boxfish_model_spec::Route> {
         use boxfish_model_spec::Route;

@@ -196,9 +196,10 @@ impl Emitter<'_> {
 
             #cross
 
-            /// The point's slices as this model's arrays (a wrong length is a caller's bug).
+            /// The point's slices as this model's arrays (a wrong length is a caller's bug),
+            /// of `f64` or of `boxfish_model::Lanes`.
             #[allow(clippy::type_complexity)]
-            fn arrays<'a>(x: &boxfish_model::Point<'a>) -> (&'a [f64; #nl], &'a [f64; #nl], &'a [f64; #ml], &'a [f64; #ml], &'a [f64; #ml]) {
+            fn arrays<'a, S>(x: &boxfish_model::Point<'a, S>) -> (&'a [S; #nl], &'a [S; #nl], &'a [S; #ml], &'a [S; #ml], &'a [S; #ml]) {
                 let bad = "a Point of the wrong size for this model";
                 (
                     x.q.try_into().expect(bad),
@@ -315,6 +316,15 @@ impl Emitter<'_> {
                 }
 
                 fn equations_of_motion(&self, x: &boxfish_model::Point, mass: &mut [f64], rhs: &mut [f64]) {
+                    let (q, qd, u, ud, udd) = arrays(x);
+                    let (m, r) = #path equations_of_motion(q, qd, u, ud, udd, &self.params, &self.laws);
+                    for i in 0..#nl {
+                        mass[#nl * i..#nl * (i + 1)].copy_from_slice(&m[i]);
+                    }
+                    rhs.copy_from_slice(&r);
+                }
+
+                fn equations_of_motion_lanes(&self, x: &boxfish_model::Point<boxfish_model::Lanes>, mass: &mut [boxfish_model::Lanes], rhs: &mut [boxfish_model::Lanes]) {
                     let (q, qd, u, ud, udd) = arrays(x);
                     let (m, r) = #path equations_of_motion(q, qd, u, ud, udd, &self.params, &self.laws);
                     for i in 0..#nl {

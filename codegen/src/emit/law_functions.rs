@@ -11,6 +11,7 @@ use symbolica::symbol;
 use crate::derive::laws::{ParsedLaw, bind_arguments};
 use crate::emit::cse::{Block, reads};
 use crate::emit::emitter::Emitter;
+use crate::emit::generic::Splats;
 use crate::emit::names::{doc, snake};
 use crate::emit::stats::OpCount;
 
@@ -186,23 +187,44 @@ impl Emitter<'_> {
         }
         let mut inputs = Vec::new();
         let mut unpack = Vec::new();
+        // The arguments' doc: each group's names and what they are.
+        let mut layout: Vec<String> = Vec::new();
+        let mut group = |names: Vec<String>, what: &str| {
+            if !names.is_empty() {
+                layout.push(format!("{} ({what})", names.join(", ")));
+            }
+        };
+        let mut vectors = Vec::new();
         for prefix in VECTOR_BUILTINS {
             if law.uses_vector(prefix) {
                 let id = format_ident!("{prefix}");
                 let parts = ["x", "y", "z"].map(|a| format_ident!("{prefix}_{a}"));
-                inputs.push(quote! { #id: [f64; 3] });
+                inputs.push(quote! { #id: [S; 3] });
                 unpack.push(quote! { let [#(#parts),*] = #id; });
+                vectors.push(format!("`{prefix} = [{prefix}_x, {prefix}_y, {prefix}_z]`"));
             }
         }
+        group(
+            vectors,
+            "velocities at the point, in the frame's axes [m/s]",
+        );
+        let mut joint = Vec::new();
         for j in JOINT_BUILTINS {
             if law.builtins.iter().any(|b| b == j) {
                 let id = format_ident!("{j}");
-                inputs.push(quote! { #id: f64 });
+                inputs.push(quote! { #id: S });
+                joint.push(format!("`{j}`"));
             }
         }
+        group(joint, "the frame's joint angle [rad] and rate [rad/s]");
         for a in &passed {
-            inputs.push(quote! { #a: f64 });
+            inputs.push(quote! { #a: S });
         }
+        group(
+            passed.iter().map(|a| format!("`{a}`")).collect(),
+            "the parameters the force passes",
+        );
+        layout.push("`p`: the model parameters in SI (see [`Parameters`])".to_string());
         let observed: Vec<Ident> = law.observed.iter().map(|o| format_ident!("{o}")).collect();
         let k = Literal::usize_unsuffixed(observed.len());
         let numbers_text: Vec<String> = law
@@ -241,22 +263,37 @@ impl Emitter<'_> {
                     .join(", ")
             }
         )));
+        docs.push(doc(""));
+        docs.push(doc(&format!("Arguments: {}.", layout.join("; "))));
+        docs.push(doc(
+            "Over any number `S`: `f64` for one run, `boxfish_model::Lanes` for four, one a lane; `p`'s values are the same in every lane, splat once where read (`p_NAME`).",
+        ));
         let name = &v.name;
         let (body, observed_body) = block.statements.split_at(split);
         let ops = LawOps {
             force: force_ops,
             observed: block.ops,
         };
+        let parameters = self.parameter_names();
+        let mut splats = Splats::new(&parameters);
+        let body = splats
+            .block(quote! { #(#body)* })
+            .map_err(|e| format!("law `{}`: {e}", law.name))?;
+        let observed_body = splats
+            .block(quote! {
+                #(#observed_body)*
+                *o = [#(#observed),*];
+            })
+            .map_err(|e| format!("law `{}`: {e}", law.name))?;
         Ok((
             quote! {
                 #(#docs)*
                 #[inline]
-                fn #name(#(#inputs,)* p: &Parameters, observed: Option<&mut [f64; #k]>) -> [f64; 3] {
+                fn #name<S: boxfish_model::Scalar>(#(#inputs,)* p: &Parameters, observed: Option<&mut [S; #k]>) -> [S; 3] {
                     #(#unpack)*
-                    #(#body)*
+                    #body
                     if let Some(o) = observed {
-                        #(#observed_body)*
-                        *o = [#(#observed),*];
+                        #observed_body
                     }
                     [F_x, F_y, F_z]
                 }

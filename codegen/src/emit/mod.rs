@@ -4,6 +4,7 @@
 pub mod closed_form;
 pub mod cse;
 pub mod emitter;
+pub mod generic;
 pub mod interface;
 pub mod law_calls;
 pub mod law_functions;

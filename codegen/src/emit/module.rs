@@ -45,7 +45,8 @@ impl Emitter<'_> {
         let potential = self.emit_potential()?;
         let tokens = quote! {
             #![allow(non_snake_case, unused_variables, unused_imports, clippy::all)]
-            use boxfish_model::support::{atan_folded, cos_2atan2, dot, rotate, rotate_back, sgn, sin_2atan2};
+            use boxfish_model::support::lanewise::{atan_folded, cos_2atan2, sgn, sin_2atan2};
+            use boxfish_model::support::{dot, rotate, rotate_back};
 
             #header
             #params

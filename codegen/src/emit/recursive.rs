@@ -565,7 +565,7 @@ impl Recursive<'_> {
         };
         let (tau, ops, d) = self.joint_torques()?;
         stats.push(&name("joint_torques"), ops, d);
-        Ok(signatures::write(
+        signatures::write(
             self.emitter,
             RouteFunctions {
                 lagrangian: Function {
@@ -616,6 +616,6 @@ impl Recursive<'_> {
                 },
                 observe: obs,
             },
-        ))
+        )
     }
 }

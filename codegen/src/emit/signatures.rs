@@ -5,6 +5,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::emit::emitter::{Emitter, Unpacks};
+use crate::emit::generic::Splats;
 
 /// A function's notes (its first doc lines) and its body.
 pub(crate) struct Function {
@@ -38,10 +39,13 @@ pub(crate) struct RouteFunctions {
 }
 
 /// The route's functions with the interface's names and arguments.
-pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
+/// `equations_of_motion` (and its dry and wet passes) is generic over the
+/// number `S` (see `emit/generic.rs`); the others are `f64`.
+pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> Result<TokenStream, String> {
     let nl = Literal::usize_unsuffixed(e.n());
     let ml = Literal::usize_unsuffixed(e.m());
     let order = e.order_doc();
+    let scalar_doc = e.scalar_doc();
     let qdd_doc = e.qdd_doc();
     let Unpacks {
         state,
@@ -49,12 +53,18 @@ pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
         with_udd,
         with_qdd,
     } = e.unpacks();
-    let eom = |name: Ident, notes: &TokenStream, body: TokenStream| {
+    let parameters = e.parameter_names();
+    // One pass's body over S: the splats it reads, then the state unpacked.
+    let generic_body =
+        |body: &TokenStream| Splats::new(&parameters).block(quote! { #with_udd #body });
+    let eom = |name: Ident, notes: &TokenStream, attributes: TokenStream, body: TokenStream| {
         quote! {
             #notes
             #order
             /// - `laws`: the force law chosen for each selector
-            pub fn #name(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], udd: &[f64; #ml], p: &Parameters, laws: &Laws) -> ([[f64; #nl]; #nl], [f64; #nl]) {
+            #scalar_doc
+            #attributes
+            pub fn #name<S: boxfish_model::Scalar>(q: &[S; #nl], qd: &[S; #nl], u: &[S; #ml], ud: &[S; #ml], udd: &[S; #ml], p: &Parameters, laws: &Laws) -> ([[S; #nl]; #nl], [S; #nl]) {
                 #body
             }
         }
@@ -63,7 +73,8 @@ pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
         EquationsOfMotion::One(Function { notes, body }) => eom(
             format_ident!("equations_of_motion"),
             &notes,
-            quote! { #with_udd #body },
+            TokenStream::new(),
+            generic_body(&body)?,
         ),
         EquationsOfMotion::ByScale {
             scale,
@@ -71,10 +82,15 @@ pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
             dry,
             wet,
         } => {
-            let (dry_body, wet_body) = (&dry.body, &wet.body);
+            // Each pass stays a function of its own, as it was before it was
+            // generic: a generic function's one caller inlines it, and the
+            // two passes inlined into the entry point made one function in
+            // which the f64 dry pass ran 8% more instructions (callgrind).
+            let own = quote! { #[inline(never)] };
             let mut out = eom(
                 format_ident!("equations_of_motion"),
                 &notes,
+                TokenStream::new(),
                 quote! {
                     if #scale == 0.0 {
                         equations_of_motion_dry(q, qd, u, ud, udd, p, laws)
@@ -86,12 +102,14 @@ pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
             out.extend(eom(
                 format_ident!("equations_of_motion_dry"),
                 &dry.notes,
-                quote! { #with_udd #dry_body },
+                own.clone(),
+                generic_body(&dry.body)?,
             ));
             out.extend(eom(
                 format_ident!("equations_of_motion_wet"),
                 &wet.notes,
-                quote! { #with_udd #wet_body },
+                own,
+                generic_body(&wet.body)?,
             ));
             out
         }
@@ -124,7 +142,7 @@ pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
         observe: obs,
         ..
     } = f;
-    quote! {
+    Ok(quote! {
         #lag_notes
         #order
         pub fn lagrangian(q: &[f64; #nl], qd: &[f64; #nl], u: &[f64; #ml], ud: &[f64; #ml], p: &Parameters) -> f64 {
@@ -181,5 +199,5 @@ pub(crate) fn write(e: &Emitter<'_>, f: RouteFunctions) -> TokenStream {
             #state
             #obs
         }
-    }
+    })
 }

@@ -105,7 +105,7 @@ impl Emitter<'_> {
             self.symmetric(&mm.1),
             values(&fo.1),
         );
-        Ok(signatures::write(
+        signatures::write(
             self,
             RouteFunctions {
                 lagrangian: Function {
@@ -154,7 +154,7 @@ impl Emitter<'_> {
                 },
                 observe: obs,
             },
-        ))
+        )
     }
 
     /// Statements and value terms for a list of expressions, optimized
