@@ -37,12 +37,15 @@ pub enum Detail {
     States,
 }
 
-/// The default tolerances: the cheapest for which every shipped robot's
-/// built-in gaits give their settled speed and yaw within 1e-4 of a run at
-/// rtol 1e-11, with the default method ([`Solver::Dop853`]; the table is in
-/// docs/performance.md, `cargo run --release --example solver_table`).
-pub const DEFAULT_RTOL: f64 = 3e-5;
-pub const DEFAULT_ATOL: f64 = 3e-8;
+/// The default tolerances, with the default method ([`Solver::Dop853`]):
+/// over a 1,000-gait sweep of the boxfish (f = 0.5 to 2.45 Hz, K_T = 10 to
+/// 34 deg) and every robot's built-in gaits, the settled speed, yaw, power
+/// and torque are within 1e-4 of runs at rtol 1e-11, at about 1.3 times
+/// fewer evaluations than Dopri5 at the same tolerance. Looser, DOP853's
+/// steps grow to half a second on slow gaits and its dense output between
+/// them strays (docs/performance.md, "The solver").
+pub const DEFAULT_RTOL: f64 = 1e-6;
+pub const DEFAULT_ATOL: f64 = 1e-9;
 
 impl Default for Settings {
     fn default() -> Self {

@@ -10,7 +10,7 @@
 //!   time, then over the grid times with dense output to its end. A dense
 //!   point's time is `x0 + j * dx` summed by the solver, within a few
 //!   rounding errors of `k * dx`; the sample carries `k * dx`. The end state
-//!   is the last step's end, recorded as it is evaluated ([`StepEnds`]).
+//!   is the last step's end, recorded as it is evaluated ([`LegEnd`]).
 
 use std::cell::RefCell;
 
@@ -28,9 +28,9 @@ pub enum Solver {
     /// Dormand-Prince 5(4), 7 stages (6 evaluations a step, first same as last).
     Dopri5,
     /// Dormand-Prince 8(5,3), 12 stages (12 evaluations a step, 15 where
-    /// its dense output is taken). The default: at the accuracy a sweep
-    /// needs it takes about 1.6 times fewer evaluations than Dopri5
-    /// (docs/performance.md).
+    /// its dense output is taken). The default: at rtol 1e-6 it is as
+    /// accurate as Dopri5 at 1e-6 on every measure of a sweep's row, in
+    /// about 1.3 times fewer evaluations (docs/performance.md).
     #[default]
     Dop853,
 }
@@ -160,39 +160,37 @@ where
     }
 }
 
-/// `f` with the end of each accepted step recorded: `ode_solvers`' DOP853
+/// `f` with the state at the end of its leg recorded: `ode_solvers`' DOP853
 /// (0.6) keeps its dense output's points but not the state at the end of
 /// its last step, and when a leg ends on the output grid its last dense
 /// point is extrapolated from the step before (it is pushed as soon as it
-/// is the next output time). Every accepted step ends with an evaluation at
-/// the step's end (first same as last) after the stages at that same time,
-/// so at `solout(x, ...)` the latest call at `t == x` is the step's end.
-struct StepEnds<'a, F, D: Dim>
+/// is the next output time). The last step ends at the leg's end `b`, and
+/// its last evaluation there is at its end state (first same as last,
+/// after the stage at the same time; the dense output's three stages come
+/// after it at earlier times), so the latest call at `b` is the end state.
+struct LegEnd<'a, F, D: Dim>
 where
     DefaultAllocator: Allocator<D>,
 {
     f: F,
-    /// The calls since the last accepted step.
-    calls: RefCell<Vec<(f64, OVector<f64, D>)>>,
+    b: f64,
     end: &'a RefCell<Option<OVector<f64, D>>>,
 }
 
-impl<F, D: Dim> System<f64, OVector<f64, D>> for StepEnds<'_, F, D>
+impl<F, D: Dim> System<f64, OVector<f64, D>> for LegEnd<'_, F, D>
 where
     F: System<f64, OVector<f64, D>>,
     DefaultAllocator: Allocator<D>,
 {
     fn system(&self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>) {
-        self.calls.borrow_mut().push((t, y.clone()));
+        // `x + (b - x)` is `b` up to its last bits.
+        if (t - self.b).abs() <= 4.0 * f64::EPSILON * self.b.abs().max(1.0) {
+            *self.end.borrow_mut() = Some(y.clone());
+        }
         self.f.system(t, y, dy);
     }
 
     fn solout(&mut self, x: f64, y: &OVector<f64, D>, dy: &OVector<f64, D>) -> bool {
-        let calls = self.calls.get_mut();
-        if let Some((_, at_end)) = calls.iter().rev().find(|(t, _)| *t == x) {
-            *self.end.borrow_mut() = Some(at_end.clone());
-        }
-        calls.clear();
         self.f.solout(x, y, dy)
     }
 }
@@ -224,9 +222,9 @@ where
     // One leg from x to b: its end state, and its dense points when `dense`.
     let leg = |out: &mut Stretch<D>, x: f64, b: f64, y: OVector<f64, D>, dense: bool| {
         let end = RefCell::new(None);
-        let wrapped = StepEnds {
+        let wrapped = LegEnd {
             f: f(),
-            calls: RefCell::new(Vec::with_capacity(16)),
+            b,
             end: &end,
         };
         let mut stepper = Dop853::new(wrapped, x, b, dt, y, rtol, atol);
