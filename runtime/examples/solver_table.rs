@@ -15,7 +15,7 @@ use boxfish::run;
 use boxfish::scenario::Scenario;
 use boxfish::simulate::Solver;
 
-const RTOLS: [f64; 7] = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 1e-6, 1e-7];
+const RTOLS: [f64; 8] = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 1e-7];
 const REFERENCE_RTOL: f64 = 1e-11;
 const REPEATS: usize = 7;
 

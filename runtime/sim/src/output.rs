@@ -37,15 +37,14 @@ pub enum Detail {
     States,
 }
 
-/// The default tolerances, with the default method ([`Solver::Dop853`]):
-/// over a 1,000-gait sweep of the boxfish (f = 0.5 to 2.45 Hz, K_T = 10 to
-/// 34 deg) and every robot's built-in gaits, the settled speed, yaw, power
-/// and torque are within 1e-4 of runs at rtol 1e-11, at about 1.3 times
-/// fewer evaluations than Dopri5 at the same tolerance. Looser, DOP853's
-/// steps grow to half a second on slow gaits and its dense output between
-/// them strays (docs/performance.md, "The solver").
-pub const DEFAULT_RTOL: f64 = 1e-6;
-pub const DEFAULT_ATOL: f64 = 1e-9;
+/// The default tolerances, with the default method ([`Solver::Dopri5`]):
+/// the cheapest setting for which a 1,000-gait sweep of the boxfish (f =
+/// 0.5 to 2.45 Hz, K_T = 10 to 34 deg) and every robot's built-in gaits give
+/// the settled speed and yaw (and power, torque and cost of transport)
+/// within 1e-4 of runs at rtol 1e-11; 17 % fewer evaluations than rtol 1e-6
+/// (docs/performance.md, "The solver").
+pub const DEFAULT_RTOL: f64 = 3e-6;
+pub const DEFAULT_ATOL: f64 = 3e-9;
 
 impl Default for Settings {
     fn default() -> Self {

@@ -25,13 +25,15 @@ use crate::output::Counts;
 /// An explicit adaptive Runge-Kutta pair of `ode_solvers`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Solver {
-    /// Dormand-Prince 5(4), 7 stages (6 evaluations a step, first same as last).
+    /// Dormand-Prince 5(4), 7 stages (6 evaluations a step, first same as
+    /// last). The default: at the accuracy a sweep needs it takes the
+    /// fewest evaluations (docs/performance.md).
+    #[default]
     Dopri5,
     /// Dormand-Prince 8(5,3), 12 stages (12 evaluations a step, 15 where
-    /// its dense output is taken). The default: at rtol 1e-6 it is as
-    /// accurate as Dopri5 at 1e-6 on every measure of a sweep's row, in
-    /// about 1.3 times fewer evaluations (docs/performance.md).
-    #[default]
+    /// its dense output is taken): more accurate than Dopri5 at the same
+    /// tolerance, but looser than rtol 1e-6 its long steps let its dense
+    /// output stray between accurate step ends (docs/performance.md).
     Dop853,
 }
 
