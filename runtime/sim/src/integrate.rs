@@ -20,9 +20,9 @@ use ode_solvers::dop_shared::IntegrationError;
 use crate::control::Controller;
 use crate::cpg::{Gait, Schedule};
 use crate::evaluation::{DynamicsError, Evaluator, Workspace};
-use crate::output::{Cause, Counts, Detail, Failure, Run, Sample, Settings};
+use crate::output::{Cause, Detail, Failure, Run, Sample, Settings};
 use crate::samples as sample;
-use crate::solver;
+use crate::solver::{self, Counts};
 
 /// The system seen by the solver during one gait segment.
 struct Segment<'a, E: Model + ?Sized> {

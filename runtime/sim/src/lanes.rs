@@ -31,11 +31,11 @@ use crate::cpg::{self, Gait, Schedule, Signals};
 use crate::evaluation::{
     DynamicsError, Evaluator, Layout, STATIC_COORDINATES, Workspace, finite_state,
 };
-use crate::output::{Counts, Detail, Initial, Run, Sample, Settings};
+use crate::output::{Detail, Initial, Run, Sample, Settings};
 use crate::robot::Robot;
 use crate::samples as sample;
 use crate::simulate::initial_state;
-use crate::solver;
+use crate::solver::{self, Counts};
 
 /// One run of a batch: its gait schedule and initial state.
 #[derive(Debug, Clone, Copy)]

@@ -4,7 +4,7 @@
 
 use crate::cpg::{Gait, Signals};
 use crate::evaluation::DynamicsError;
-use crate::solver::Solver;
+use crate::solver::{Counts, Solver};
 use boxfish_model::ModelInfo;
 
 /// Solver settings of one run.
@@ -94,14 +94,6 @@ pub struct Sample {
     /// The model's names and sizes, so a sample can be read by name
     /// (see `boxfish_studies::measure`).
     pub info: &'static ModelInfo,
-}
-
-/// Integrator statistics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Counts {
-    pub evaluations: u64,
-    pub accepted_steps: u64,
-    pub rejected_steps: u64,
 }
 
 impl Sample {

@@ -19,8 +19,8 @@ use crate::integrate::integrate;
 use crate::robot::Robot;
 
 pub use crate::control::Controller;
-pub use crate::output::{Cause, Counts, Detail, Failure, Initial, Run, Sample, Settings};
-pub use crate::solver::Solver;
+pub use crate::output::{Cause, Detail, Failure, Initial, Run, Sample, Settings};
+pub use crate::solver::{Counts, Solver};
 
 /// Integrate from `init` for `settings.duration` seconds. `progress` is told
 /// the simulated time reached after each gait segment.

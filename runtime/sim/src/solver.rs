@@ -20,8 +20,6 @@ use ode_solvers::continuous_output_model::ContinuousOutputModel;
 use ode_solvers::dop_shared::{IntegrationError, OutputType, Stats};
 use ode_solvers::{Dop853, Dopri5, System};
 
-use crate::output::Counts;
-
 /// An explicit adaptive Runge-Kutta pair of `ode_solvers`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Solver {
@@ -61,6 +59,14 @@ impl Solver {
     pub fn from_name(name: &str) -> Option<Solver> {
         Solver::ALL.into_iter().find(|s| s.name() == name)
     }
+}
+
+/// Integrator statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Counts {
+    pub evaluations: u64,
+    pub accepted_steps: u64,
+    pub rejected_steps: u64,
 }
 
 /// One gait segment integrated from `t0` to `t1`.
