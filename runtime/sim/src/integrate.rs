@@ -85,11 +85,7 @@ where
     let end = settings.duration;
     let dt = settings.output_interval;
     // Segment boundaries: gait switches inside (0, end), control ticks, end.
-    let switches: Vec<f64> = schedule
-        .switch_times()
-        .into_iter()
-        .filter(|&s| s > 0.0 && s < end)
-        .collect();
+    let switches = schedule.switches_within(end);
     let period = controller
         .as_ref()
         .map(|c| c.period())

@@ -68,15 +68,6 @@ impl std::fmt::Display for Unbatchable {
     }
 }
 
-/// The times inside `(0, end)` where a schedule switches gait.
-fn switches(schedule: &Schedule, end: f64) -> Vec<f64> {
-    schedule
-        .switch_times()
-        .into_iter()
-        .filter(|&s| s > 0.0 && s < end)
-        .collect()
-}
-
 /// Integrate `lanes` of `robot` side by side for `settings.duration`:
 /// each lane's run, or `None` for a lane that failed (run it alone for
 /// the failure's report). Every lane is `None` when the shared integration
@@ -93,10 +84,10 @@ pub fn run_lanes(
     if n > STATIC_COORDINATES {
         return Err(Unbatchable::TooManyCoordinates(n));
     }
-    let first = switches(lanes[0].schedule, settings.duration);
+    let first = lanes[0].schedule.switches_within(settings.duration);
     if lanes
         .iter()
-        .any(|l| switches(l.schedule, settings.duration) != first)
+        .any(|l| l.schedule.switches_within(settings.duration) != first)
     {
         return Err(Unbatchable::SwitchTimes);
     }

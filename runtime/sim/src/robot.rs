@@ -149,14 +149,6 @@ impl Robot {
         cpg::signals(&y[self.layout().cpg()], gait, &self.gains)
     }
 
-    /// The observed outputs at state `y` with joint signals `s`.
-    pub fn observe(&self, y: &[f64], s: &Signals) -> Vec<f64> {
-        let mut out = vec![0.0; self.info().observed_len()];
-        self.equations
-            .observe(&point(y, &self.layout(), s), &mut out);
-        out
-    }
-
     /// The robot's own mass: the sum of its bodies' masses, kg (the water
     /// it carries along, the added mass, is not the robot's).
     pub fn mass(&self) -> f64 {
@@ -165,17 +157,6 @@ impl Robot {
             .iter()
             .filter_map(|m| self.parameter(m))
             .sum()
-    }
-
-    /// The torque each input's motor supplies at state `y` (signals `s`,
-    /// accelerations `qdd` from the equations of motion), in input order
-    /// (see [`boxfish_model::Model::joint_torques`]).
-    pub fn joint_torques(&self, y: &[f64], s: &Signals, qdd: &[f64]) -> Vec<f64> {
-        let l = self.layout();
-        let mut tau = vec![0.0; self.info().m()];
-        self.equations
-            .joint_torques(&point(y, &l, s), qdd, &mut tau);
-        tau
     }
 
     /// The kinetic energy T = L + V of the bodies and the water they carry

@@ -152,6 +152,16 @@ impl Schedule {
         self.changes.iter().map(|(t, _)| *t).collect()
     }
 
+    /// The switch times inside `(0, end)`: where a run of `end` seconds
+    /// starts a new gait segment.
+    pub fn switches_within(&self, end: f64) -> Vec<f64> {
+        self.changes
+            .iter()
+            .map(|(t, _)| *t)
+            .filter(|&t| t > 0.0 && t < end)
+            .collect()
+    }
+
     /// Gait before the first switch.
     pub fn initial(&self) -> &Gait {
         &self.initial
@@ -182,6 +192,7 @@ mod tests {
         let g2 = forward(2.0, 0.3).with_offset(TAIL, 0.1);
         let sched = Schedule::new(g0.clone(), vec![(1.0, g1.clone()), (2.5, g2.clone())]).unwrap();
         assert_eq!(sched.switch_times(), vec![1.0, 2.5]);
+        assert_eq!(sched.switches_within(2.5), vec![1.0]);
         assert_eq!(sched.gait_at(-5.0), &g0);
         assert_eq!(sched.gait_at(0.0), &g0);
         assert_eq!(sched.gait_at(1.0 - 1e-12), &g0);
