@@ -20,7 +20,7 @@ use ode_solvers::dop_shared::IntegrationError;
 use crate::control::Controller;
 use crate::cpg::{Gait, Schedule};
 use crate::evaluation::{DynamicsError, Evaluator, Workspace};
-use crate::output::{Cause, Detail, Failure, Run, Sample, Settings};
+use crate::output::{Cause, Failure, Run, Sample, Settings};
 use crate::samples as sample;
 use crate::solver::{self, Counts};
 
@@ -174,19 +174,11 @@ where
             settings.rtol,
             settings.atol,
         );
-        counts.evaluations += stretch.counts.evaluations;
-        counts.accepted_steps += stretch.counts.accepted_steps;
-        counts.rejected_steps += stretch.counts.rejected_steps;
+        counts += stretch.counts;
+        // Up to the first state that is not finite (the samples refuse it).
         for (t, yv) in stretch.grid {
-            let ya: Vec<f64> = yv.as_slice().to_vec();
-            if !ya.iter().all(|v| v.is_finite()) {
-                break;
-            }
-            let s = match settings.detail {
-                Detail::Full => sample::full(&ev, &gait, t, ya, &mut ws.borrow_mut()),
-                Detail::States => sample::state_only(&ev, t, ya),
-            };
-            match s {
+            let y = yv.as_slice().to_vec();
+            match sample::on_grid(&ev, settings.detail, &gait, t, y, &mut ws.borrow_mut()) {
                 Ok(s) => samples.push(s),
                 Err(_) => break,
             }

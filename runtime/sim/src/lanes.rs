@@ -31,7 +31,7 @@ use crate::cpg::{self, Gait, Schedule, Signals};
 use crate::evaluation::{
     DynamicsError, Evaluator, Layout, STATIC_COORDINATES, Workspace, finite_state,
 };
-use crate::output::{Detail, Initial, Run, Sample, Settings};
+use crate::output::{Initial, Run, Sample, Settings};
 use crate::robot::Robot;
 use crate::samples as sample;
 use crate::simulate::initial_state;
@@ -314,9 +314,7 @@ where
         };
         let y0 = OVector::<f64, D>::from_column_slice_generic(dim, Const::<1>, &y);
         let stretch = solver::stretch(settings.solver, segment, t0, t1, dt, y0, rtol, atol);
-        counts.evaluations += stretch.counts.evaluations;
-        counts.accepted_steps += stretch.counts.accepted_steps;
-        counts.rejected_steps += stretch.counts.rejected_steps;
+        counts += stretch.counts;
         if stretch.error.is_some() {
             return all_failed();
         }
@@ -327,11 +325,7 @@ where
         for (t, yv) in &stretch.grid {
             for &i in &live {
                 let yi = yv.as_slice()[i * len..(i + 1) * len].to_vec();
-                let s = match settings.detail {
-                    Detail::Full => sample::full(&ev, &now[i], *t, yi, &mut scalar_ws),
-                    Detail::States => sample::state_only(&ev, *t, yi),
-                };
-                match s {
+                match sample::on_grid(&ev, settings.detail, &now[i], *t, yi, &mut scalar_ws) {
                     Ok(s) => samples[i].push(s),
                     Err(_) => frozen.borrow_mut()[i] = true,
                 }

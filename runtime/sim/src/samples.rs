@@ -8,7 +8,7 @@ use boxfish_model::Model;
 
 use crate::cpg::{Gait, Signals};
 use crate::evaluation::{DynamicsError, Evaluator, Workspace, finite_state, point};
-use crate::output::{Run, Sample};
+use crate::output::{Detail, Run, Sample};
 use crate::robot::Robot;
 
 /// The full sample of state `y` at `t` under `gait`: the signals once, for
@@ -41,6 +41,22 @@ pub(crate) fn full<E: Model + ?Sized>(
         torques,
         info,
     })
+}
+
+/// The sample of state `y` at `t` under `gait` on the output grid, with
+/// what `detail` asks of it.
+pub(crate) fn on_grid<E: Model + ?Sized>(
+    ev: &Evaluator<E>,
+    detail: Detail,
+    gait: &Gait,
+    t: f64,
+    y: Vec<f64>,
+    ws: &mut Workspace,
+) -> Result<Sample, DynamicsError> {
+    match detail {
+        Detail::Full => full(ev, gait, t, y, ws),
+        Detail::States => state_only(ev, t, y),
+    }
 }
 
 /// The sample of state `y` at `t` with the state only.

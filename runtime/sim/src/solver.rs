@@ -69,6 +69,24 @@ pub struct Counts {
     pub rejected_steps: u64,
 }
 
+impl std::ops::AddAssign for Counts {
+    fn add_assign(&mut self, other: Counts) {
+        self.evaluations += other.evaluations;
+        self.accepted_steps += other.accepted_steps;
+        self.rejected_steps += other.rejected_steps;
+    }
+}
+
+impl From<Stats> for Counts {
+    fn from(stats: Stats) -> Counts {
+        Counts {
+            evaluations: u64::from(stats.num_eval),
+            accepted_steps: u64::from(stats.accepted_steps),
+            rejected_steps: u64::from(stats.rejected_steps),
+        }
+    }
+}
+
 /// One gait segment integrated from `t0` to `t1`.
 pub(crate) struct Stretch<D: Dim>
 where
@@ -85,12 +103,6 @@ where
 
 /// Within this fraction of the output interval, an instant is on the grid.
 const ON_GRID: f64 = 1e-9;
-
-fn add(counts: &mut Counts, stats: &Stats) {
-    counts.evaluations += u64::from(stats.num_eval);
-    counts.accepted_steps += u64::from(stats.accepted_steps);
-    counts.rejected_steps += u64::from(stats.rejected_steps);
-}
 
 /// Integrate `f` from `(t0, y0)` to `t1` with `solver`, the output grid's
 /// spacing being `dt`.
@@ -142,7 +154,7 @@ where
     let mut counts = Counts::default();
     let error = match result {
         Ok(stats) => {
-            add(&mut counts, &stats);
+            counts += stats.into();
             None
         }
         Err(e) => Some(e),
@@ -252,7 +264,7 @@ where
         }
         match result {
             Ok(stats) => {
-                add(&mut out.counts, &stats);
+                out.counts += stats.into();
                 end.into_inner()
             }
             Err(e) => {
