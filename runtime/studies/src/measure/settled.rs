@@ -130,8 +130,11 @@ impl Settled {
     }
 }
 
-/// The cycles a settled measure averages over, found from the states alone.
+/// The cycles a settled measure averages over, found from the states alone,
+/// with the sample times and speeds it was found from.
 struct Window {
+    t: Vec<f64>,
+    speed: Vec<f64>,
     period: f64,
     steady_from: Option<f64>,
     cycles: usize,
@@ -172,6 +175,8 @@ fn window(samples: &[Sample], f: f64) -> Result<Window, String> {
     let w0 = (t_end - cycles as f64 * period).max(t0);
     let first = t.partition_point(|&x| x < w0 - 1e-9 * period);
     Ok(Window {
+        t,
+        speed,
         period,
         steady_from,
         cycles,
@@ -180,12 +185,20 @@ fn window(samples: &[Sample], f: f64) -> Result<Window, String> {
     })
 }
 
+impl Window {
+    /// The first sample whose forces, torques and signals are read: the one
+    /// before the window, for the cycle means' interpolation at its start.
+    fn detailed_from(&self) -> usize {
+        self.first.saturating_sub(1)
+    }
+}
+
 /// The first sample whose forces, torques and signals [`settled`] reads
 /// (the one before its window, for the interpolation at the window's
 /// start): a summary-only run completes the samples from there on
 /// ([`boxfish_sim::simulate::Run::complete`]) and leaves the rest as states.
 pub fn first_detailed(samples: &[Sample], f: f64) -> Result<usize, String> {
-    window(samples, f).map(|w| w.first.saturating_sub(1))
+    window(samples, f).map(|w| w.detailed_from())
 }
 
 /// Measure a run whose tail beats at `f` Hz (the gait's tail frequency).
@@ -195,15 +208,17 @@ pub fn first_detailed(samples: &[Sample], f: f64) -> Result<usize, String> {
 /// Fails for a record shorter than one whole cycle, a non-positive
 /// frequency, or non-finite samples.
 pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
+    let w = window(samples, f)?;
+    let lo = w.detailed_from();
     let Window {
+        t,
+        speed,
         period,
         steady_from,
         cycles,
         w0,
         first,
-    } = window(samples, f)?;
-    let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
-    let speed: Vec<f64> = samples.iter().map(horizontal_speed).collect();
+    } = w;
     let t_end = t[t.len() - 1];
     let bad = |what: &str| format!("the run's {what} is not finite or cannot be averaged");
     let mean_speed =
@@ -213,7 +228,6 @@ pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
     // Forces and power from the sample before the window on (the cycle
     // means interpolate at the window's start): the same means as over the
     // whole record.
-    let lo = first.saturating_sub(1);
     let detailed = &samples[lo..];
     let td = &t[lo..];
 
