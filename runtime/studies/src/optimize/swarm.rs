@@ -1,7 +1,6 @@
 //! The search: argmin's particle swarm over the box folded into `[-0.5,
-//! 1.5]` per name, each generation's points run in parallel (four side
-//! by side where they can share lanes), rows written as they finish and
-//! rows already written reused.
+//! 1.5]` per name, each generation's points run in parallel, rows written
+//! as they finish and rows already written reused.
 
 use std::collections::HashMap;
 use std::io::Write;
@@ -18,13 +17,7 @@ use rayon::prelude::*;
 use crate::optimize::args::{OptimizeArgs, check};
 use crate::optimize::evaluations::{Record, header, open_rows, record, row, text, write_best};
 use crate::optimize::objective::{FAILED_COST, PENALTY, Verdict, cost};
-use crate::sweep::point::run_batch;
-use boxfish_model::LANES;
-
-/// Whether the search runs its particles side by side: not yet, while side
-/// by side runs share the solver's steps (a row would then depend on which
-/// particles it ran with).
-const LANES_IN_SEARCH: bool = false;
+use crate::sweep::point::run_point;
 
 /// What a finished optimisation found.
 #[derive(Debug, Clone, PartialEq)]
@@ -119,13 +112,11 @@ impl CostFunction for Problem<'_> {
         };
         let generation = first / params.len().max(1);
         let points: Vec<&Vec<f64>> = params.iter().map(|p| p.borrow()).collect();
-        // Consecutive particles side by side, four at a time where they can
-        // share lanes.
         let costs: Vec<f64> = self.pool.install(|| {
             points
-                .par_chunks(LANES)
+                .par_iter()
                 .enumerate()
-                .flat_map_iter(|(c, chunk)| self.evaluate(first + c * LANES, generation, chunk))
+                .map(|(i, p)| self.evaluate(first + i, generation, p))
                 .collect()
         });
         let s = self.state.lock().map_err(|_| anyhow("a worker panicked"))?;
@@ -141,78 +132,60 @@ fn anyhow(m: &str) -> ArgminError {
 }
 
 impl Problem<'_> {
-    /// The costs of the points `ps` (evaluations `first`, `first + 1`, ...):
-    /// rows already written or points seen in this run are reused, the
-    /// others run side by side ([`run_batch`]) and get a row each (a
-    /// batch's rows share its wall time equally).
-    fn evaluate(&self, first: usize, generation: usize, ps: &[&Vec<f64>]) -> Vec<f64> {
-        let mut costs = vec![0.0; ps.len()];
-        let mut to_run: Vec<(usize, Vec<f64>, Vec<String>)> = Vec::new();
-        for (k, p) in ps.iter().enumerate() {
-            let values: Vec<f64> = p
-                .iter()
-                .zip(&self.args.vary)
-                .map(|(u, v)| v.low + (v.high - v.low) * reflect(*u))
-                .collect();
-            let point: Vec<String> = values.iter().map(|v| text(*v)).collect();
-            let known = self
-                .done
-                .get(&point)
-                .map(|r| (r.cost, r.verdict == "failed"));
-            // The same point proposed again in this run (a swarm that
-            // converged) is not run twice either.
-            let again = || {
-                let s = self.state.lock().ok()?;
-                let (_, _, c) = s.seen.iter().find(|(_, v, _)| *v == values)?;
-                Some((*c, *c >= FAILED_COST))
-            };
-            match known.or_else(again) {
-                Some((c, failed)) => {
-                    if let Ok(mut s) = self.state.lock() {
-                        s.reused += usize::from(known.is_some());
-                        s.repeated += usize::from(known.is_none());
-                        s.failed += usize::from(failed);
-                        s.seen.push((first + k, values, c));
-                        s.best = s.best.min(c);
-                    }
-                    self.progress.advance(1);
-                    costs[k] = c;
-                }
-                None => to_run.push((k, values, point)),
-            }
-        }
-        if to_run.is_empty() {
-            return costs;
-        }
-        let start = Instant::now();
-        let texts: Vec<&[String]> = to_run.iter().map(|(_, _, p)| p.as_slice()).collect();
-        let outcomes = run_batch(&self.args.base, &self.names, &texts, LANES_IN_SEARCH);
-        let wall = start.elapsed().as_secs_f64() / to_run.len() as f64;
-        for ((k, values, point), outcome) in to_run.into_iter().zip(outcomes) {
-            let judged = cost(&outcome, &self.args.objective, &self.args.constraints);
-            let (c, verdict, _) = judged;
-            let line = row(first + k, generation, &point, judged, &outcome, wall);
+    fn evaluate(&self, index: usize, generation: usize, p: &[f64]) -> f64 {
+        let values: Vec<f64> = p
+            .iter()
+            .zip(&self.args.vary)
+            .map(|(u, v)| v.low + (v.high - v.low) * reflect(*u))
+            .collect();
+        let point: Vec<String> = values.iter().map(|v| text(*v)).collect();
+        let known = self
+            .done
+            .get(&point)
+            .map(|r| (r.cost, r.verdict == "failed"));
+        // The same point proposed again in this run (a swarm that
+        // converged) is not run twice either.
+        let again = || {
+            let s = self.state.lock().ok()?;
+            let (_, _, c) = s.seen.iter().find(|(_, v, _)| *v == values)?;
+            Some((*c, *c >= FAILED_COST))
+        };
+        if let Some((c, failed)) = known.or_else(again) {
             if let Ok(mut s) = self.state.lock() {
-                let written = s
-                    .file
-                    .write_all(line.as_bytes())
-                    .and_then(|_| s.file.flush());
-                if let Err(e) = written
-                    && s.error.is_none()
-                {
-                    s.error = Some(format!("cannot write a row to the evaluations file: {e}"));
-                }
-                s.failed += usize::from(verdict == Verdict::Failed);
-                s.seen.push((first + k, values, c));
+                s.reused += usize::from(known.is_some());
+                s.repeated += usize::from(known.is_none());
+                s.failed += usize::from(failed);
+                s.seen.push((index, values, c));
                 s.best = s.best.min(c);
-                if s.best < PENALTY {
-                    self.progress.note(&format!("best cost {:.6}", s.best));
-                }
             }
             self.progress.advance(1);
-            costs[k] = c;
+            return c;
         }
-        costs
+        let start = Instant::now();
+        let outcome = run_point(&self.args.base, &self.names, &point);
+        let wall = start.elapsed().as_secs_f64();
+        let judged = cost(&outcome, &self.args.objective, &self.args.constraints);
+        let (c, verdict, _) = judged;
+        let line = row(index, generation, &point, judged, &outcome, wall);
+        if let Ok(mut s) = self.state.lock() {
+            let written = s
+                .file
+                .write_all(line.as_bytes())
+                .and_then(|_| s.file.flush());
+            if let Err(e) = written
+                && s.error.is_none()
+            {
+                s.error = Some(format!("cannot write a row to the evaluations file: {e}"));
+            }
+            s.failed += usize::from(verdict == Verdict::Failed);
+            s.seen.push((index, values, c));
+            s.best = s.best.min(c);
+            if s.best < PENALTY {
+                self.progress.note(&format!("best cost {:.6}", s.best));
+            }
+        }
+        self.progress.advance(1);
+        c
     }
 }
 

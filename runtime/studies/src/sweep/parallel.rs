@@ -31,6 +31,9 @@ const OPEN_BATCHES: usize = 8;
 /// last [`OPEN_BATCHES`] unfilled batches whose first point it can share
 /// lanes with, else starts a batch.
 fn batches(base: &Scenario, names: &[&str], order: &[Point], lanes: usize) -> Vec<Vec<usize>> {
+    if lanes < 2 {
+        return (0..order.len()).map(|k| vec![k]).collect();
+    }
     let scenarios: Vec<Option<Scenario>> = order
         .iter()
         .map(|p| point_scenario(base, names, p).ok())
@@ -55,7 +58,7 @@ fn batches(base: &Scenario, names: &[&str], order: &[Point], lanes: usize) -> Ve
             }
             None => {
                 out.push(vec![k]);
-                if lanes > 1 && sc.is_some() {
+                if sc.is_some() {
                     open.push(out.len() - 1);
                     if open.len() > OPEN_BATCHES {
                         open.remove(0);
