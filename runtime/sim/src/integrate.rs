@@ -206,26 +206,12 @@ where
         };
         y = last.as_slice().to_vec();
         // The exact end state replaces an interpolated sample at t1, and is
-        // appended when t1 is not on the output grid.
-        let at_end = samples
-            .last()
-            .is_some_and(|s| (s.t - t1).abs() <= 1e-9 * dt);
-        if at_end {
-            samples.pop();
-        }
+        // appended when t1 is not on the output grid (a state that is not
+        // finite fails here, the sample refuses it).
+        sample::drop_interpolated_end(&mut samples, t1, dt);
         match sample::full(&ev, &gait, t1, y.clone(), &mut ws.borrow_mut()) {
             Ok(s) => samples.push(s),
             Err(e) => return Err(fail(t1, y, Cause::Dynamics(e), samples, counts)),
-        }
-        if !y.iter().all(|v| v.is_finite()) {
-            let t = samples.last().map_or(t0, |s| s.t);
-            return Err(fail(
-                t,
-                y,
-                Cause::Dynamics(DynamicsError::NonFinite { what: "the state" }),
-                samples,
-                counts,
-            ));
         }
         t0 = t1;
         progress(t1);

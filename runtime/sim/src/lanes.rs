@@ -334,12 +334,7 @@ where
         y = last.as_slice().to_vec();
         // The exact end state replaces an interpolated sample at t1.
         for &i in &live {
-            if samples[i]
-                .last()
-                .is_some_and(|s| (s.t - t1).abs() <= 1e-9 * dt)
-            {
-                samples[i].pop();
-            }
+            sample::drop_interpolated_end(&mut samples[i], t1, dt);
             let yi = y[i * len..(i + 1) * len].to_vec();
             match sample::full(&ev, &now[i], t1, yi, &mut scalar_ws) {
                 Ok(s) => samples[i].push(s),

@@ -59,6 +59,17 @@ pub(crate) fn on_grid<E: Model + ?Sized>(
     }
 }
 
+/// Drops the last sample when it is the grid's sample at `t1`, a segment's
+/// end: the segment's exact end state replaces that interpolated one.
+pub(crate) fn drop_interpolated_end(samples: &mut Vec<Sample>, t1: f64, dt: f64) {
+    if samples
+        .last()
+        .is_some_and(|s| (s.t - t1).abs() <= 1e-9 * dt)
+    {
+        samples.pop();
+    }
+}
+
 /// The sample of state `y` at `t` with the state only.
 pub(crate) fn state_only<E: Model + ?Sized>(
     ev: &Evaluator<E>,
