@@ -128,7 +128,7 @@ pub struct Workspace {
     large: Option<(DMatrix<f64>, DVector<f64>)>,
     /// The joint signals of the last evaluation.
     pub signals: Signals,
-    coupling: cpg::Scratch,
+    pub(crate) coupling: cpg::Scratch,
 }
 
 impl Workspace {
@@ -229,14 +229,25 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         qdd: &mut [f64],
         ws: &mut Workspace,
     ) -> Result<(), DynamicsError> {
+        self.solve_in(x, qdd, &mut ws.mass, &mut ws.large)
+    }
+
+    /// [`Evaluator::accelerations_into`] with the workspace's matrices.
+    fn solve_in(
+        &self,
+        x: &Point,
+        qdd: &mut [f64],
+        small: &mut [f64],
+        large: &mut Option<(DMatrix<f64>, DVector<f64>)>,
+    ) -> Result<(), DynamicsError> {
         let n = self.layout.n;
         self.check_pitch(x.q)?;
         if n == 0 {
             return Ok(());
         }
-        let Some((mass, rhs)) = ws.large.as_mut() else {
-            self.equations.equations_of_motion(x, &mut ws.mass, qdd);
-            return self.solve_small(&ws.mass, qdd);
+        let Some((mass, rhs)) = large.as_mut() else {
+            self.equations.equations_of_motion(x, small, qdd);
+            return self.solve_small(small, qdd);
         };
         self.equations
             .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
@@ -289,12 +300,15 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         let l = self.layout;
         let (dq, rest) = dy.split_at_mut(l.n);
         let (dqd, dcpg) = rest.split_at_mut(l.n);
-        let mut signals = std::mem::replace(&mut ws.signals, Signals::zero(0));
-        self.signals_in(y, gait, &mut signals, Some(dcpg), ws);
+        let Workspace {
+            mass,
+            large,
+            signals,
+            coupling,
+        } = ws;
+        self.signals_in(y, gait, signals, Some(dcpg), coupling);
         dq.copy_from_slice(&y[l.qd()]);
-        let result = self.accelerations_into(&point(y, &l, &signals), dqd, ws);
-        ws.signals = signals;
-        result
+        self.solve_in(&point(y, &l, signals), dqd, mass, large)
     }
 
     /// The joint signals at state `y` under `gait`, into `signals`, and the
@@ -305,7 +319,7 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         gait: &Gait,
         signals: &mut Signals,
         d: Option<&mut [f64]>,
-        ws: &mut Workspace,
+        coupling: &mut cpg::Scratch,
     ) {
         let Signals {
             theta,
@@ -320,7 +334,7 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
             thetad,
             thetadd,
             d,
-            &mut ws.coupling,
+            coupling,
         );
     }
 }

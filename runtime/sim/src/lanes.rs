@@ -216,7 +216,7 @@ fn derivative_lanes<E: Model + ?Sized>(
             &gaits[i],
             &mut ws.signals[i],
             Some(&mut rest[n..]),
-            &mut ws.scalar,
+            &mut ws.scalar.coupling,
         );
         dq.copy_from_slice(&yi[l.qd()]);
     }

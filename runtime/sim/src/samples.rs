@@ -24,7 +24,7 @@ pub(crate) fn full<E: Model + ?Sized>(
     let l = ev.layout;
     let info = ev.equations.info();
     let mut signals = Signals::zero(l.m);
-    ev.signals_in(&y, gait, &mut signals, None, ws);
+    ev.signals_in(&y, gait, &mut signals, None, &mut ws.coupling);
     let x = point(&y, &l, &signals);
     let mut qdd = vec![0.0; l.n];
     ev.accelerations_into(&x, &mut qdd, ws)?;
