@@ -152,6 +152,48 @@ impl<N> Expr<N> {
         }
     }
 
+    /// The value in plain numbers, with `value(name)` for each name: what
+    /// the loader needs for checks at the spec's defaults (the numeric
+    /// reference has its own evaluator, for dual numbers too, with the same
+    /// meaning of every node).
+    pub fn value(&self, value: &dyn Fn(&N) -> f64) -> f64 {
+        match &self.node {
+            Node::Number(x) => *x,
+            Node::Name(n) => value(n),
+            Node::Neg(a) => -a.value(value),
+            Node::Binary(op, a, b) => {
+                let (x, y) = (a.value(value), b.value(value));
+                match op {
+                    Op::Add => x + y,
+                    Op::Sub => x - y,
+                    Op::Mul => x * y,
+                    Op::Div => x / y,
+                    Op::Pow if y == y.trunc() && y.abs() <= i32::MAX as f64 => x.powi(y as i32),
+                    Op::Pow => x.powf(y),
+                }
+            }
+            Node::Call(f, args) => {
+                let x = args[0].value(value);
+                match f {
+                    Function::Sin => x.sin(),
+                    Function::Cos => x.cos(),
+                    Function::Sqrt => x.sqrt(),
+                    Function::Abs => x * sgn(x),
+                    Function::Sign => sgn(x),
+                    Function::Atan2 => x.atan2(args[1].value(value)),
+                    Function::AtanFolded => {
+                        let den = args[1].value(value);
+                        if den != 0.0 {
+                            (x / den).atan()
+                        } else {
+                            sgn(x) * std::f64::consts::FRAC_PI_2
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     /// The same tree with every name replaced by `f(name, span)`.
     pub fn try_map_names<M, E>(
         &self,
@@ -523,6 +565,27 @@ mod tests {
         // A named constant is its value.
         let pi = ctx_parse("pi").unwrap();
         assert_eq!(pi.node, Node::Number(std::f64::consts::PI));
+    }
+
+    #[test]
+    fn values_in_plain_numbers() {
+        let at = |text: &str| {
+            ctx_parse(text)
+                .unwrap()
+                .value(&|n: &String| match n.as_str() {
+                    "x" => 3.0,
+                    "y" => -2.0,
+                    _ => f64::NAN,
+                })
+        };
+        assert_eq!(at("1/2*x^2"), 4.5);
+        assert_eq!(at("-x^2"), -9.0);
+        assert_eq!(at("x - y - 1"), 4.0);
+        assert_eq!(at("(x + 1)^(1/2)"), 2.0);
+        assert_eq!(at("2^3^2"), 512.0);
+        assert_eq!(at("x^-1"), 1.0 / 3.0);
+        assert_eq!(at("atan2(0, y)"), std::f64::consts::PI);
+        assert!(at("sin(v_x)").is_nan());
     }
 
     #[test]
