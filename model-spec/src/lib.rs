@@ -9,8 +9,12 @@
 //! text) that the numeric reference evaluates; `boxfish-codegen` reads the
 //! text with Symbolica.
 //!
-//! What is allowed but suspicious (an inertia no rigid body can have) loads
-//! and is listed in [`Spec::warnings`], each a [`SpecWarning`] that points
+//! A body may carry a drawing shape ([`Shape`]) for pictures of the robot;
+//! it never enters the dynamics.
+//!
+//! What is allowed but suspicious (an inertia no rigid body can have, or one
+//! far from that of the body's drawing shape) loads and is listed in
+//! [`Spec::warnings`], each a [`SpecWarning`] that points
 //! into the file like an error does.
 //!
 //! The crate does not depend on Symbolica, so the runtime can read the same
@@ -25,6 +29,7 @@ pub mod expr;
 mod load;
 mod names;
 mod raw;
+mod shape;
 mod shipped;
 mod spec;
 pub mod units;
@@ -32,5 +37,6 @@ pub mod units;
 pub use diagnostic::{Diagnostic, Severity, SpecError, SpecWarning, line_column, nearest};
 pub use load::{TRIANGLE_TOLERANCE, triangle_violation};
 pub use names::*;
+pub use shape::{SHAPE_INERTIA_FACTOR, shape_inertia};
 pub use shipped::*;
 pub use spec::*;

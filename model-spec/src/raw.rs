@@ -102,6 +102,21 @@ pub struct RawBody {
     pub mass: S<String>,
     pub inertia: S<Vec<S<String>>>,
     pub center_of_mass: S<Vec<S<String>>>,
+    #[serde(default)]
+    pub shape: Option<S<RawShape>>,
+}
+
+/// `shape = { kind, axis, size, center }` of a body: how it is drawn.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawShape {
+    pub kind: S<String>,
+    /// Only for a cylinder: the axis it extends along.
+    #[serde(default)]
+    pub axis: Option<S<String>>,
+    pub size: S<Vec<S<String>>>,
+    #[serde(default)]
+    pub center: Option<S<Vec<S<String>>>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -145,6 +145,64 @@ pub struct Body {
     pub mass: String,
     pub inertia: [String; 3],
     pub center_of_mass: [Term; 3],
+    /// How the body is drawn, when the spec says; never part of the dynamics.
+    pub shape: Option<Shape>,
+}
+
+/// How a body is drawn (never part of the dynamics).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShapeKind {
+    /// A solid box.
+    Box,
+    /// A solid ellipsoid: the largest one inside the box of the size.
+    Ellipsoid,
+    /// A solid elliptic cylinder along the axis, inside the box of the size.
+    Cylinder(Axis),
+    /// A thin box, drawn as a sheet (one extent may be 0).
+    Plate,
+}
+
+impl ShapeKind {
+    /// The spec's word for the kind.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ShapeKind::Box => "box",
+            ShapeKind::Ellipsoid => "ellipsoid",
+            ShapeKind::Cylinder(_) => "cylinder",
+            ShapeKind::Plate => "plate",
+        }
+    }
+}
+
+/// One expression of a shape, as written, with where it is and its tree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeExpr {
+    /// The expression text, trimmed.
+    pub text: String,
+    /// Byte range of `text` in the spec file.
+    pub span: Range<usize>,
+    /// Dotted field path, e.g. `body[3].shape.size[1]`.
+    pub field: String,
+    /// The expression parsed, spans within `text`; its names are parameters.
+    pub tree: Expr,
+}
+
+impl ShapeExpr {
+    /// The value, SI, with `parameter(name)` the value of each parameter.
+    pub fn value(&self, parameter: &dyn Fn(&str) -> f64) -> f64 {
+        self.tree.value(&|n: &String| parameter(n))
+    }
+}
+
+/// A body's drawing shape: a solid of `kind` filling a box of `size` about
+/// `center`, in the body frame's axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shape {
+    pub kind: ShapeKind,
+    /// Full extents along the body frame's x, y, z, m.
+    pub size: [ShapeExpr; 3],
+    /// Centre in the body frame, m (the body's centre of mass when the spec gives none).
+    pub center: [ShapeExpr; 3],
 }
 
 /// One line `name = expression` of a force law.

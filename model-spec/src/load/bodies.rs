@@ -1,5 +1,6 @@
 //! `[[body]]`: masses, inertias and centres of mass, with the positivity
-//! checks and the warning for inertias no rigid body has.
+//! checks and the warning for inertias no rigid body has (the drawing
+//! shape is load/shapes.rs).
 
 use super::{Loader, Symbols};
 use crate::raw::{RawSpec, S};
@@ -70,12 +71,14 @@ impl Loader<'_> {
                 symbols,
                 Dimension::Length,
             )?;
+            let shape = self.shape(r, i, symbols)?;
             out.push(Body {
                 name: r.name.get_ref().clone(),
                 frame,
                 mass,
                 inertia: inertia.try_into().expect("three entries"),
                 center_of_mass,
+                shape,
             });
         }
         if out.is_empty() {

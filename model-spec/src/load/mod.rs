@@ -8,6 +8,7 @@ mod energy;
 mod forces;
 mod frames;
 mod laws;
+mod shapes;
 mod symbols;
 
 use std::collections::HashMap;
@@ -96,7 +97,10 @@ impl Loader<'_> {
         };
         let frames = self.frames(&raw, &symbols)?;
         let bodies = self.bodies(&raw, &frames, &symbols)?;
-        let warnings = self.inertia_warnings(&raw, &bodies, &parameters);
+        // Warnings in the order of the file.
+        let mut warnings = self.inertia_warnings(&raw, &bodies, &parameters);
+        warnings.extend(self.shape_warnings(&raw.body, &bodies, &parameters));
+        warnings.sort_by_key(|w| w.span().start);
         let potential = match &raw.lagrangian.get_ref().potential {
             Some(p) => {
                 // The potential is a function of the coordinates, inputs and parameters.
