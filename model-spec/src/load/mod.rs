@@ -205,16 +205,40 @@ impl Loader<'_> {
     }
 }
 
-/// The `[table]` or `[[array]]` header above a byte offset, for syntax errors.
+/// The `[table]` or `[[array]]` header above a byte offset, for syntax
+/// errors: `body[3]` for the fourth `[[body]]`, and `body[3].shape` when the
+/// offset is inside an inline table `shape = { ... }` on its line.
 fn enclosing_table(text: &str, offset: usize) -> String {
     let before = &text[..offset.min(text.len())];
-    before
+    let header = before
         .lines()
         .rev()
         .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').to_string())
-        .unwrap_or_else(|| "(top level)".to_string())
+        .find(|l| l.starts_with('['));
+    let Some(header) = header else {
+        return "(top level)".to_string();
+    };
+    let name = header.trim_matches(|c| c == '[' || c == ']').to_string();
+    let mut field = if header.starts_with("[[") {
+        let n = before
+            .lines()
+            .filter(|l| l.trim() == header)
+            .count()
+            .saturating_sub(1);
+        format!("{name}[{n}]")
+    } else {
+        name
+    };
+    // The line up to and with the character at the offset (a `{` itself).
+    let at = offset.min(text.len());
+    let end = at + text[at..].chars().next().map_or(0, char::len_utf8);
+    let line = text[..end].rsplit('\n').next().unwrap_or("");
+    if let Some((key, _)) = line.split_once('{')
+        && let Some(key) = key.trim().strip_suffix('=')
+    {
+        field = format!("{field}.{}", key.trim());
+    }
+    field
 }
 
 impl Spec {
