@@ -185,15 +185,33 @@ def main(argv):
         'mass = "m_h"\n'
         'inertia = ["I_hx", "I_hy", "I_hz"]\n'
         'center_of_mass = ["0", "0", "0"]\n'
+        "# The head's elliptic cylinder: length -2 c (joint 1 is its rear end), width\n"
+        "# and height from its top and side rectangles S_z = e_h w, S_xz = e_h h.\n"
+        'shape = { kind = "cylinder", axis = "x", size = ["-2*c", "S_z/(-2*c)", "S_xz/(-2*c)"] }\n'
     )
     for i in range(1, N + 1):
+        if i < N:
+            # An element: its elliptic cylinder from its joint to the next.
+            shape = (
+                f"# Joint {i} to joint {i + 1}: length e_{i}, height from the silhouette S_{i} = e_{i} h,\n"
+                f"# width from the water it displaces, m_{i} = rho pi/4 w h e_{i}.\n"
+                f'shape = {{ kind = "cylinder", axis = "x", size = ["e_{i}", "4*m_{i}/(pi*rho*S_{i})", "S_{i}/e_{i}"], '
+                f'center = ["-e_{i}/2", "0", "0"] }}\n'
+            )
+        else:
+            shape = (
+                f"# The fin plate back from joint {i}: chord 2 l_{i} (its C.M. is mid-chord), height\n"
+                f"# S_{i}/chord, thickness from the water it displaces, m_{i}/(rho S_{i}).\n"
+                f'shape = {{ kind = "plate", size = ["2*l_{i}", "m_{i}/(rho*S_{i})", "S_{i}/(2*l_{i})"], '
+                f'center = ["-l_{i}", "0", "0"] }}\n'
+            )
         o.append(
             "\n[[body]]\n"
             f'name = "link{i}"\n'
             f'frame = "link{i}"\n'
             f'mass = "m_{i}"\n'
             f'inertia = ["I_{i}x", "I_{i}y", "I_{i}z"]\n'
-            f'center_of_mass = ["-l_{i}", "0", "0"]\n'
+            f'center_of_mass = ["-l_{i}", "0", "0"]\n' + shape
         )
     o.append(LAWS)
     for i in range(1, N + 1):

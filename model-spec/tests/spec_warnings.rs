@@ -1,6 +1,8 @@
 //! Warnings: a body whose principal inertias break a triangle inequality
 //! still loads, and the loader says where (docs/model.md 11, "Physically
-//! possible bodies"). Table I's pectoral fins are such bodies.
+//! possible bodies"). Table I's pectoral fins are such bodies. The warnings
+//! about drawing shapes (`body[i].shape`) are tests/spec_shapes.rs'; here
+//! they are left out where a test is about the inequality.
 
 use boxfish_model_spec::{BOXFISH_SPEC, BOXFISH_SPEC_PATH, CART_ARM_SPEC, Spec, SpecWarning};
 
@@ -10,11 +12,20 @@ fn edited(text: &str, from: &str, to: &str) -> String {
     text.replace(from, to)
 }
 
+/// The triangle-inequality warnings of a spec text (those on `inertia`).
 fn warnings_of(text: &str) -> Vec<SpecWarning> {
     match Spec::parse(BOXFISH_SPEC_PATH, text) {
-        Ok(spec) => spec.warnings,
+        Ok(spec) => inertia_only(&spec.warnings),
         Err(e) => panic!("the spec was refused:\n{}", e.render()),
     }
+}
+
+fn inertia_only(warnings: &[SpecWarning]) -> Vec<SpecWarning> {
+    warnings
+        .iter()
+        .filter(|w| w.field.ends_with(".inertia"))
+        .cloned()
+        .collect()
 }
 
 /// 1-based line and column of the inertia array of the body whose inertia
@@ -35,10 +46,17 @@ fn fields(warnings: &[SpecWarning]) -> Vec<&str> {
 }
 
 #[test]
-fn boxfish_spec_warns_about_the_two_pectoral_fins_only() {
+fn boxfish_spec_warns_about_the_two_pectoral_fins_and_the_body_shape() {
     let spec = Spec::boxfish();
-    let w = &spec.warnings;
-    assert_eq!(fields(w), ["body[1].inertia", "body[2].inertia"], "{w:#?}");
+    // In the order of the file: the body's shape (its yaw inertia is far
+    // below its box's), then the two fins' inertias.
+    assert_eq!(
+        fields(&spec.warnings),
+        ["body[0].shape", "body[1].inertia", "body[2].inertia"],
+        "{:#?}",
+        spec.warnings
+    );
+    let w = &inertia_only(&spec.warnings);
     for (w, fin, names) in [
         (&w[0], "fin_L", ["I_Lx", "I_Ly", "I_Lz"]),
         (&w[1], "fin_R", ["I_Rx", "I_Ry", "I_Rz"]),
@@ -63,7 +81,7 @@ fn boxfish_spec_warns_about_the_two_pectoral_fins_only() {
 fn the_fin_warnings_are_on_the_bodies_lines() {
     // The shipped file, as it stands: the left fin's inertia is declared on
     // its own line of the `[[body]]` table named fin_L.
-    let w = &Spec::boxfish().warnings;
+    let w = &inertia_only(&Spec::boxfish().warnings);
     let line = |n: usize| BOXFISH_SPEC.lines().nth(n - 1).unwrap();
     assert_eq!(
         line(w[0].line).trim(),
@@ -79,7 +97,7 @@ fn the_fin_warnings_are_on_the_bodies_lines() {
 
 #[test]
 fn rendered_warning_reads_like_an_error() {
-    let w = &Spec::boxfish().warnings[0];
+    let w = &inertia_only(&Spec::boxfish().warnings)[0];
     let r = w.render();
     let location = format!("{}:{}:{}", BOXFISH_SPEC_PATH, w.line, w.column);
     for part in [
@@ -102,6 +120,8 @@ fn rendered_warning_reads_like_an_error() {
 
 #[test]
 fn cart_arm_spec_has_no_warning() {
+    // Its inertias pass the inequalities, and its shapes are drawn to agree
+    // with them (tests/spec_shapes.rs).
     assert_eq!(Spec::cart_arm().warnings, []);
     let spec = Spec::parse("cart_arm.toml", CART_ARM_SPEC).unwrap();
     assert!(spec.warnings.is_empty());
