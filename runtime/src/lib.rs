@@ -12,6 +12,8 @@
 //!   [`sweep`], [`optimize`];
 //! - `boxfish-figures` (`runtime/figures`): [`figures`] — the paper's
 //!   figures and the plots of `simulate` and `optimize`, drawn from studies;
+//! - `boxfish-view` (`runtime/view`): [`view`] — runs, sweeps and
+//!   optimisations as self-contained browser pages;
 //! - this crate: the `boxfish` command (`src/cli/`, which alone owns the
 //!   argument parsing and the progress bars), and these re-exports so a user
 //!   of the library finds every layer in one place.
@@ -23,3 +25,4 @@ pub use boxfish_studies::{
     Progress, Silent, analysis, catalog, control, load, measure, optimize, record, run, scenario,
     sweep,
 };
+pub use boxfish_view as view;

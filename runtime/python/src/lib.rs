@@ -14,7 +14,7 @@
 //! One file per concept: `errors.rs` (the exceptions), `args.rs` (Python
 //! arguments as the CLI's text), `convert.rs` (results as Python objects),
 //! `info.rs` (`models`, `scenarios`, `model_info`), `simulate.rs`,
-//! `sweep.rs`, `verify.rs`, and `model.rs` (the `Model` class and its
+//! `sweep.rs`, `verify.rs`, `view.rs` (the run's browser page), and `model.rs` (the `Model` class and its
 //! module-level shorthands); this file registers them.
 
 mod args;
@@ -25,6 +25,7 @@ mod model;
 mod simulate;
 mod sweep;
 mod verify;
+mod view;
 
 use pyo3::prelude::*;
 
@@ -41,6 +42,7 @@ fn _boxfish(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(verify::verify, m)?)?;
+    m.add_function(wrap_pyfunction!(view::view_html, m)?)?;
     m.add_function(wrap_pyfunction!(model::equations_of_motion, m)?)?;
     m.add_function(wrap_pyfunction!(model::mass_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(model::rhs, m)?)?;

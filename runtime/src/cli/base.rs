@@ -43,6 +43,38 @@ impl BaseArgs {
     }
 }
 
+impl BaseArgs {
+    /// The `boxfish simulate` command that runs this base scenario (a sweep's
+    /// point adds its own `--set`s to it).
+    pub(super) fn simulate_command(&self) -> String {
+        let mut words = vec!["boxfish".to_string(), "simulate".to_string()];
+        words.extend(self.scenario.iter().map(|s| shell_word(s)));
+        if let Some(m) = &self.model {
+            words.push(format!("--model {}", shell_word(m)));
+        }
+        if let Some(p) = &self.preset {
+            words.push(format!("--preset {}", shell_word(p)));
+        }
+        for s in &self.set {
+            words.push(format!("--set {}", shell_word(s)));
+        }
+        if let Some(d) = self.duration {
+            words.push(format!("--duration {d}"));
+        }
+        words.join(" ")
+    }
+}
+
+/// `s` as one word of a POSIX shell command.
+fn shell_word(s: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "_-.,:=/+@%".contains(c);
+    if !s.is_empty() && s.chars().all(plain) {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
 /// `--preset NAME` is the first override (`preset=NAME`), so every `--set`
 /// after it wins.
 pub(super) fn with_preset(preset: Option<&str>, sets: &[String]) -> Vec<String> {

@@ -14,7 +14,7 @@
 //! - `base.rs`: the scenario a sweep or an optimisation starts from, and `--preset`;
 //! - one file per subcommand, its arguments and its handler: `simulate.rs`,
 //!   `verify.rs`, `equations.rs`, `sweep.rs` (with `merge.rs`), `optimize.rs`,
-//!   `figures.rs`.
+//!   `figures.rs`, `view.rs` (`boxfish view` and every `--html`).
 
 mod base;
 mod equations;
@@ -28,6 +28,7 @@ mod progress;
 mod simulate;
 mod sweep;
 mod verify;
+mod view;
 
 use std::ffi::OsString;
 use std::process::ExitCode;
@@ -43,6 +44,7 @@ use output::say;
 use simulate::SimulateArgs;
 use sweep::SweepCliArgs;
 use verify::VerifyArgs;
+use view::ViewArgs;
 
 #[derive(Parser, Debug)]
 #[command(name = "boxfish", version, about = ABOUT, long_about = LONG_ABOUT)]
@@ -65,6 +67,8 @@ pub enum Command {
     Optimize(OptimizeCliArgs),
     /// Write the paper's figures (PNG and SVG).
     Figures(FiguresArgs),
+    /// Turn a run's CSV (and the scenario beside it) into a page to open in a browser.
+    View(ViewArgs),
 }
 
 /// The clap command with the help that depends on the model (settable names).
@@ -111,6 +115,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Sweep(a)) => sweep::sweep_command(&a),
         Some(Command::Optimize(a)) => optimize::optimize_command(&a),
         Some(Command::Figures(a)) => figures::figures_command(&a),
+        Some(Command::View(a)) => view::view_command(&a),
     }
 }
 

@@ -1,7 +1,7 @@
 //! `boxfish optimize`: a particle-swarm search of gait or model values, its
 //! evaluations, best scenario and convergence plot.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 
@@ -9,6 +9,45 @@ use super::CliError;
 use super::base::BaseArgs;
 use super::output::{print_out, throughput};
 use super::progress::TerminalProgress;
+use super::view::{check_page_path, write_page};
+use boxfish::optimize::{OptimizeArgs, OptimizeReport};
+use boxfish::run;
+use boxfish::view::{self, SampleTable};
+
+/// The page of a finished search: its evaluations and, when one was
+/// feasible, the best gait run again with every sample.
+fn optimize_page(path: &Path, args: &OptimizeArgs, r: &OptimizeReport) -> Result<String, CliError> {
+    let best_run = match &r.best_scenario {
+        Some(best) => {
+            let sc = run::load_scenario(&run::Request {
+                scenario: Some(best.display().to_string()),
+                ..Default::default()
+            })?;
+            let out = run::simulate_scenario(&sc).map_err(|e| {
+                CliError::Failed(format!(
+                    "the best gait ({}) did not run again: {e}",
+                    best.display()
+                ))
+            })?;
+            let table = SampleTable::from_rows(&sc.model, &out.rows);
+            let cx = view::run_page::run_context(&sc, Some(&out.summary), "the best gait")
+                .map_err(CliError::Failed)?;
+            Some(view::run_data(&cx, &table).map_err(CliError::Failed)?)
+        }
+        None => None,
+    };
+    let text = std::fs::read_to_string(&r.csv)
+        .map_err(|e| CliError::Failed(format!("cannot read {}: {e}", r.csv.display())))?;
+    let cx = view::optimize_page::OptimizeContext {
+        objective: args.objective.describe(),
+        vary: &args.vary,
+        best_run,
+    };
+    let data = view::optimize_page::optimize_data(&cx, &r.csv.display().to_string(), &text)
+        .map_err(CliError::Failed)?;
+    let title = format!("boxfish optimize: {}", args.base.name);
+    write_page(path, &view::html(&title, &args.objective.describe(), &data))
+}
 
 #[derive(Args, Debug, Clone)]
 pub struct OptimizeCliArgs {
@@ -35,6 +74,10 @@ pub struct OptimizeCliArgs {
     /// Output folder: evaluations.csv, best.toml, convergence.png/.svg, optimize.toml.
     #[arg(long, value_name = "DIR", required = true)]
     pub out: PathBuf,
+    /// Write the search as a page to open in a browser: the convergence,
+    /// the evaluated points in the varied box and the best gait's run.
+    #[arg(long, value_name = "FILE.html")]
+    pub html: Option<PathBuf>,
 }
 
 pub(super) fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
@@ -70,6 +113,7 @@ pub(super) fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
         out: a.out.clone(),
     };
     optimize::check(&args).map_err(CliError::Input)?;
+    check_page_path(a.html.as_deref())?;
     let r = optimize::run_optimize(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;
     let convergence = boxfish::figures::convergence_figure(
         &args.out.join("convergence"),
@@ -90,12 +134,15 @@ pub(super) fn optimize_command(a: &OptimizeCliArgs) -> Result<(), CliError> {
         r.failed,
         throughput(simulated, r.wall_s)
     );
-    let files: Vec<String> = r
+    let mut files: Vec<String> = r
         .best_scenario
         .iter()
         .chain(&convergence)
         .map(|p| p.display().to_string())
         .collect();
+    if let Some(path) = &a.html {
+        files.push(optimize_page(path, &args, &r)?);
+    }
     match &r.best {
         Some((values, cost, index)) => {
             let point: Vec<String> = args

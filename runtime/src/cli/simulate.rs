@@ -13,6 +13,7 @@ use super::CliError;
 use super::base::with_preset;
 use super::output::{check_output_path, print_out, say, write_file};
 use super::progress::progress_bar;
+use super::view::{check_page_path, run_page};
 
 #[derive(Args, Debug, Default, Clone)]
 pub struct SimulateArgs {
@@ -44,6 +45,10 @@ pub struct SimulateArgs {
     /// Write the run's summary as JSON to this file, or to standard output with `-`.
     #[arg(long, value_name = "FILE.json|-")]
     pub summary: Option<String>,
+    /// Write the run as one self-contained page to open in a browser: the
+    /// robot animated, its time series and its summary (docs/view.md).
+    #[arg(long, value_name = "FILE.html")]
+    pub html: Option<PathBuf>,
 }
 
 /// The human summary of a run.
@@ -166,6 +171,7 @@ pub(super) fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
     if let Some(p) = &a.out {
         check_output_path(p, "--out")?;
     }
+    check_page_path(a.html.as_deref())?;
     let summary_target = match a.summary.as_deref() {
         None => None,
         Some("-") => Some(SummaryTarget::Stdout),
@@ -264,6 +270,9 @@ pub(super) fn simulate_command(a: &SimulateArgs) -> Result<(), CliError> {
             w.write_all(sc.to_toml().as_bytes())
         })?;
         wrote.push(sp.display().to_string());
+    }
+    if let Some(page) = &a.html {
+        wrote.push(run_page(page, &sc, rows, Some(summary))?);
     }
     let human = human_summary(summary);
     match &summary_target {

@@ -10,8 +10,10 @@ use boxfish::sweep::{self, SweepArgs};
 use super::CliError;
 use super::base::BaseArgs;
 use super::merge::{MergeArgs, merge_command};
-use super::output::{check_output_path, print_out, throughput};
+use super::output::{check_output_path, print_out, say, throughput};
 use super::progress::TerminalProgress;
+use super::view::{check_page_path, write_page};
+use boxfish::view;
 
 #[derive(Args, Debug, Clone)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -38,6 +40,10 @@ pub struct SweepCliArgs {
     /// within the solver's tolerance (docs/performance.md).
     #[arg(long)]
     pub lanes: bool,
+    /// Write the sweep as a page to open in a browser: any measure over the
+    /// grid, and each point's row and the command that reruns it.
+    #[arg(long, value_name = "FILE.html")]
+    pub html: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug, Clone)]
@@ -75,6 +81,7 @@ pub(super) fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
     // of the sweep, which goes on.
     let grid = sweep::grid_axes(&a.grid, &base).map_err(CliError::Input)?;
     check_output_path(&out, "--out")?;
+    check_page_path(a.html.as_deref())?;
     let jobs = a.jobs.unwrap_or(0);
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     let args = SweepArgs {
@@ -88,6 +95,23 @@ pub(super) fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
     let start = std::time::Instant::now();
     let report = sweep::run_sweep(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;
     let wall = start.elapsed().as_secs_f64();
+    let wrote = match &a.html {
+        Some(path) => {
+            let text = std::fs::read_to_string(&args.out).map_err(|e| {
+                CliError::Failed(format!("cannot read {}: {e}", args.out.display()))
+            })?;
+            let cx = view::sweep_page::SweepContext {
+                axes: &args.grid,
+                rerun: a.base.simulate_command(),
+            };
+            let data = view::sweep_page::sweep_data(&cx, &args.out.display().to_string(), &text)
+                .map_err(CliError::Failed)?;
+            let title = format!("boxfish sweep: {}", args.base.name);
+            let page = view::html(&title, &args.base.description, &data);
+            Some(write_page(path, &page)?)
+        }
+        None => None,
+    };
     print_out(&format!(
         "sweep: {} grid points, {} ran, {} skipped (already in {}), {} failed, {} not settled\n{}\n",
         report.total,
@@ -97,7 +121,11 @@ pub(super) fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         report.failed,
         report.unsettled,
         throughput(report.ran, wall)
-    ))
+    ))?;
+    if let Some(line) = wrote {
+        say(&format!("wrote {line}"));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

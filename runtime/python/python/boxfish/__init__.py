@@ -8,6 +8,7 @@ numpy arrays.
     >>> summary["metrics"]["mean_forward_speed"]                # m/s, last 5 s
     >>> rows = boxfish.sweep("forward", grid={"f": "0.5:3:0.5"})  # boxfish sweep ...
     >>> M = boxfish.mass_matrix([0.0] * 6, u=[0.1, -0.1, 0.2])  # 6 x 6 numpy array
+    >>> boxfish.view(samples, summary).save("run.html")         # simulate --html run.html
 
 Errors raise ``ScenarioError`` (a ``ValueError``: bad input, the CLI's exit
 status 2) or ``SimulationError`` (a ``RuntimeError``: the run failed
@@ -29,6 +30,7 @@ from ._boxfish import (
     simulate,
     sweep,
     verify,
+    view_html,
 )
 
 __all__ = [
@@ -45,4 +47,32 @@ __all__ = [
     "simulate",
     "sweep",
     "verify",
+    "view",
+    "Page",
 ]
+
+
+class Page(str):
+    """A run's browser page (HTML text), as ``boxfish simulate --html`` writes
+    it. A notebook shows it inline (in an iframe); ``save(path)`` writes it."""
+
+    def _repr_html_(self):
+        import html
+
+        return (
+            '<iframe style="width: 100%; height: 1000px; border: 0" srcdoc="'
+            + html.escape(self, quote=True)
+            + '"></iframe>'
+        )
+
+    def save(self, path):
+        """Write the page to ``path`` (open it in any browser, offline)."""
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(self)
+
+
+def view(samples, summary):
+    """The browser page of a run: ``samples, summary = boxfish.simulate(...)``,
+    then ``boxfish.view(samples, summary)`` (the summary says which robot and
+    parameters ran). Returns a ``Page``: HTML text that a notebook displays."""
+    return Page(view_html(samples, summary))

@@ -209,6 +209,10 @@ def verify(samples: int = 100, seed: int = 1, model: str | None = None) -> Verif
     at random states, as ``boxfish verify`` does: every model, or only
     ``model``."""
 
+def view_html(samples: dict[str, FloatArray], summary: dict[str, Any]) -> str:
+    """The browser page of a run (HTML), as ``boxfish simulate --html``
+    writes it, from what ``simulate`` returned; ``boxfish.view`` wraps it."""
+
 class Model:
     """One generated model with its parameter values and force-law choices:
     ``M(q, u) qdd = rhs(q, qd, u, ud, udd)`` at any state.

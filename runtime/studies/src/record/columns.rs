@@ -50,12 +50,41 @@ enum Source {
     Energy,
 }
 
-/// One CSV column: name, unit, meaning, and where its value comes from.
+/// What a column measures: the one grouping of the columns that front ends
+/// read (the browser view puts each kind in its own plot).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColumnKind {
+    Time,
+    Coordinate,
+    Rate,
+    Input,
+    AngleOfAttack,
+    TotalForce,
+    BodyVelocity,
+    BodyAcceleration,
+    Acceleration,
+    BodyOmega,
+    InputRate,
+    InputAcceleration,
+    /// A force law's other scalars (the flow speed it uses).
+    LawScalar,
+    /// One applied force's component along an earth axis.
+    Force,
+    GeneralizedForce,
+    Torque,
+    Power,
+    Energy,
+    CpgState,
+}
+
+/// One CSV column: name, unit, meaning, what it measures, and where its
+/// value comes from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Column {
     pub name: String,
     pub unit: String,
     pub doc: String,
+    pub kind: ColumnKind,
     source: Source,
 }
 
@@ -77,15 +106,22 @@ pub fn columns(model: &Robot) -> Vec<Column> {
     let info: &ModelInfo = model.info();
     let layout = model.layout();
     let mut c = Vec::new();
-    let mut push = |name: String, unit: &str, doc: String, source: Source| {
+    let mut push = |name: String, unit: &str, doc: String, kind: ColumnKind, source: Source| {
         c.push(Column {
             name,
             unit: unit.to_string(),
             doc,
+            kind,
             source,
         })
     };
-    push("t".into(), "s", "time".into(), Source::Time);
+    push(
+        "t".into(),
+        "s",
+        "time".into(),
+        ColumnKind::Time,
+        Source::Time,
+    );
     for (i, (q, u)) in info
         .coordinates
         .iter()
@@ -96,6 +132,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             q.to_string(),
             u,
             format!("coordinate {q}"),
+            ColumnKind::Coordinate,
             Source::State(layout.q().start + i),
         );
     }
@@ -105,6 +142,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             r.to_string(),
             &rate_unit(u),
             format!("rate of {q}"),
+            ColumnKind::Rate,
             Source::State(layout.qd().start + i),
         );
     }
@@ -113,6 +151,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             name.to_string(),
             u,
             format!("input {name} (CPG output)"),
+            ColumnKind::Input,
             Source::Input(i),
         );
     }
@@ -125,6 +164,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             format!("alpha_{f}"),
             "rad",
             format!("angle of attack of fin {f}, as its law defines it"),
+            ColumnKind::AngleOfAttack,
             Source::Observed(at),
         );
     }
@@ -133,6 +173,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             format!("F_{axis}"),
             "N",
             format!("total hydrodynamic force (fins + body drag) along earth {axis}"),
+            ColumnKind::TotalForce,
             Source::TotalForce(k),
         );
     }
@@ -142,6 +183,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             format!("v_{axis}"),
             "m/s",
             format!("velocity of the origin of `{root}` along its {axis} axis"),
+            ColumnKind::BodyVelocity,
             Source::BodyVelocity(k),
         );
     }
@@ -152,6 +194,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             format!(
                 "acceleration of the origin of `{root}` along its {axis} axis: R^T [Xdd, Ydd, Zdd]"
             ),
+            ColumnKind::BodyAcceleration,
             Source::BodyAcceleration(k),
         );
     }
@@ -167,6 +210,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             a.to_string(),
             &acceleration_unit(u),
             format!("second derivative of {q}"),
+            ColumnKind::Acceleration,
             Source::Acceleration(i),
         );
     }
@@ -175,6 +219,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             format!("omega_{axis}"),
             "rad/s",
             format!("angular velocity of `{root}` about its {axis} axis"),
+            ColumnKind::BodyOmega,
             Source::BodyOmega(k),
         );
     }
@@ -183,6 +228,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             r.to_string(),
             &rate_unit(u),
             format!("rate of input {}", info.inputs[i]),
+            ColumnKind::InputRate,
             Source::InputRate(i),
         );
     }
@@ -196,6 +242,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             r.to_string(),
             &acceleration_unit(u),
             format!("acceleration of input {}", info.inputs[i]),
+            ColumnKind::InputAcceleration,
             Source::InputAcceleration(i),
         );
     }
@@ -225,6 +272,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
                     format!("{kind}_{force}"),
                     unit,
                     doc.to_string(),
+                    ColumnKind::LawScalar,
                     Source::Observed(*at),
                 );
             }
@@ -244,6 +292,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
                 format!("F_{f}_{axis}"),
                 "N",
                 format!("{what} along earth {axis}"),
+                ColumnKind::Force,
                 Source::Observed(at + k),
             );
         }
@@ -260,6 +309,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             format!("Q_{q}"),
             unit,
             format!("generalized force on {q}"),
+            ColumnKind::GeneralizedForce,
             Source::Observed(q_at + i),
         );
     }
@@ -270,6 +320,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             format!("tau_{}", short[j]),
             unit,
             format!("torque of the motor of input {name} (the reaction of the prescribed motion)"),
+            ColumnKind::Torque,
             Source::Torque(j),
         );
     }
@@ -278,6 +329,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             format!("P_{}", short[j]),
             "W",
             format!("mechanical power of the motor of input {name}: tau * rate"),
+            ColumnKind::Power,
             Source::Power(j),
         );
     }
@@ -285,6 +337,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
         "E_kin".into(),
         "J",
         "kinetic energy of the bodies and the water they carry (L + V)".into(),
+        ColumnKind::Energy,
         Source::Energy,
     );
     for (i, name) in cpg_state_names(model).into_iter().enumerate() {
@@ -297,6 +350,7 @@ pub fn columns(model: &Robot) -> Vec<Column> {
             name,
             unit,
             "CPG state (docs/model.md 5)".into(),
+            ColumnKind::CpgState,
             Source::State(layout.cpg().start + i),
         );
     }

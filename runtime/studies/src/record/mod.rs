@@ -7,7 +7,8 @@ pub mod files;
 pub mod summary;
 
 pub use columns::{
-    Column, NonFinite, column_names, columns, cpg_state_names, row, rows, snap_time, write_csv,
+    Column, ColumnKind, NonFinite, column_names, columns, cpg_state_names, row, rows, snap_time,
+    write_csv,
 };
 pub use files::{beside, write_atomically};
 pub use summary::{Ordered, Summary};
