@@ -45,6 +45,7 @@ function el(tag, attrs, ...children) {
 
 function fmt(v) {
   if (typeof v !== "number") return String(v);
+  if (Number.isNaN(v)) return "-";
   if (v === 0 || !isFinite(v)) return String(v);
   const a = Math.abs(v);
   return a >= 1e-3 && a < 1e5 ? String(+v.toPrecision(6)) : v.toExponential(4);
@@ -195,7 +196,8 @@ function runView(root, data, lib) {
       holder.add(turn);
     } else {
       holder.add(mesh);
-      holder.add(new THREE.LineSegments(new THREE.EdgesGeometry(geometry), new THREE.LineBasicMaterial({ color: 0x334455, transparent: true, opacity: 0.35 })));
+      // A box's edges help the eye; an ellipsoid's mesh lines would not.
+      if (b.kind !== "ellipsoid") holder.add(new THREE.LineSegments(new THREE.EdgesGeometry(geometry), new THREE.LineBasicMaterial({ color: 0x334455, transparent: true, opacity: 0.35 })));
     }
     holder.position.set(...b.center);
     frameGroups[b.frame].add(holder);
@@ -488,6 +490,9 @@ function sweepView(root, data) {
     const cw = (W - L - R) / nx;
     for (let ix = 0; ix < nx; ix += Math.max(1, Math.ceil(nx / 12))) g.fillText(ax.values[ix], yk >= 0 ? L + (ix + 0.5) * cw : L + ix * (W - L - R) / Math.max(1, nx - 1), H - B + 16);
     g.fillText(ax.name, L + (W - L - R) / 2, H - 12);
+    // The chosen point, ringed.
+    const mine = choice && cells.find((c) => c.p === choice.index);
+    if (mine) { g.strokeStyle = "#d62728"; g.lineWidth = 3; g.strokeRect(mine.x + 1.5, mine.y + 1.5, mine.w - 3, mine.h - 3); }
     canvas.addEventListener("click", (e) => {
       const r = canvas.getBoundingClientRect();
       const x = (e.clientX - r.left) * (canvas.width / r.width), y = (e.clientY - r.top) * (canvas.height / r.height);
@@ -509,6 +514,7 @@ function sweepView(root, data) {
       el("p", {}, "Rerun it, with its run page:"),
       el("pre", { class: "command" }, command),
       el("table", { class: "summary" }, ...row));
+    draw();
   }
 
   measureSel.addEventListener("change", draw);
@@ -538,7 +544,8 @@ function optimizeView(root, data, lib) {
   const costs = data.costs;
   const best = [];
   let b = Infinity;
-  for (const c of costs) { if (isFinite(c) && c < b) b = c; best.push(isFinite(b) ? b : null); }
+  // Penalised evaluations (failed, unsettled, infeasible) are no candidates.
+  for (const c of costs) { if (isFinite(c) && c < data.penalty && c < b) b = c; best.push(isFinite(b) ? b : null); }
   const top = el("div", { class: "opt" });
   root.append(el("h2", {}, `Search: ${data.objective}`), top);
   const conv = el("div", { class: "plots" });
@@ -556,7 +563,7 @@ function optimizeView(root, data, lib) {
   const ys = el("select", { id: "opty" }, ...vars.map((v, k) => el("option", { value: k }, v.name)));
   if (vars.length > 1) ys.value = "1";
   const box = el("div", { class: "sweepchart" });
-  top.append(el("div", { class: "controls" }, el("label", {}, "x ", xs), el("label", {}, " y ", ys)), box);
+  top.append(el("div", {}, el("div", { class: "controls" }, "evaluated points, coloured by cost (best: yellow, ringed; grey: penalised) ", el("label", {}, "x ", xs), el("label", {}, " y ", ys)), box));
   function scatter() {
     box.replaceChildren();
     const W = 520, H = 380, L = 70, B = 45, T = 10, R = 20;
@@ -585,7 +592,7 @@ function optimizeView(root, data, lib) {
   scatter();
   let run = null;
   if (data.best_run) {
-    root.append(el("h2", {}, `Best gait (evaluation ${data.best + 1})`));
+    root.append(el("h2", {}, `Best gait (evaluation ${data.best_evaluation} of evaluations.csv)`));
     const holder = el("div", {});
     root.append(holder);
     run = runView(holder, data.best_run, lib);

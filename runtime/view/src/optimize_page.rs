@@ -85,6 +85,7 @@ pub fn optimize_data(cx: &OptimizeContext, path: &str, text: &str) -> Result<Val
         "costs": f64s(rows.iter().map(|r| r.1)),
         "vary": vary,
         "best": best,
+        "best_evaluation": best.map(|i| rows[i].0),
         "best_run": cx.best_run,
     }))
 }
