@@ -14,10 +14,13 @@
 //!   figures and the plots of `simulate` and `optimize`, drawn from studies;
 //! - `boxfish-view` (`runtime/view`): [`view`] — runs, sweeps and
 //!   optimisations as self-contained browser pages;
+//! - `boxfish-exchange` (`runtime/exchange`): [`exchange`] — a spec's rigid
+//!   robot as MJCF and URDF, and a URDF as a spec;
 //! - this crate: the `boxfish` command (`src/cli/`, which alone owns the
 //!   argument parsing and the progress bars), and these re-exports so a user
 //!   of the library finds every layer in one place.
 
+pub use boxfish_exchange as exchange;
 pub use boxfish_figures as figures;
 pub use boxfish_reference::{reference, verify};
 pub use boxfish_sim::{cpg, robot, simulate};

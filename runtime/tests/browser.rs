@@ -161,6 +161,20 @@ fn check_run_page(dir: &Path, model: &str, name: &str) {
             assert_eq!(s.as_u64().unwrap() as usize, rows.len(), "{p}");
         }
     }
+    // A click on a plot, 70 % across: the animation moves to that time.
+    let area = page.eval("boxfishView.plotArea(0)").unwrap();
+    let f = |k: &str| area[k].as_f64().unwrap();
+    page.click_at(f("left") + 0.7 * f("width"), f("top") + 0.5 * f("height"))
+        .unwrap();
+    let clicked = f("t0") + 0.7 * (f("t1") - f("t0"));
+    let shown = eval_f64(&page, "boxfishView.time()");
+    // To within a pixel's time (the click lands on a whole pixel) and a sample.
+    let interval = rows[1][0] - rows[0][0];
+    let pixel = (f("t1") - f("t0")) / f("width");
+    assert!(
+        (shown - clicked).abs() <= pixel + interval,
+        "{name}: clicked at t = {clicked}, the animation is at {shown}"
+    );
     page.eval("boxfishView.seek(Math.floor(boxfishView.samples / 2))")
         .unwrap();
     page.screenshot(&screenshot_path(dir, &format!("view_{name}")))

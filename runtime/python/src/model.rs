@@ -222,6 +222,26 @@ impl PyModel {
         self.matrix(py, mass)
     }
 
+    /// The kinetic energy T(q, qd, u, ud) of the bodies and the water they
+    /// carry (docs/model.md 4), J: the generated `kinetic_energy`.
+    #[pyo3(signature = (q, qd = None, u = None, ud = None))]
+    fn kinetic_energy(
+        &self,
+        q: Array<'_>,
+        qd: Vector<'_>,
+        u: Vector<'_>,
+        ud: Vector<'_>,
+    ) -> PyResult<f64> {
+        let s = self.state(Some(q), qd, u, ud, None)?;
+        Ok(self.model.equations.kinetic_energy(&Point {
+            q: &s[0],
+            qd: &s[1],
+            u: &s[2],
+            ud: &s[3],
+            udd: &s[4],
+        }))
+    }
+
     /// The right-hand side rhs(q, qd, u, ud, udd) of `M qdd = rhs`.
     #[pyo3(signature = (q, qd = None, u = None, ud = None, udd = None))]
     fn rhs<'py>(

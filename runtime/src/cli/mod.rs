@@ -14,13 +14,16 @@
 //! - `base.rs`: the scenario a sweep or an optimisation starts from, and `--preset`;
 //! - one file per subcommand, its arguments and its handler: `simulate.rs`,
 //!   `verify.rs`, `equations.rs`, `sweep.rs` (with `merge.rs`), `optimize.rs`,
-//!   `figures.rs`, `view.rs` (`boxfish view` and every `--html`).
+//!   `figures.rs`, `view.rs` (`boxfish view` and every `--html`),
+//!   `export.rs`, `import.rs` (MJCF and URDF out and in).
 
 mod base;
 mod equations;
 mod error;
+mod export;
 mod figures;
 mod help;
+mod import;
 mod merge;
 mod optimize;
 mod output;
@@ -37,8 +40,10 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use equations::EquationsArgs;
 pub use error::CliError;
+use export::ExportArgs;
 use figures::FiguresArgs;
 use help::{ABOUT, LONG_ABOUT};
+use import::ImportArgs;
 use optimize::OptimizeCliArgs;
 use output::say;
 use simulate::SimulateArgs;
@@ -69,6 +74,10 @@ pub enum Command {
     Figures(FiguresArgs),
     /// Turn a run's CSV (and the scenario beside it) into a page to open in a browser.
     View(ViewArgs),
+    /// Write a model's rigid robot as MJCF (MuJoCo) or URDF.
+    Export(ExportArgs),
+    /// Turn a URDF into a spec file (the rigid robot; add its force laws).
+    Import(ImportArgs),
 }
 
 /// The clap command with the help that depends on the model (settable names).
@@ -116,6 +125,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Optimize(a)) => optimize::optimize_command(&a),
         Some(Command::Figures(a)) => figures::figures_command(&a),
         Some(Command::View(a)) => view::view_command(&a),
+        Some(Command::Export(a)) => export::export_command(&a),
+        Some(Command::Import(a)) => import::import_command(&a),
     }
 }
 

@@ -106,6 +106,11 @@ function timePlot(container, title, unit, t, series, onSeek) {
     points() {
       return { title, points: u.data[0].length, series: u.data.slice(1).map((d) => d.length) };
     },
+    // The plotting area in the viewport's CSS pixels and the times at its edges (for a test's click).
+    area() {
+      const r = u.over.getBoundingClientRect();
+      return { left: r.left, top: r.top, width: r.width, height: r.height, t0: u.posToVal(0, "x"), t1: u.posToVal(r.width, "x") };
+    },
   };
 }
 
@@ -388,6 +393,7 @@ function runView(root, data, lib) {
     rootPosition: () => frameGroups[rootFrame].position.toArray(),
     rootBody: () => data.bodies[data.root].name,
     plots: () => plots.map((p) => p.points()),
+    plotArea: (k) => plots[k].area(),
     setCamera(mode) { camera.value = mode; aim(true); },
   };
   return api;

@@ -253,6 +253,15 @@ class Model:
         udd: Optional[ArrayLike] = None,
     ) -> Tuple[FloatArray, FloatArray]:
         """``(M, rhs)`` from one evaluation of the generated code."""
+    def kinetic_energy(
+        self,
+        q: ArrayLike,
+        qd: Optional[ArrayLike] = None,
+        u: Optional[ArrayLike] = None,
+        ud: Optional[ArrayLike] = None,
+    ) -> float:
+        """The kinetic energy T(q, qd, u, ud) of the bodies and the water they
+        carry, J (zeros where omitted)."""
     def mass_matrix(self, q: ArrayLike, u: Optional[ArrayLike] = None) -> FloatArray:
         """M(q, u), n x n, symmetric."""
     def rhs(
