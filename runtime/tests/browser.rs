@@ -11,24 +11,8 @@
 mod support;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
 use support::browser::Page;
-
-fn boxfish(args: &[&str], dir: &Path) -> Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_boxfish"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the boxfish binary runs");
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "boxfish {args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
-}
+use support::cli::succeeds as boxfish;
 
 /// Where a screenshot of `name` goes.
 fn screenshot_path(dir: &Path, name: &str) -> PathBuf {
@@ -103,8 +87,9 @@ fn check_run_page(dir: &Path, model: &str, name: &str) {
     let page = open(&html);
     let bytes = std::fs::metadata(&html).unwrap().len();
     eprintln!(
-        "{name}: page {bytes} bytes, ready {:.0} ms after navigation",
-        page.load_time_ms()
+        "{name}: page {bytes} bytes, ready {:.0} ms after navigation ({})",
+        page.load_time_ms(),
+        page.eval("boxfishView.timings").unwrap()
     );
     assert!(bytes < 2_000_000, "{name}: {bytes} bytes");
     assert_eq!(eval_f64(&page, "boxfishView.samples") as usize, rows.len());

@@ -3,20 +3,9 @@
 //! (MuJoCo's check of the MJCF is runtime/python/tests/test_mujoco.py; the
 //! equations' check of the round trip is runtime/exchange/tests.)
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod support;
 
-fn boxfish(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_boxfish"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the boxfish binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use support::cli::{boxfish, stderr};
 
 #[test]
 fn a_model_goes_out_as_mjcf_and_urdf_and_comes_back_as_a_spec() {

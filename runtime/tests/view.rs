@@ -2,29 +2,9 @@
 //! gives the same page by either road, what a page holds, and bad input.
 //! (`browser.rs` opens them in Chromium.)
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod support;
 
-fn boxfish(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_boxfish"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the boxfish binary runs")
-}
-
-fn ok(o: &Output) {
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use support::cli::{boxfish, stderr, succeeds};
 
 /// The JSON data a page carries.
 fn page_data(page: &str) -> serde_json::Value {
@@ -39,7 +19,7 @@ fn page_data(page: &str) -> serde_json::Value {
 #[test]
 fn a_run_page_from_the_run_and_from_its_csv_are_the_same_page() {
     let d = tempfile::tempdir().unwrap();
-    ok(&boxfish(
+    succeeds(
         &[
             "simulate",
             "forward",
@@ -53,11 +33,11 @@ fn a_run_page_from_the_run_and_from_its_csv_are_the_same_page() {
             "a.html",
         ],
         d.path(),
-    ));
-    ok(&boxfish(
+    );
+    succeeds(
         &["view", "r.csv", "--summary", "s.json", "--out", "b.html"],
         d.path(),
-    ));
+    );
     let a = std::fs::read_to_string(d.path().join("a.html")).unwrap();
     let b = std::fs::read_to_string(d.path().join("b.html")).unwrap();
     assert!(a == b, "the two roads give different pages");
@@ -98,7 +78,7 @@ fn every_model_gets_a_page_with_its_own_bodies_and_forces() {
     let d = tempfile::tempdir().unwrap();
     for (model, bodies) in [("carangiform", 4), ("cart_arm", 2), ("anguilliform", 10)] {
         let page = format!("{model}.html");
-        ok(&boxfish(
+        succeeds(
             &[
                 "simulate",
                 "--model",
@@ -109,7 +89,7 @@ fn every_model_gets_a_page_with_its_own_bodies_and_forces() {
                 &page,
             ],
             d.path(),
-        ));
+        );
         let data = page_data(&std::fs::read_to_string(d.path().join(&page)).unwrap());
         assert_eq!(data["model"], model);
         assert_eq!(data["bodies"].as_array().unwrap().len(), bodies, "{model}");
@@ -131,10 +111,10 @@ fn bad_view_input_is_an_input_error_naming_the_file() {
     assert!(stderr(&o).contains("x.scenario.toml"), "{}", stderr(&o));
     assert!(!d.path().join("x.html").exists());
     // A CSV whose row is not numbers.
-    ok(&boxfish(
+    succeeds(
         &["simulate", "forward", "--duration", "0.5", "--out", "r.csv"],
         d.path(),
-    ));
+    );
     let text = std::fs::read_to_string(d.path().join("r.csv")).unwrap();
     let broken = text.replacen("\n0.01,", "\n0.01,oops", 1);
     std::fs::write(d.path().join("r.csv"), broken).unwrap();
@@ -154,7 +134,7 @@ fn bad_view_input_is_an_input_error_naming_the_file() {
 #[test]
 fn a_sweep_page_has_every_grid_point_with_its_rerun_command() {
     let d = tempfile::tempdir().unwrap();
-    ok(&boxfish(
+    succeeds(
         &[
             "sweep",
             "forward",
@@ -172,7 +152,7 @@ fn a_sweep_page_has_every_grid_point_with_its_rerun_command() {
             "1",
         ],
         d.path(),
-    ));
+    );
     let data = page_data(&std::fs::read_to_string(d.path().join("s.html")).unwrap());
     assert_eq!(data["kind"], "sweep");
     assert_eq!(data["points"].as_array().unwrap().len(), 4);

@@ -1,5 +1,6 @@
-//! Helpers of the integration tests.
+//! Helpers of the integration tests (a test file uses part of them).
 
-// A test file uses only part of the driver.
 #[allow(dead_code)]
 pub mod browser;
+#[allow(dead_code)]
+pub mod cli;

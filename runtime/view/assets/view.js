@@ -614,14 +614,18 @@ function optimizeView(root, data, lib) {
 // ------------------------------------------------------------------ main
 
 (async () => {
-  const start = performance.now();
-  const data = await decodeAll(JSON.parse(document.getElementById("boxfish-data").textContent));
+  // Where the start-up goes (ms since navigation), for `boxfishView.timings`.
+  const timings = { script: performance.now() };
+  const [data, lib] = await Promise.all([
+    decodeAll(JSON.parse(document.getElementById("boxfish-data").textContent)).then((d) => { timings.decoded = performance.now(); return d; }),
+    (document.getElementById("lib-three").textContent ? loadLibraries() : Promise.resolve(null)).then((l) => { timings.libraries = performance.now(); return l; }),
+  ]);
   const root = document.getElementById("view");
-  const lib = data.kind === "sweep" ? null : await loadLibraries();
   const api = data.kind === "run" ? runView(root, data, lib)
     : data.kind === "sweep" ? sweepView(root, data)
     : optimizeView(root, data, lib);
-  api.loadMs = performance.now() - start;
+  timings.built = performance.now();
+  api.timings = timings;
   api.ready = true;
   window.boxfishView = api;
 })().catch((e) => {
