@@ -146,6 +146,17 @@ fn check_run_page(dir: &Path, model: &str, name: &str) {
             assert_eq!(s.as_u64().unwrap() as usize, rows.len(), "{p}");
         }
     }
+    // Each camera is one click away.
+    for mode in ["orbit", "top", "side", "fixed", "follow"] {
+        let at = page
+            .eval(&format!(
+                "(() => {{ const r = document.querySelector('[data-camera={mode}]').getBoundingClientRect(); return [r.left + r.width / 2, r.top + r.height / 2]; }})()"
+            ))
+            .unwrap();
+        page.click_at(at[0].as_f64().unwrap(), at[1].as_f64().unwrap())
+            .unwrap();
+        assert_eq!(page.eval("boxfishView.camera()").unwrap(), mode);
+    }
     // A click on a plot, 70 % across: the animation moves to that time.
     let area = page.eval("boxfishView.plotArea(0)").unwrap();
     let f = |k: &str| area[k].as_f64().unwrap();
@@ -160,6 +171,9 @@ fn check_run_page(dir: &Path, model: &str, name: &str) {
         (shown - clicked).abs() <= pixel + interval,
         "{name}: clicked at t = {clicked}, the animation is at {shown}"
     );
+    // The force arrows on, for the screenshot.
+    page.eval("document.getElementById('arrows').click()")
+        .unwrap();
     page.eval("boxfishView.seek(Math.floor(boxfishView.samples / 2))")
         .unwrap();
     page.screenshot(&screenshot_path(dir, &format!("view_{name}")))

@@ -42,6 +42,8 @@ pub const BROWSER_FLAGS: &[&str] = &[
     "--use-angle=swiftshader",
     "--enable-unsafe-swiftshader",
     "--mute-audio",
+    // Containers often have a small /dev/shm; Chromium then crashes without this.
+    "--disable-dev-shm-usage",
     "--hide-scrollbars",
 ];
 

@@ -131,12 +131,18 @@ function runView(root, data, lib) {
   speed.value = "1";
   const slider = el("input", { type: "range", id: "slider", min: 0, max: n - 1, step: 1, value: 0 });
   const clock = el("span", { class: "clock" });
-  const camera = el("select", { id: "camera", title: "camera" });
-  for (const [v, label] of [["follow", "follow the robot"], ["orbit", "orbit (free)"], ["top", "top view"], ["side", "side view"], ["fixed", "fixed, whole path"]]) camera.append(el("option", { value: v }, label));
+  // The cameras, one click each.
+  const camera = { value: "follow" };
+  const cameraButtons = el("span", { class: "cameras", id: "camera" });
+  for (const [v, label, tip] of [["follow", "follow", "follow the robot (drag to turn around it)"], ["orbit", "orbit", "orbit freely (drag, scroll to zoom)"], ["top", "top", "top view"], ["side", "side", "side view"], ["fixed", "whole path", "a fixed camera on the whole path"]]) {
+    const b = el("button", { type: "button", "data-camera": v, title: tip }, label);
+    b.addEventListener("click", () => setCamera(v));
+    cameraButtons.append(b);
+  }
   const trailBox = el("input", { type: "checkbox", id: "trail", checked: "" });
   const arrowsBox = el("input", { type: "checkbox", id: "arrows" });
   const controls = el("div", { class: "controls" }, play, speed, slider, clock,
-    el("label", {}, "camera ", camera),
+    el("span", {}, "camera ", cameraButtons),
     el("label", {}, trailBox, " path"),
     el("label", {}, arrowsBox, " forces"));
   const plotsBox = el("div", { class: "plots" });
@@ -353,7 +359,11 @@ function runView(root, data, lib) {
 
   play.addEventListener("click", () => api.playing() ? api.pause() : api.play());
   slider.addEventListener("input", () => seek(+slider.value));
-  camera.addEventListener("change", () => aim(true));
+  function setCamera(v) {
+    camera.value = v;
+    for (const b of cameraButtons.children) b.classList.toggle("active", b.dataset.camera === v);
+    aim(true);
+  }
   trailBox.addEventListener("change", () => place(index));
   arrowsBox.addEventListener("change", () => place(index));
   window.addEventListener("resize", resize);
@@ -376,7 +386,7 @@ function runView(root, data, lib) {
 
   resize();
   seek(0);
-  aim(true);
+  setCamera("follow");
   requestAnimationFrame(frame);
   // uPlot clears its legends when it first draws: show the sample's values again.
   requestAnimationFrame(() => seek(index));
@@ -394,7 +404,8 @@ function runView(root, data, lib) {
     rootBody: () => data.bodies[data.root].name,
     plots: () => plots.map((p) => p.points()),
     plotArea: (k) => plots[k].area(),
-    setCamera(mode) { camera.value = mode; aim(true); },
+    setCamera,
+    camera: () => camera.value,
   };
   return api;
 }
