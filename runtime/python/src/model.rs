@@ -59,6 +59,17 @@ type Vector<'py> = Option<Array<'py>>;
 /// `(M, rhs)` as numpy arrays.
 type MassAndRhs<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
 
+/// The point of the generated interface at a checked state `[q, qd, u, ud, udd]`.
+fn point(s: &[Vec<f64>; 5]) -> Point<'_> {
+    Point {
+        q: &s[0],
+        qd: &s[1],
+        u: &s[2],
+        ud: &s[3],
+        udd: &s[4],
+    }
+}
+
 impl PyModel {
     /// q, qd, u, ud, udd checked against the model's sizes.
     fn state(
@@ -84,16 +95,9 @@ impl PyModel {
         let n = self.model.info().n();
         let mut mass = vec![0.0; n * n];
         let mut rhs = vec![0.0; n];
-        let x = Point {
-            q: &s[0],
-            qd: &s[1],
-            u: &s[2],
-            ud: &s[3],
-            udd: &s[4],
-        };
         self.model
             .equations
-            .equations_of_motion(&x, &mut mass, &mut rhs);
+            .equations_of_motion(&point(s), &mut mass, &mut rhs);
         (mass, rhs)
     }
 
@@ -233,13 +237,7 @@ impl PyModel {
         ud: Vector<'_>,
     ) -> PyResult<f64> {
         let s = self.state(Some(q), qd, u, ud, None)?;
-        Ok(self.model.equations.kinetic_energy(&Point {
-            q: &s[0],
-            qd: &s[1],
-            u: &s[2],
-            ud: &s[3],
-            udd: &s[4],
-        }))
+        Ok(self.model.equations.kinetic_energy(&point(&s)))
     }
 
     /// The right-hand side rhs(q, qd, u, ud, udd) of `M qdd = rhs`.
