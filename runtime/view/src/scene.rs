@@ -93,6 +93,8 @@ impl Scene {
             .collect();
         let mut q = vec![0.0; q_columns.len()];
         let mut u = vec![0.0; u_columns.len()];
+        // Poses only: the rates are left at zero.
+        let (qd, ud) = (vec![0.0; q.len()], vec![0.0; u.len()]);
         for i in 0..n {
             for (v, c) in q.iter_mut().zip(&q_columns) {
                 *v = c[i];
@@ -100,11 +102,11 @@ impl Scene {
             for (v, c) in u.iter_mut().zip(&u_columns) {
                 *v = c[i];
             }
-            for (k, track) in frames.iter_mut().enumerate() {
-                track
-                    .position
-                    .push(reference.point_position(k, [0.0; 3], &q, &u));
-                let r = Rotation3::from_matrix_unchecked(reference.frame_rotation(k, &q, &u));
+            // Every frame from one walk down the tree.
+            let motions = reference.frame_motions(&q, &qd, &u, &ud);
+            for (track, m) in frames.iter_mut().zip(motions) {
+                track.position.push(m.origin);
+                let r = Rotation3::from_matrix_unchecked(m.rotation);
                 let c = UnitQuaternion::from_rotation_matrix(&r).coords;
                 track.rotation.push([c.x, c.y, c.z, c.w]);
             }

@@ -44,14 +44,12 @@ pub fn drawn(body: &Body, reference: &Reference) -> Result<Drawn, String> {
     };
     match &body.shape {
         Some(shape) => {
-            let eval_all = |exprs: &[ShapeExpr; 3]| -> Result<[f64; 3], String> {
-                let mut out = [0.0; 3];
-                for (o, e) in out.iter_mut().zip(exprs) {
-                    *o = expression(e, reference);
-                }
-                Ok(out)
+            let at = |exprs: &[ShapeExpr; 3]| {
+                exprs
+                    .each_ref()
+                    .map(|e| e.value(&|name| reference.parameter(name).unwrap_or(f64::NAN)))
             };
-            let size = eval_all(&shape.size)?;
+            let size = at(&shape.size);
             if let Some(k) = size.iter().position(|s| !(s.is_finite() && *s >= 0.0)) {
                 return Err(format!(
                     "{}: body `{}`: the shape's size along {} is {} at this run's parameters",
@@ -61,25 +59,26 @@ pub fn drawn(body: &Body, reference: &Reference) -> Result<Drawn, String> {
                     size[k]
                 ));
             }
-            let (kind, axis) = match shape.kind {
-                ShapeKind::Box => ("box", None),
-                ShapeKind::Ellipsoid => ("ellipsoid", None),
-                ShapeKind::Cylinder(a) => ("cylinder", Some(a.index())),
-                ShapeKind::Plate => ("plate", None),
+            let axis = match shape.kind {
+                ShapeKind::Cylinder(a) => Some(a.index()),
+                _ => None,
             };
             Ok(Drawn {
-                kind,
+                kind: shape.kind.name(),
                 axis,
                 size,
-                center: eval_all(&shape.center)?,
+                center: at(&shape.center),
                 origin: Origin::Spec,
                 note: String::new(),
             })
         }
         None => {
             let m = value(&body.mass)?;
-            let i = [0, 1, 2].map(|k| value(&body.inertia[k]));
-            let i = [i[0].clone()?, i[1].clone()?, i[2].clone()?];
+            let i = [
+                value(&body.inertia[0])?,
+                value(&body.inertia[1])?,
+                value(&body.inertia[2])?,
+            ];
             let (size, thin) = equivalent_box(m, i);
             let mut note =
                 "no shape in the spec: drawn as the uniform box of its mass and inertias"
@@ -118,11 +117,6 @@ pub fn equivalent_box(m: f64, i: [f64; 3]) -> ([f64; 3], bool) {
         }
     });
     (size, thin)
-}
-
-/// The value of one shape expression at the reference's parameter values.
-fn expression(e: &ShapeExpr, reference: &Reference) -> f64 {
-    e.value(&|name| reference.parameter(name).unwrap_or(f64::NAN))
 }
 
 #[cfg(test)]
