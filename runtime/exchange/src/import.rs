@@ -98,6 +98,8 @@ pub fn spec_from_urdf(path: &str, text: &str, options: &ImportOptions) -> Result
     }
     // The tree: every link the child of at most one joint, one root.
     let mut parent_joint = vec![None; robot.links.len()];
+    // Each joint's parent and child link, by index.
+    let mut ends: Vec<(usize, usize)> = Vec::with_capacity(robot.joints.len());
     let link_index = |name: &str| robot.links.iter().position(|l| l.name == name);
     for (j, joint) in robot.joints.iter().enumerate() {
         let child = link_index(&joint.child.link).ok_or_else(|| {
@@ -108,7 +110,7 @@ pub fn spec_from_urdf(path: &str, text: &str, options: &ImportOptions) -> Result
                 joint.child.link
             )
         })?;
-        link_index(&joint.parent.link).ok_or_else(|| {
+        let parent = link_index(&joint.parent.link).ok_or_else(|| {
             format!(
                 "{}: joint `{}`: no link `{}`",
                 at("joint", &joint.name),
@@ -116,6 +118,7 @@ pub fn spec_from_urdf(path: &str, text: &str, options: &ImportOptions) -> Result
                 joint.parent.link
             )
         })?;
+        ends.push((parent, child));
         if let Some(other) = parent_joint[child] {
             let other: &urdf_rs::Joint = &robot.joints[other];
             return Err(format!(
@@ -182,9 +185,9 @@ pub fn spec_from_urdf(path: &str, text: &str, options: &ImportOptions) -> Result
     let mut k = 0;
     while k < order.len() {
         let p = order[k];
-        for joint in &robot.joints {
-            if link_index(&joint.parent.link) == Some(p) {
-                order.push(link_index(&joint.child.link).expect("checked"));
+        for &(parent, child) in &ends {
+            if parent == p {
+                order.push(child);
             }
         }
         k += 1;
@@ -211,7 +214,7 @@ pub fn spec_from_urdf(path: &str, text: &str, options: &ImportOptions) -> Result
                 ));
             }
             if joint.joint_type == urdf_rs::JointType::Fixed {
-                let p = link_index(&joint.parent.link).expect("checked");
+                let p = ends[j].0;
                 owner[i] = owner[p];
                 offset[i] = [0, 1, 2].map(|k| offset[p][k] + joint.origin.xyz.0[k]);
             }
@@ -287,11 +290,9 @@ pub fn spec_from_urdf(path: &str, text: &str, options: &ImportOptions) -> Result
             }
             Some(j) => {
                 let joint = &robot.joints[j];
-                let parent = owner[link_index(&joint.parent.link).expect("checked")];
-                let xyz = [0, 1, 2].map(|k| {
-                    offset[link_index(&joint.parent.link).expect("checked")][k]
-                        + joint.origin.xyz.0[k]
-                });
+                let p = ends[j].0;
+                let parent = owner[p];
+                let xyz = [0, 1, 2].map(|k| offset[p][k] + joint.origin.xyz.0[k]);
                 let axis = joint.axis.xyz.0;
                 let axis_index = (0..3)
                     .find(|&k| axis[k] == 1.0 && axis.iter().filter(|a| **a != 0.0).count() == 1);

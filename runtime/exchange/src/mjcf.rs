@@ -8,9 +8,6 @@ use boxfish_model_spec::ShapeKind;
 use crate::rigid::{JointKind, Link, RigidRobot};
 use crate::xml::{escaped, numbers};
 
-/// The thinnest a drawn geom is, m (a plate of no thickness is 0 in the spec).
-const THINNEST: f64 = 1e-4;
-
 /// The MJCF text of `robot`; `command` is the command that wrote it (for
 /// the header).
 pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
@@ -71,27 +68,22 @@ fn body(robot: &RigidRobot, i: usize, depth: usize, out: &mut String) -> Result<
                 escaped(&b.body)
             );
             if let Some(g) = &b.shape {
-                let half = g.size.map(|s| (s / 2.0).max(THINNEST / 2.0));
-                let geom = match g.kind {
-                    ShapeKind::Ellipsoid => {
+                let half = g.extents().map(|e| e / 2.0);
+                let geom = match (&g.kind, g.round_cylinder()) {
+                    (ShapeKind::Ellipsoid, _) => {
                         format!("type=\"ellipsoid\" size=\"{}\"", numbers(&half))
                     }
-                    ShapeKind::Cylinder(axis) => {
-                        // MuJoCo's cylinder is round: the mean of the two radii.
-                        let a = axis.index();
-                        let across: Vec<f64> =
-                            (0..3).filter(|&k| k != a).map(|k| half[k]).collect();
+                    (_, Some((a, radius, length))) => {
+                        // MuJoCo's cylinder runs along the geom's z.
                         let mut zaxis = [0.0; 3];
                         zaxis[a] = 1.0;
                         format!(
                             "type=\"cylinder\" size=\"{}\" zaxis=\"{}\"",
-                            numbers(&[(across[0] + across[1]) / 2.0, half[a]]),
+                            numbers(&[radius, length / 2.0]),
                             numbers(&zaxis)
                         )
                     }
-                    ShapeKind::Box | ShapeKind::Plate => {
-                        format!("type=\"box\" size=\"{}\"", numbers(&half))
-                    }
+                    _ => format!("type=\"box\" size=\"{}\"", numbers(&half)),
                 };
                 let _ = writeln!(
                     out,

@@ -50,6 +50,29 @@ pub struct Geometry {
     pub center: [f64; 3],
 }
 
+/// The thinnest a written geometry is, m (a plate of no thickness has an
+/// extent 0 in the spec, which neither format takes).
+pub const THINNEST: f64 = 1e-4;
+
+impl Geometry {
+    /// The full extents, none thinner than [`THINNEST`].
+    pub fn extents(&self) -> [f64; 3] {
+        self.size.map(|s| s.max(THINNEST))
+    }
+
+    /// A cylinder as the round one MJCF and URDF have: its axis, the mean
+    /// of its two radii across it, and its length.
+    pub fn round_cylinder(&self) -> Option<(usize, f64, f64)> {
+        let ShapeKind::Cylinder(axis) = self.kind else {
+            return None;
+        };
+        let a = axis.index();
+        let e = self.extents();
+        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+        Some((a, (e[b] + e[c]) / 4.0, e[a]))
+    }
+}
+
 /// One frame of the spec.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link {

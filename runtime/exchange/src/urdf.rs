@@ -6,13 +6,8 @@
 
 use std::fmt::Write;
 
-use boxfish_model_spec::ShapeKind;
-
 use crate::rigid::{JointKind, RigidRobot};
 use crate::xml::{escaped, numbers};
-
-/// The thinnest a drawn geometry is, m.
-const THINNEST: f64 = 1e-4;
 
 /// The URDF text of `robot`; `command` is the command that wrote it.
 pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
@@ -102,13 +97,8 @@ pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
                 numbers(&[b.inertia[2]])
             );
             if let Some(g) = &b.shape {
-                let full = g.size.map(|s| s.max(THINNEST));
-                let (geometry, rpy) = match g.kind {
-                    // URDF has no ellipsoid: the box it fills.
-                    ShapeKind::Cylinder(axis) => {
-                        let a = axis.index();
-                        let across: Vec<f64> =
-                            (0..3).filter(|&k| k != a).map(|k| full[k]).collect();
+                let (geometry, rpy) = match g.round_cylinder() {
+                    Some((a, radius, length)) => {
                         // URDF's cylinder runs along its z: turned onto x or y.
                         let rpy = match a {
                             0 => [0.0, std::f64::consts::FRAC_PI_2, 0.0],
@@ -118,13 +108,17 @@ pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
                         (
                             format!(
                                 "<cylinder radius=\"{}\" length=\"{}\"/>",
-                                numbers(&[(across[0] + across[1]) / 4.0]),
-                                numbers(&[full[a]])
+                                numbers(&[radius]),
+                                numbers(&[length])
                             ),
                             rpy,
                         )
                     }
-                    _ => (format!("<box size=\"{}\"/>", numbers(&full)), [0.0; 3]),
+                    // URDF has no ellipsoid: the box it fills.
+                    None => (
+                        format!("<box size=\"{}\"/>", numbers(&g.extents())),
+                        [0.0; 3],
+                    ),
                 };
                 let _ = writeln!(
                     out,
