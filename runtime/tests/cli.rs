@@ -1,8 +1,12 @@
 //! The real `boxfish` binary, one case per test: what it prints, the files it
 //! writes (and does not write), and its exit status.
 
+mod support;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+use support::cli::{boxfish, stderr};
 
 /// The columns every CSV must start with, in this order (from the CLI's contract).
 const REQUIRED: [&str; 28] = [
@@ -11,20 +15,8 @@ const REQUIRED: [&str; 28] = [
     "v_y", "v_z", "a_x", "a_y", "a_z",
 ];
 
-fn boxfish(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_boxfish"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the boxfish binary runs")
-}
-
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn status(o: &Output) -> i32 {
