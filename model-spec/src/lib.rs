@@ -35,7 +35,7 @@ mod spec;
 pub mod units;
 
 pub use diagnostic::{Diagnostic, Severity, SpecError, SpecWarning, line_column, nearest};
-pub use load::{TRIANGLE_TOLERANCE, triangle_violation};
+pub use load::{TRIANGLE_TOLERANCE, principal_moments, triangle_violation};
 pub use names::*;
 pub use shape::{SHAPE_INERTIA_FACTOR, shape_inertia};
 pub use shipped::*;

@@ -101,6 +101,9 @@ pub struct RawBody {
     pub frame: S<String>,
     pub mass: S<String>,
     pub inertia: S<Vec<S<String>>>,
+    /// `[I_xy, I_xz, I_yz]`, when the frame's axes are not principal.
+    #[serde(default)]
+    pub products: Option<S<Vec<S<String>>>>,
     pub center_of_mass: S<Vec<S<String>>>,
     #[serde(default)]
     pub shape: Option<S<RawShape>>,

@@ -115,11 +115,15 @@ impl Axis {
     }
 }
 
-/// An elementary rotation by a coordinate or an input.
+/// An elementary rotation by a coordinate, an input or a parameter.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rotation {
     pub axis: Axis,
     pub angle: String,
+    /// The angle is a parameter: the rotation is fixed in time (a joint's
+    /// mounting, as a URDF's `rpy`), and adds nothing to the frame's
+    /// angular velocity.
+    pub constant: bool,
 }
 
 /// A frame attached to its parent. Frames are stored parents first.
@@ -135,18 +139,54 @@ pub struct Frame {
     pub doc: String,
 }
 
-/// A rigid body with diagonal inertia in its frame's axes. The format has
-/// no products of inertia, so the three entries are the principal moments
-/// and the frame's axes are the principal axes.
+impl Frame {
+    /// The rotations that move: by a coordinate or an input.
+    pub fn moving_rotations(&self) -> impl Iterator<Item = &Rotation> {
+        self.rotations.iter().filter(|r| !r.constant)
+    }
+
+    /// The frame's joint, when exactly one of its rotations moves: what a
+    /// law's `joint_angle` and `joint_rate` read.
+    pub fn joint(&self) -> Option<&Rotation> {
+        let mut moving = self.moving_rotations();
+        match (moving.next(), moving.next()) {
+            (Some(r), None) => Some(r),
+            _ => None,
+        }
+    }
+}
+
+/// A rigid body: its inertia tensor about the centre of mass in its
+/// frame's axes is `[[I_xx, I_xy, I_xz], [I_xy, I_yy, I_yz], [I_xz, I_yz,
+/// I_zz]]`, the diagonal `inertia` and, when the spec gives them, the
+/// products `products` (the tensor's own entries, `I_xy = -sum m x y`, as a
+/// URDF's `ixy`). Without products the frame's axes are the principal axes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
     pub name: String,
     pub frame: usize,
     pub mass: String,
+    /// `I_xx`, `I_yy`, `I_zz`: parameter names.
     pub inertia: [String; 3],
+    /// `I_xy`, `I_xz`, `I_yz`: parameter names.
+    pub products: Option<[String; 3]>,
     pub center_of_mass: [Term; 3],
     /// How the body is drawn, when the spec says; never part of the dynamics.
     pub shape: Option<Shape>,
+}
+
+impl Body {
+    /// The inertia tensor about the centre of mass in the frame's axes, with
+    /// each parameter's value from `value`: the one place that lays the
+    /// diagonal and the products out as a matrix.
+    pub fn tensor(&self, value: impl Fn(&str) -> f64) -> [[f64; 3]; 3] {
+        let d = self.inertia.each_ref().map(|n| value(n));
+        let [xy, xz, yz] = match &self.products {
+            Some(p) => p.each_ref().map(|n| value(n)),
+            None => [0.0; 3],
+        };
+        [[d[0], xy, xz], [xy, d[1], yz], [xz, yz, d[2]]]
+    }
 }
 
 /// How a body is drawn (never part of the dynamics).

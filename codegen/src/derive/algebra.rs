@@ -2,7 +2,7 @@
 //! both routes build their kinematics from them.
 
 use boxfish_model_spec::Term;
-use symbolica::atom::Atom;
+use symbolica::atom::{Atom, AtomCore};
 use symbolica::symbol;
 
 pub type Vec3 = [Atom; 3];
@@ -13,16 +13,28 @@ pub fn zero() -> Atom {
 }
 
 fn term_atom(t: &Term) -> Atom {
-    let k = t.coefficient;
-    let coeff = if k.fract() == 0.0 && k.abs() < 1e15 {
-        Atom::num(k as i64)
-    } else {
-        Atom::num(k)
-    };
+    let coeff = decimal(t.coefficient);
     match &t.symbol {
         Some(s) => coeff * Atom::var(symbol!(s.as_str())),
         None => coeff,
     }
+}
+
+/// A spec's number as the exact rational of its shortest decimal form
+/// (`0.333` is 333/1000), so that it reaches the emitted code as written:
+/// the optimizer and the printer take rationals exactly, where a float atom
+/// would print with its precision rather than its value.
+pub fn decimal(x: f64) -> Atom {
+    // `{:e}` is the shortest form that reads back as `x`: `-3.33e-1`.
+    let text = format!("{x:e}");
+    let (mantissa, exponent) = text.split_once('e').expect("`{:e}` has an exponent");
+    let exponent: i64 = exponent.parse().expect("an integer exponent");
+    let (whole, fraction) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let digits: i64 = format!("{whole}{fraction}")
+        .parse()
+        .expect("at most 17 significant digits");
+    let power = exponent - fraction.len() as i64;
+    Atom::num(digits) * Atom::num(10).pow(Atom::num(power))
 }
 
 pub fn vector(terms: &[Term; 3]) -> Vec3 {
@@ -102,4 +114,24 @@ pub fn upper_triangle(m: &[Vec<Atom>]) -> Vec<Atom> {
     (0..n)
         .flat_map(|i| (i..n).map(move |j| m[i][j].clone()))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_spec_number_is_the_rational_it_reads_as() {
+        for (x, text) in [
+            (0.333, "333/1000"),
+            (-0.0825, "-33/400"),
+            (1.5e-7, "3/20000000"),
+            (2.0, "2"),
+            (0.0, "0"),
+            (-1.23456789012, "-30864197253/25000000000"),
+            (6.02e23, "602000000000000000000000"),
+        ] {
+            assert_eq!(decimal(x).to_string(), text, "{x}");
+        }
+    }
 }

@@ -4,6 +4,8 @@
 
 use boxfish_model_spec::{Axis, ENERGY_OUTPUT, FluidEnergy, Spec};
 
+use crate::derive::body_energy::rotational_energy;
+
 use crate::derive::symbols::Symbols;
 
 use crate::derive::algebra::{
@@ -54,7 +56,7 @@ pub struct Kinematics {
 
 impl Kinematics {
     pub fn new(spec: &Spec, sym: &Symbols) -> Kinematics {
-        let rate_of = |angle: &str| Atom::var(sym.rate_of(spec, angle));
+        let rate_of = |angle: &str| sym.rate_of(spec, angle);
         let mut frames: Vec<FrameKinematics> = Vec::new();
         for f in &spec.frames {
             // R = R_1 R_2 ... R_k, and the joint part of omega in own coordinates:
@@ -186,11 +188,7 @@ pub fn lagrangian(spec: &Spec, sym: &Symbols, kin: &Kinematics, potential: Atom)
         let m = Atom::var(symbol!(b.mass.as_str()));
         let cm = kin.point(sym, b.frame, &vector(&b.center_of_mass));
         let omega = &kin.frames[b.frame].omega;
-        let mut rot = zero();
-        for (k, name) in b.inertia.iter().enumerate() {
-            rot += Atom::var(symbol!(name.as_str())) * omega[k].pow(Atom::num(2));
-        }
-        l = l + &half * m * dot(&cm.velocity, &cm.velocity) + &half * rot;
+        l = l + &half * m * dot(&cm.velocity, &cm.velocity) + rotational_energy(b, omega);
     }
     l
 }

@@ -227,8 +227,7 @@ pub fn argument_bindings(
         .map(|a| {
             let text = &given[a];
             let value = match text.parse::<f64>() {
-                Ok(x) if x.fract() == 0.0 => Atom::num(x as i64),
-                Ok(x) => Atom::num(x),
+                Ok(x) => crate::derive::algebra::decimal(x),
                 Err(_) => Atom::var(symbol!(text.as_str())),
             };
             (symbol!(a.as_str()), value)

@@ -2,6 +2,7 @@
 //! by either route. Nothing here writes Rust.
 
 pub mod algebra;
+pub mod body_energy;
 pub mod closed_form;
 pub mod composite;
 pub mod laws;

@@ -25,6 +25,7 @@ use symbolica::symbol;
 use crate::derive::algebra::{
     Mat3, Vec3, add, cross, dot, identity, mat_mul, mat_vec, sub, transpose, vector, zero, zeros,
 };
+use crate::derive::body_energy::rotational_energy;
 use crate::derive::composite::{
     Composite, Inertia6, add6, assemble, bind_composite, mul6, rigid_part, rotate_composite,
     sum_composites, to_parent, twist_of, zero6,
@@ -281,7 +282,7 @@ impl<'a> Recursion<'a> {
             for e in &elems {
                 local = mat_mul(&local, e);
             }
-            let rate = |angle: &str| Atom::var(sym.rate_of(spec, angle));
+            let rate = |angle: &str| sym.rate_of(spec, angle);
             // Own axes: sum_j (R_{j+1} ... R_k)^T e_j rate_j; the parent's:
             // sum_j (R_1 ... R_{j-1}) e_j rate_j.
             let mut joint_omega = zeros();
@@ -323,9 +324,7 @@ impl<'a> Recursion<'a> {
             let c = vector(&b.center_of_mass);
             let vc = add(&v, &cross(&w, &c));
             let mut t = Atom::num((1, 2)) * m * dot(&vc, &vc);
-            for (k, name) in b.inertia.iter().enumerate() {
-                t += Atom::num((1, 2)) * Atom::var(symbol!(name.as_str())) * w[k].pow(Atom::num(2));
-            }
+            t += rotational_energy(b, &w);
             let h = hessian(&t, &format!("the kinetic energy of body `{}`", b.name), sym)?;
             add6(&mut rec.frames[b.frame].bodies, h);
         }
@@ -358,7 +357,10 @@ impl<'a> Recursion<'a> {
             }
         };
         for (c, s, angle) in &self.trig {
-            let rate = Atom::var(sym.rate_of(self.spec, angle.get_stripped_name()));
+            let rate = sym.rate_of(self.spec, angle.get_stripped_name());
+            if rate.is_zero() {
+                continue; // a fixed rotation's cosine and sine are constants
+            }
             term(*c, -Atom::var(*s) * &rate);
             term(*s, Atom::var(*c) * rate);
         }

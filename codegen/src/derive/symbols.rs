@@ -49,8 +49,17 @@ impl Symbols {
         }
     }
 
-    /// The rate symbol of a rotation angle (a coordinate or an input).
-    pub fn rate_of(&self, spec: &Spec, angle: &str) -> Symbol {
+    /// The rate of a rotation's angle: its rate symbol for a coordinate or
+    /// an input, 0 for a parameter (a fixed rotation).
+    pub fn rate_of(&self, spec: &Spec, angle: &str) -> Atom {
+        if spec.parameters.iter().any(|p| p.name == angle) {
+            return Atom::num(0);
+        }
+        Atom::var(self.rate_symbol(spec, angle))
+    }
+
+    /// The rate symbol of a moving angle (a coordinate or an input).
+    pub fn rate_symbol(&self, spec: &Spec, angle: &str) -> Symbol {
         match spec.coordinates.iter().position(|c| c.name == angle) {
             Some(i) => self.qd[i],
             None => {

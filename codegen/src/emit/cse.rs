@@ -463,7 +463,21 @@ fn number(c: CoefficientView<'_>, view: &AtomView<'_>) -> Result<(TokenStream, P
 fn number_value(c: CoefficientView<'_>, view: &AtomView<'_>) -> Result<f64, String> {
     let value = match c {
         CoefficientView::Natural(n, d, 0, _) => n as f64 / d as f64,
-        CoefficientView::Float(..) | CoefficientView::Large(..) => {
+        CoefficientView::Large(..) => {
+            // A rational of large integers, `n/d`: each part rounded to f64,
+            // then divided (within about 1.5 units in the last place).
+            let text = view.to_owned().to_string();
+            let part = |t: &str| {
+                t.trim()
+                    .parse::<f64>()
+                    .map_err(|_| format!("cannot write the number `{text}` as f64"))
+            };
+            match text.split_once('/') {
+                Some((n, d)) => part(n)? / part(d)?,
+                None => part(&text)?,
+            }
+        }
+        CoefficientView::Float(..) => {
             let text = view.to_owned().to_string();
             let text = text.split('`').next().unwrap_or("");
             text.parse::<f64>()

@@ -59,12 +59,12 @@ impl LawCall {
         let frame = &spec.frames[f.frame];
         let laws: Vec<&ParsedLaw> = f.laws.iter().map(|&li| &e.laws[li]).collect();
         for law in &laws {
-            if law.uses_joint && frame.rotations.len() != 1 {
+            if law.uses_joint && frame.joint().is_none() {
                 return Err(format!(
-                    "force `{name}`: law `{}` reads joint_angle/joint_rate, but frame `{}` has {} rotations (exactly 1 needed)",
+                    "force `{name}`: law `{}` reads joint_angle/joint_rate, but frame `{}` has {} moving rotations (exactly 1 needed)",
                     law.name,
                     frame.name,
-                    frame.rotations.len()
+                    frame.moving_rotations().count()
                 ));
             }
         }

@@ -118,8 +118,7 @@ impl Emitter<'_> {
             match k {
                 Some(text) => {
                     let value = match text.parse::<f64>() {
-                        Ok(x) if x.fract() == 0.0 => Atom::num(x as i64),
-                        Ok(x) => Atom::num(x),
+                        Ok(x) => crate::derive::algebra::decimal(x),
                         Err(_) => unreachable!("the key holds numbers only"),
                     };
                     numbers.push((symbol!(a.as_str()), value));

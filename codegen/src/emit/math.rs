@@ -243,9 +243,9 @@ pub fn derivative_texts(emitter: &Emitter<'_>) -> String {
         let rt = transpose(&fk.rotation);
         let v_local = mat_vec(&rt, &pk.velocity);
         let mut vj: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
-        for r in &frame.rotations {
+        for r in frame.moving_rotations() {
             let angle = symbol!(r.angle.as_str());
-            let rate = emitter.sym.rate_of(spec, &r.angle);
+            let rate = emitter.sym.rate_symbol(spec, &r.angle);
             for (i, x) in vj.iter_mut().enumerate() {
                 *x = &*x + pk.position[i].derivative(angle) * Atom::var(rate);
             }
@@ -271,12 +271,12 @@ pub fn derivative_texts(emitter: &Emitter<'_>) -> String {
                 trig_reduce(&vp_local[k]),
             ));
         }
-        if frame.rotations.len() == 1 {
-            let a = &frame.rotations[0].angle;
+        if let Some(r) = frame.joint() {
+            let a = &r.angle;
             builtins.push((symbol!("joint_angle"), Atom::var(symbol!(a.as_str()))));
             builtins.push((
                 symbol!("joint_rate"),
-                Atom::var(emitter.sym.rate_of(spec, a)),
+                Atom::var(emitter.sym.rate_symbol(spec, a)),
             ));
         }
         for &li in &f.laws {

@@ -175,7 +175,7 @@ impl Recursive<'_> {
             }
             for j in JOINT_BUILTINS {
                 if laws.iter().any(|l| l.builtins.iter().any(|b| b == j)) {
-                    let Some(r) = frame.rotations.first() else {
+                    let Some(r) = frame.joint() else {
                         // LawCall::new names the mistake.
                         break;
                     };
@@ -183,7 +183,7 @@ impl Recursive<'_> {
                     reads.push(if j == "joint_angle" {
                         Atom::var(symbolica::symbol!(r.angle.as_str()))
                     } else {
-                        Atom::var(sym.rate_of(spec, &r.angle))
+                        Atom::var(sym.rate_symbol(spec, &r.angle))
                     });
                 }
             }

@@ -3,7 +3,7 @@
 //! shape is load/shapes.rs).
 
 use super::{Loader, Symbols};
-use crate::raw::{RawSpec, S};
+use crate::raw::{RawBody, RawSpec, S};
 use crate::units::{self, Dimension};
 use crate::{Body, Frame, Parameter, SpecError, SpecWarning, nearest};
 
@@ -65,6 +65,7 @@ impl Loader<'_> {
                     "inertia (the tensor must be positive definite)",
                 )?);
             }
+            let products = self.products(r, i, symbols)?;
             let center_of_mass = self.vector(
                 &r.center_of_mass,
                 &format!("body[{i}].center_of_mass"),
@@ -77,6 +78,7 @@ impl Loader<'_> {
                 frame,
                 mass,
                 inertia: inertia.try_into().expect("three entries"),
+                products,
                 center_of_mass,
                 shape,
             });
@@ -87,6 +89,82 @@ impl Loader<'_> {
         Ok(out)
     }
 
+    /// `products = [I_xy, I_xz, I_yz]`: parameters in an inertia's unit, of
+    /// any sign; the whole tensor is checked at the defaults
+    /// ([`Loader::tensor_errors`]).
+    fn products(
+        &self,
+        r: &RawBody,
+        i: usize,
+        symbols: &Symbols,
+    ) -> Result<Option<[String; 3]>, SpecError> {
+        let Some(products) = &r.products else {
+            return Ok(None);
+        };
+        let field = format!("body[{i}].products");
+        if products.get_ref().len() != 3 {
+            return Err(self.err(
+                products.span(),
+                &field,
+                format!(
+                    "expected the 3 products `[I_xy, I_xz, I_yz]`, found {}",
+                    products.get_ref().len()
+                ),
+            ));
+        }
+        let mut out = Vec::new();
+        for (k, c) in products.get_ref().iter().enumerate() {
+            let p = self.parameter_in(
+                c,
+                &format!("{field}[{k}]"),
+                symbols,
+                Dimension::Inertia,
+                "product of inertia",
+            )?;
+            out.push(p.name.clone());
+        }
+        Ok(Some(out.try_into().expect("three entries")))
+    }
+
+    /// An error for the first body whose inertia tensor at the spec's values
+    /// is not positive definite (Sylvester's criterion on the leading
+    /// minors); only a body with products can fail here, the diagonal being
+    /// positive already.
+    pub(super) fn tensor_errors(
+        &self,
+        raw: &RawSpec,
+        bodies: &[Body],
+        parameters: &[Parameter],
+    ) -> Result<(), SpecError> {
+        for (i, (body, r)) in bodies.iter().zip(&raw.body).enumerate() {
+            let Some(products) = &r.get_ref().products else {
+                continue;
+            };
+            let t = body.tensor(|n| value_of(parameters, n));
+            let minor2 = t[0][0] * t[1][1] - t[0][1] * t[0][1];
+            let det = t[0][0] * (t[1][1] * t[2][2] - t[1][2] * t[1][2])
+                - t[0][1] * (t[0][1] * t[2][2] - t[1][2] * t[0][2])
+                + t[0][2] * (t[0][1] * t[1][2] - t[1][1] * t[0][2]);
+            if !(minor2 > 0.0 && det > 0.0) {
+                return Err(self
+                    .err(
+                        products.span(),
+                        &format!("body[{i}].products"),
+                        format!(
+                            "body `{}` has an inertia tensor that is not positive definite: \
+                             its products are too large for its moments",
+                            body.name
+                        ),
+                    )
+                    .with_help(
+                        "each product must satisfy I_xy^2 < I_xx I_yy (and so on), and the \
+                         whole tensor a positive determinant",
+                    ));
+            }
+        }
+        Ok(())
+    }
+
     pub(super) fn positive_parameter(
         &self,
         text: &S<String>,
@@ -95,6 +173,27 @@ impl Loader<'_> {
         dimension: Dimension,
         what: &str,
     ) -> Result<String, SpecError> {
+        let p = self.parameter_in(text, field, symbols, dimension, what)?;
+        let name = p.name.as_str();
+        if p.value.is_nan() || p.value <= 0.0 {
+            return Err(self.err(
+                text.span(),
+                field,
+                format!("{what} `{name}` = {} must be positive", p.written_value),
+            ));
+        }
+        Ok(name.to_string())
+    }
+
+    /// The parameter `text` names, which must be in `dimension`.
+    fn parameter_in<'s>(
+        &self,
+        text: &S<String>,
+        field: &str,
+        symbols: &Symbols<'s>,
+        dimension: Dimension,
+        what: &str,
+    ) -> Result<&'s Parameter, SpecError> {
         let name = text.get_ref().trim();
         let Some(p) = symbols.parameters.iter().find(|p| p.name == name) else {
             let mut e = self.err(text.span(), field, format!("`{name}` is not a parameter"));
@@ -114,14 +213,7 @@ impl Loader<'_> {
                 ),
             ));
         }
-        if p.value.is_nan() || p.value <= 0.0 {
-            return Err(self.err(
-                text.span(),
-                field,
-                format!("{what} `{name}` = {} must be positive", p.written_value),
-            ));
-        }
-        Ok(name.to_string())
+        Ok(p)
     }
 
     /// A warning for each body whose principal inertias break a triangle
@@ -134,31 +226,37 @@ impl Loader<'_> {
     ) -> Vec<SpecWarning> {
         let mut out = Vec::new();
         for (i, (body, r)) in bodies.iter().zip(&raw.body).enumerate() {
-            let value = |name: &str| {
-                parameters
-                    .iter()
-                    .find(|p| p.name == name)
-                    .map_or(f64::NAN, |p| p.value)
-            };
-            let principal = [0, 1, 2].map(|k| value(&body.inertia[k]));
+            let principal = principal_moments(body.tensor(|n| value_of(parameters, n)));
             let Some(a) = triangle_violation(principal) else {
                 continue;
             };
             let (b, c) = ((a + 1) % 3, (a + 2) % 3);
             let (b, c) = (b.min(c), b.max(c));
-            let axes = ["x", "y", "z"];
-            let names = &body.inertia;
-            let message = format!(
-                "body `{}` has principal inertias that no rigid body has: `{}` = {} kg m^2 \
-                 (about {}) exceeds `{}` + `{}` = {} kg m^2",
-                body.name,
-                names[a],
-                short(principal[a]),
-                axes[a],
-                names[b],
-                names[c],
-                short(principal[b] + principal[c]),
-            );
+            let message = if body.products.is_some() {
+                format!(
+                    "body `{}` has principal inertias that no rigid body has: {} kg m^2 \
+                     exceeds {} + {} = {} kg m^2",
+                    body.name,
+                    short(principal[a]),
+                    short(principal[b]),
+                    short(principal[c]),
+                    short(principal[b] + principal[c]),
+                )
+            } else {
+                let axes = ["x", "y", "z"];
+                let names = &body.inertia;
+                format!(
+                    "body `{}` has principal inertias that no rigid body has: `{}` = {} kg m^2 \
+                     (about {}) exceeds `{}` + `{}` = {} kg m^2",
+                    body.name,
+                    names[a],
+                    short(principal[a]),
+                    axes[a],
+                    names[b],
+                    names[c],
+                    short(principal[b] + principal[c]),
+                )
+            };
             let help = "a principal inertia is at most the sum of the other two, and equal \
                         to it for a thin plate normal to its axis; the spec loads as written, \
                         but a physics engine such as MuJoCo rejects such a body";
@@ -175,6 +273,26 @@ impl Loader<'_> {
         }
         out
     }
+}
+
+/// A parameter's value by name (NaN for none: the loader has checked the names).
+fn value_of(parameters: &[Parameter], name: &str) -> f64 {
+    parameters
+        .iter()
+        .find(|p| p.name == name)
+        .map_or(f64::NAN, |p| p.value)
+}
+
+/// The eigenvalues of a symmetric 3x3 tensor, in no particular order; the
+/// diagonal itself when there are no products (so that a warning names the
+/// axis).
+pub fn principal_moments(t: [[f64; 3]; 3]) -> [f64; 3] {
+    if t[0][1] == 0.0 && t[0][2] == 0.0 && t[1][2] == 0.0 {
+        return [t[0][0], t[1][1], t[2][2]];
+    }
+    let m = nalgebra::Matrix3::from_fn(|i, j| t[i][j]);
+    let e = nalgebra::SymmetricEigen::new(m).eigenvalues;
+    [e[0], e[1], e[2]]
 }
 
 /// The axis (0, 1, 2) whose principal moment of inertia exceeds the sum of

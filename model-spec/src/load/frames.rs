@@ -180,21 +180,28 @@ impl Loader<'_> {
                     }
                 };
                 let name = angle.get_ref();
-                let is_angle = symbols
+                let moving = symbols
                     .coordinates
                     .iter()
                     .chain(symbols.inputs.iter())
                     .any(|v| &v.name == name && v.unit == "rad");
-                if !is_angle {
+                let constant = symbols
+                    .parameters
+                    .iter()
+                    .any(|p| &p.name == name && p.dimension == Dimension::Angle);
+                if !moving && !constant {
                     return Err(self.err(
                         angle.span(),
                         &field,
-                        format!("rotation angle `{name}` must be a coordinate or input in `rad`"),
+                        format!(
+                            "rotation angle `{name}` must be a coordinate or input in `rad`, or a parameter in `rad` or `deg` (a fixed rotation)"
+                        ),
                     ));
                 }
                 rotations.push(Rotation {
                     axis,
                     angle: name.clone(),
+                    constant,
                 });
             }
             let parent = r.parent.get_ref().as_str();

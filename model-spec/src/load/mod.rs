@@ -19,7 +19,7 @@ use crate::{
     BOXFISH_SPEC, BOXFISH_SPEC_PATH, CART_ARM_SPEC, CART_ARM_SPEC_PATH, CONSTANTS, ENERGY_BUILTINS,
     FUNCTIONS, KINEMATIC_BUILTINS, Spec, SpecError, nearest,
 };
-pub use bodies::{TRIANGLE_TOLERANCE, triangle_violation};
+pub use bodies::{TRIANGLE_TOLERANCE, principal_moments, triangle_violation};
 pub(crate) use symbols::Symbols;
 
 pub(crate) struct Loader<'a> {
@@ -97,6 +97,7 @@ impl Loader<'_> {
         };
         let frames = self.frames(&raw, &symbols)?;
         let bodies = self.bodies(&raw, &frames, &symbols)?;
+        self.tensor_errors(&raw, &bodies, &parameters)?;
         // Warnings in the order of the file.
         let mut warnings = self.inertia_warnings(&raw, &bodies, &parameters);
         warnings.extend(self.shape_warnings(&raw.body, &bodies, &parameters));

@@ -18,7 +18,7 @@ pub struct Builtins {
     pub vj: [f64; 3],
     /// Velocity of the parent frame's origin (zero for a child of the earth).
     pub vp: [f64; 3],
-    /// The frame's joint angle and rate, when it has exactly one rotation.
+    /// The frame's joint angle and rate, when exactly one of its rotations moves.
     pub joint: Option<(f64, f64)>,
 }
 
@@ -133,11 +133,9 @@ impl Reference {
         let vp = self.frames[f.frame]
             .parent
             .map_or([0.0; 3], |pi| states[pi].velocity);
-        let rotations = &self.frames[f.frame].rotations;
-        let joint = (rotations.len() == 1).then(|| {
-            let a = rotations[0].1;
-            (self.symbol_value(a, x), self.symbol_rate(a, x))
-        });
+        let joint = self.frames[f.frame]
+            .joint()
+            .map(|a| (self.symbol_value(a, x), self.symbol_rate(a, x)));
         Builtins {
             v: mat_t_vec(&fs.rot, &v),
             vj: mat_t_vec(&fs.rot, &vj),

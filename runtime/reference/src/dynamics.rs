@@ -36,8 +36,15 @@ impl Reference {
             let pd: V3<T> = std::array::from_fn(|i| self.rate(&b.center_of_mass[i], x));
             let v = fs.point_velocity(&p, &pd);
             l += dot(&v, &v) * (0.5 * self.values[b.mass]);
-            for k in 0..3 {
-                l += fs.omega[k].clone() * &fs.omega[k] * (0.5 * self.values[b.inertia[k]]);
+            let w = &fs.omega;
+            for (wk, &i) in w.iter().zip(&b.inertia) {
+                l += wk.clone() * wk * (0.5 * self.values[i]);
+            }
+            // The off-diagonal entries of omega . (I omega), twice each.
+            if let Some([xy, xz, yz]) = b.products {
+                l += w[0].clone() * &w[1] * self.values[xy]
+                    + w[0].clone() * &w[2] * self.values[xz]
+                    + w[1].clone() * &w[2] * self.values[yz];
             }
         }
         l

@@ -59,6 +59,24 @@ pub(crate) struct FrameDef {
     pub(crate) rotations: Vec<(Axis, Symbol)>,
 }
 
+impl FrameDef {
+    /// The rotations by a coordinate or an input (a parameter's is fixed).
+    pub(crate) fn moving(&self) -> impl Iterator<Item = &(Axis, Symbol)> {
+        self.rotations
+            .iter()
+            .filter(|(_, a)| !matches!(a, Symbol::Parameter(_)))
+    }
+
+    /// The one moving rotation's angle, when there is exactly one: a law's joint.
+    pub(crate) fn joint(&self) -> Option<Symbol> {
+        let mut moving = self.moving();
+        match (moving.next(), moving.next()) {
+            (Some(&(_, a)), None) => Some(a),
+            _ => None,
+        }
+    }
+}
+
 /// A resolved [`boxfish_model_spec::Body`]: parameter indices for mass and
 /// inertia, so that [`Reference::set_parameter`] takes effect everywhere.
 #[derive(Debug, Clone)]
@@ -66,6 +84,8 @@ pub(crate) struct BodyDef {
     pub(crate) frame: usize,
     pub(crate) mass: usize,
     pub(crate) inertia: [usize; 3],
+    /// `I_xy`, `I_xz`, `I_yz`, when the spec gives products of inertia.
+    pub(crate) products: Option<[usize; 3]>,
     pub(crate) center_of_mass: [Scaled; 3],
 }
 
@@ -168,6 +188,10 @@ impl Reference {
                     parameter(&b.inertia[1])?,
                     parameter(&b.inertia[2])?,
                 ],
+                products: match &b.products {
+                    Some([xy, xz, yz]) => Some([parameter(xy)?, parameter(xz)?, parameter(yz)?]),
+                    None => None,
+                },
                 center_of_mass: vector(&b.center_of_mass)?,
             });
         }
@@ -209,13 +233,13 @@ impl Reference {
                         f.name
                     ));
                 }
-                if laws[l].uses_joint && spec.frames[f.frame].rotations.len() != 1 {
+                if laws[l].uses_joint && frames[f.frame].joint().is_none() {
                     return Err(format!(
-                        "force `{}`: law `{}` reads the joint angle or rate, but frame `{}` has {} rotations (exactly 1 needed)",
+                        "force `{}`: law `{}` reads the joint angle or rate, but frame `{}` has {} moving rotations (exactly 1 needed)",
                         f.name,
                         laws[l].name,
                         spec.frames[f.frame].name,
-                        spec.frames[f.frame].rotations.len()
+                        frames[f.frame].moving().count()
                     ));
                 }
             }

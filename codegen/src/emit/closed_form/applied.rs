@@ -177,9 +177,9 @@ impl<'a> AppliedForces<'a> {
                 "vj" => {
                     // v due to the frame's own joint angles: d r / d angle * rate.
                     let mut jv: Vec3 = [Atom::num(0), Atom::num(0), Atom::num(0)];
-                    for r in &frame.rotations {
+                    for r in frame.moving_rotations() {
                         let angle = symbol!(r.angle.as_str());
-                        let rate = sym.rate_of(spec, &r.angle);
+                        let rate = sym.rate_symbol(spec, &r.angle);
                         for (i, c) in jv.iter_mut().enumerate() {
                             *c = &*c + pk.position[i].derivative(angle) * Atom::var(rate);
                         }
@@ -236,11 +236,11 @@ impl<'a> AppliedForces<'a> {
                     quote! { #id }
                 }
                 Builtin::Joint(j) => {
-                    let r = &frame.rotations[0];
+                    let r = frame.joint().expect("LawCall::new checked the joint");
                     let id = if j == "joint_angle" {
                         format_ident!("{}", r.angle)
                     } else {
-                        format_ident!("{}", sym.rate_of(spec, &r.angle).get_stripped_name())
+                        format_ident!("{}", sym.rate_symbol(spec, &r.angle).get_stripped_name())
                     };
                     quote! { #id }
                 }
