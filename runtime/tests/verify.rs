@@ -46,8 +46,10 @@ fn every_model_passes() {
             let zero_force = (t.term.starts_with("F_")
                 && zero_laws.iter().any(|l| t.term.ends_with(&format!(" {l}"))))
                 || (t.term.starts_with("hand: F_") && t.term.ends_with(" none"));
+            // A robot with no applied force (the imported arm) has Q = 0 by its spec.
+            let no_forces = t.term == "Q" && spec.forces.is_empty();
             assert!(
-                t.scale > 0.0 || zero_force,
+                t.scale > 0.0 || zero_force || no_forces,
                 "{name} {} is zero at every sample",
                 t.term
             );

@@ -8,6 +8,7 @@
 pub mod import;
 pub mod mjcf;
 pub mod rigid;
+pub mod rotation;
 pub mod urdf;
 mod xml;
 

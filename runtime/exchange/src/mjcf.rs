@@ -6,6 +6,7 @@ use std::fmt::Write;
 use boxfish_model_spec::ShapeKind;
 
 use crate::rigid::{JointKind, Link, RigidRobot};
+use crate::rotation;
 use crate::xml::{escaped, numbers};
 
 /// The MJCF text of `robot`; `command` is the command that wrote it (for
@@ -30,9 +31,20 @@ pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
 fn body(robot: &RigidRobot, i: usize, depth: usize, out: &mut String) -> Result<(), String> {
     let link: &Link = &robot.links[i];
     let pad = "  ".repeat(depth);
+    // A fixed rotation as the body's x and y axes in its parent's (the
+    // orientation's first two columns).
+    let axes = if rotation::is_identity(&link.orientation) {
+        String::new()
+    } else {
+        let o = &link.orientation;
+        format!(
+            " xyaxes=\"{}\"",
+            numbers(&[o[0][0], o[1][0], o[2][0], o[0][1], o[1][1], o[2][1]])
+        )
+    };
     let _ = writeln!(
         out,
-        "{pad}<body name=\"{}\" pos=\"{}\">",
+        "{pad}<body name=\"{}\" pos=\"{}\"{axes}>",
         escaped(&link.name),
         numbers(&link.position)
     );
@@ -59,12 +71,20 @@ fn body(robot: &RigidRobot, i: usize, depth: usize, out: &mut String) -> Result<
     }
     match &link.inertial {
         Some(b) => {
+            let t = &b.tensor;
+            let inertia = if t[0][1] == 0.0 && t[0][2] == 0.0 && t[1][2] == 0.0 {
+                format!("diaginertia=\"{}\"", numbers(&[t[0][0], t[1][1], t[2][2]]))
+            } else {
+                format!(
+                    "fullinertia=\"{}\"",
+                    numbers(&[t[0][0], t[1][1], t[2][2], t[0][1], t[0][2], t[1][2]])
+                )
+            };
             let _ = writeln!(
                 out,
-                "{pad}  <inertial pos=\"{}\" mass=\"{}\" diaginertia=\"{}\"/> <!-- body {} -->",
+                "{pad}  <inertial pos=\"{}\" mass=\"{}\" {inertia}/> <!-- body {} -->",
                 numbers(&b.center_of_mass),
                 numbers(&[b.mass]),
-                numbers(&b.inertia),
                 escaped(&b.body)
             );
             if let Some(g) = &b.shape {

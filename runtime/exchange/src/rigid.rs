@@ -1,11 +1,13 @@
 //! A spec's rigid robot at parameter values: each frame a link holding at
-//! most one body, reached from its parent by a fixed translation and then
-//! joints in the spec's order (a coordinate or input in an offset is a
-//! slide along the parent's axis, each elementary rotation a hinge about
-//! its axis, `R = R_1 R_2 ...`). The water, the force laws and the CPG are
-//! not part of it.
+//! most one body, reached from its parent by a fixed translation, a fixed
+//! rotation (the frame's leading constant rotations) and then joints in the
+//! spec's order (a coordinate or input in an offset is a slide along the
+//! parent's axis, each elementary rotation a hinge about its axis, `R = R_1
+//! R_2 ...`). The water, the force laws and the CPG are not part of it.
 
-use boxfish_model_spec::{ShapeExpr, ShapeKind, Spec, Term, triangle_violation};
+use boxfish_model_spec::{ShapeExpr, ShapeKind, Spec, Term, principal_moments, triangle_violation};
+
+use crate::rotation::{self, IDENTITY, Matrix};
 
 /// How a joint moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,8 +22,9 @@ pub enum JointKind {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
     pub kind: JointKind,
-    /// Unit axis in the link's frame before this joint (its sign is the
-    /// term's: an offset `-X` slides along `-x`).
+    /// Unit axis in the link's frame before this joint, after the link's
+    /// fixed rotation (its sign is the term's: an offset `-X` slides along
+    /// `-x` of the parent).
     pub axis: [f64; 3],
     /// The spec's coordinate or input.
     pub variable: String,
@@ -35,8 +38,8 @@ pub struct Inertial {
     pub body: String,
     pub mass: f64,
     pub center_of_mass: [f64; 3],
-    /// Principal inertias about the centre of mass, along the frame's axes.
-    pub inertia: [f64; 3],
+    /// The inertia tensor about the centre of mass, in the frame's axes.
+    pub tensor: Matrix,
     /// The spec's shape at these parameters.
     pub shape: Option<Geometry>,
 }
@@ -81,6 +84,10 @@ pub struct Link {
     pub parent: Option<usize>,
     /// The constant part of the origin, in the parent's axes.
     pub position: [f64; 3],
+    /// The fixed rotation from this link's axes before its joints to the
+    /// parent's: the product of the frame's constant rotations, which must
+    /// come before its moving ones.
+    pub orientation: Matrix,
     pub joints: Vec<Joint>,
     pub inertial: Option<Inertial>,
 }
@@ -128,7 +135,21 @@ impl RigidRobot {
                     }
                 }
             }
+            let mut orientation = IDENTITY;
             for r in &f.rotations {
+                if r.constant {
+                    if joints.iter().any(|j| j.kind == JointKind::Hinge) {
+                        return Err(format!(
+                            "frame `{}`: the fixed rotation by `{}` comes after a joint; these formats turn a link by a fixed rotation before its joints only",
+                            f.name, r.angle
+                        ));
+                    }
+                    orientation = rotation::mul(
+                        &orientation,
+                        &rotation::elementary(r.axis.index(), value(&r.angle)),
+                    );
+                    continue;
+                }
                 let mut axis = [0.0; 3];
                 axis[r.axis.index()] = 1.0;
                 joints.push(Joint {
@@ -138,10 +159,15 @@ impl RigidRobot {
                     input: is_input(&r.angle),
                 });
             }
+            // A slide along the parent's axis a is along O^T a after the fixed rotation O.
+            for j in joints.iter_mut().filter(|j| j.kind == JointKind::Slide) {
+                j.axis = rotation::apply(&rotation::transpose(&orientation), j.axis);
+            }
             links.push(Link {
                 name: f.name.clone(),
                 parent: f.parent,
                 position,
+                orientation,
                 joints,
                 inertial: None,
             });
@@ -154,7 +180,23 @@ impl RigidRobot {
                     other.body, b.name, link.name
                 ));
             }
-            let inertia = [0, 1, 2].map(|k| value(&b.inertia[k]));
+            let tensor = b.tensor(|n| value(n));
+            if b.products.is_some()
+                && let Some(a) = triangle_violation(principal_moments(tensor))
+            {
+                let m = principal_moments(tensor);
+                return Err(format!(
+                    "body `{}`: its principal inertias ({:e}, {:e}, {:e} kg m^2) break the triangle inequality, {:e} > {:e} + {:e}: no rigid body has them, and MuJoCo refuses them",
+                    b.name,
+                    m[0],
+                    m[1],
+                    m[2],
+                    m[a],
+                    m[(a + 1) % 3],
+                    m[(a + 2) % 3]
+                ));
+            }
+            let inertia = [0, 1, 2].map(|k| tensor[k][k]);
             if let Some(a) = triangle_violation(inertia) {
                 let (o1, o2) = ((a + 1) % 3, (a + 2) % 3);
                 // The fix: a thin plate, whose moment about its normal is the
@@ -202,7 +244,7 @@ impl RigidRobot {
                 body: b.name.clone(),
                 mass: value(&b.mass),
                 center_of_mass: [0, 1, 2].map(|k| constant(&b.center_of_mass[k], value)),
-                inertia,
+                tensor,
                 shape,
             });
         }
@@ -223,7 +265,8 @@ impl RigidRobot {
     /// different axes turn it (a floating base: MuJoCo's free joint).
     pub fn is_free(&self, i: usize) -> bool {
         let j = &self.links[i].joints;
-        j.len() == 6
+        rotation::is_identity(&self.links[i].orientation)
+            && j.len() == 6
             && j.iter().all(|j| !j.input)
             && (0..3).all(|k| j[k].kind == JointKind::Slide && j[k].axis[k] == 1.0)
             && j[3..].iter().all(|j| j.kind == JointKind::Hinge)

@@ -7,6 +7,7 @@
 use std::fmt::Write;
 
 use crate::rigid::{JointKind, RigidRobot};
+use crate::rotation;
 use crate::xml::{escaped, numbers};
 
 /// The URDF text of `robot`; `command` is the command that wrote it.
@@ -45,6 +46,11 @@ pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
         };
         let mut from = parent;
         let mut origin = link.position;
+        let mut rpy = if rotation::is_identity(&link.orientation) {
+            [0.0; 3]
+        } else {
+            rotation::rpy(&link.orientation)
+        };
         if link.parent.is_none() && !world {
             // The root link, floating: nothing attaches it.
             origin = [0.0; 3];
@@ -55,7 +61,7 @@ pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
                 "fixed",
                 &from,
                 &link.name,
-                origin,
+                (origin, rpy),
                 None,
             );
         }
@@ -77,10 +83,11 @@ pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
                 kind,
                 &from,
                 &to,
-                origin,
+                (origin, rpy),
                 Some(j.axis),
             );
             origin = [0.0; 3];
+            rpy = [0.0; 3];
             from = to;
         }
         let _ = writeln!(out, "  <link name=\"{}\">", escaped(&link.name));
@@ -88,13 +95,16 @@ pub fn write(robot: &RigidRobot, command: &str) -> Result<String, String> {
             let _ = writeln!(
                 out,
                 "    <inertial> <!-- body {} -->\n      <origin xyz=\"{}\" rpy=\"0 0 0\"/>\n      <mass value=\"{}\"/>\n      \
-                 <inertia ixx=\"{}\" ixy=\"0\" ixz=\"0\" iyy=\"{}\" iyz=\"0\" izz=\"{}\"/>\n    </inertial>",
+                 <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/>\n    </inertial>",
                 escaped(&b.body),
                 numbers(&b.center_of_mass),
                 numbers(&[b.mass]),
-                numbers(&[b.inertia[0]]),
-                numbers(&[b.inertia[1]]),
-                numbers(&[b.inertia[2]])
+                numbers(&[b.tensor[0][0]]),
+                numbers(&[b.tensor[0][1]]),
+                numbers(&[b.tensor[0][2]]),
+                numbers(&[b.tensor[1][1]]),
+                numbers(&[b.tensor[1][2]]),
+                numbers(&[b.tensor[2][2]])
             );
             if let Some(g) = &b.shape {
                 let (geometry, rpy) = match g.round_cylinder() {
@@ -140,7 +150,7 @@ fn joint_xml(
     kind: &str,
     parent: &str,
     child: &str,
-    origin: [f64; 3],
+    (origin, rpy): ([f64; 3], [f64; 3]),
     axis: Option<[f64; 3]>,
 ) {
     let _ = writeln!(out, "  <joint name=\"{}\" type=\"{kind}\">", escaped(name));
@@ -152,8 +162,9 @@ fn joint_xml(
     );
     let _ = writeln!(
         out,
-        "    <origin xyz=\"{}\" rpy=\"0 0 0\"/>",
-        numbers(&origin)
+        "    <origin xyz=\"{}\" rpy=\"{}\"/>",
+        numbers(&origin),
+        numbers(&rpy)
     );
     if let Some(a) = axis {
         let _ = writeln!(out, "    <axis xyz=\"{}\"/>", numbers(&a));

@@ -110,20 +110,24 @@ fn what_a_spec_cannot_hold_is_an_error_naming_the_element_and_line() {
     <parent link="a"/><child link="b"/><origin xyz="0 0 0" rpy="0 0 1.5"/><axis xyz="0 0 1"/>
   </joint>
 </robot>"#;
-    let e = spec_from_urdf("r.urdf", turned, &ImportOptions::default()).unwrap_err();
+    // A turned joint and products of inertia are what a spec holds now.
+    let spec = spec_from_urdf("r.urdf", turned, &ImportOptions::default()).unwrap();
     assert!(
-        e.starts_with("r.urdf:4: joint `j`: its origin is turned"),
-        "{e}"
+        spec.contains("rotations = [[\"z\", \"j_yaw\"], [\"z\", \"j\"]]"),
+        "{spec}"
     );
-    let skew = turned.replace("rpy=\"0 0 1.5\"", "rpy=\"0 0 0\"").replace(
+    let skew = turned.replace(
         "ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n  <joint",
         "ixy=\"0.2\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n  <joint",
     );
-    let e = spec_from_urdf("r.urdf", &skew, &ImportOptions::default()).unwrap_err();
+    let spec = spec_from_urdf("r.urdf", &skew, &ImportOptions::default()).unwrap();
     assert!(
-        e.starts_with("r.urdf:3: link `b`: products of inertia"),
-        "{e}"
+        spec.contains("products = [\"I_b_xy\", \"I_b_xz\", \"I_b_yz\"]"),
+        "{spec}"
     );
+    let planar = turned.replace("type=\"continuous\"", "type=\"planar\"");
+    let e = spec_from_urdf("r.urdf", &planar, &ImportOptions::default()).unwrap_err();
+    assert!(e.starts_with("r.urdf:4: joint `j` is Planar"), "{e}");
     let looped = turned.replace(
         "</robot>",
         "<joint name=\"k\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>",

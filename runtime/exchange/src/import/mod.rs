@@ -1,14 +1,28 @@
-//! A URDF as a boxfish spec (TOML text): links become bodies (mass,
-//! principal inertias, centre of mass as parameters and numbers), joints
-//! become frames, each moving joint a prescribed input or, with `free`, a
-//! coordinate; a root link with mass gets a floating base (X, Y, Z and the
-//! angles psi, theta, phi, as the fish have); fixed joints merge their
-//! child into the parent. What the spec language cannot say yet (a constant
-//! rotation: a joint's or an inertial's `rpy`, an axis other than +x, +y,
-//! +z, products of inertia) is an error naming the element and its line.
+//! A URDF as a boxfish spec (TOML text), in stages: [`tree`] checks the
+//! link tree, [`mass`] moves and merges mass properties, this file decides
+//! each frame, body and parameter, and [`text`] writes them.
+//!
+//! Links become bodies (mass, full inertia tensor, centre of mass), joints
+//! frames: a joint's origin is the frame's offset and its `rpy` fixed
+//! rotations (parameters), then the joint itself, a prescribed input or,
+//! with `free`, a coordinate. A root link with mass gets a floating base
+//! (X, Y, Z and the angles psi, theta, phi, as the fish have); fixed joints
+//! merge their child into the parent. A joint axis that is not `+x`, `+y`
+//! or `+z` turns the link's frame so that it is (docs/exchange.md): the
+//! link's inertia and its children's origins are written in the turned
+//! axes.
+
+mod mass;
+mod text;
+mod tree;
 
 use std::collections::BTreeSet;
-use std::fmt::Write;
+
+use mass::Mass;
+use text::{Body, Frame, Parameter, SpecText, Variable};
+use tree::{Source, Tree};
+
+use crate::rotation::{self, IDENTITY, Matrix};
 
 /// What to import and how.
 #[derive(Debug, Clone, Default)]
@@ -24,20 +38,12 @@ pub struct ImportOptions {
 /// which it is rounding, not a product.
 const PRODUCT_TOLERANCE: f64 = 1e-12;
 
-/// The line (1-based) of the element `<tag ... name="NAME"`, for messages.
-fn line_of(text: &str, tag: &str, name: &str) -> usize {
-    let quoted = [format!("name=\"{name}\""), format!("name='{name}'")];
-    let mut at = 0;
-    while let Some(i) = text[at..].find(&format!("<{tag}")) {
-        let start = at + i;
-        let end = text[start..].find('>').map_or(text.len(), |e| start + e);
-        if quoted.iter().any(|q| text[start..end].contains(q.as_str())) {
-            return text[..start].matches('\n').count() + 1;
-        }
-        at = start + 1;
-    }
-    1
-}
+/// A fixed rotation's angle below which it is rounding (rad): the turned
+/// axes of a joint are products of rotations, and a zero angle is written
+/// as no rotation at all.
+const ANGLE_TOLERANCE: f64 = 1e-12;
+
+const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// A name the spec language takes: letters, digits and `_`, not starting with a digit.
 fn identifier(s: &str) -> String {
@@ -51,395 +57,479 @@ fn identifier(s: &str) -> String {
     out
 }
 
-/// One link's mass properties in its own frame: mass, centre of mass and
-/// the inertia tensor about it.
-#[derive(Debug, Clone)]
-struct Mass {
-    mass: f64,
-    com: [f64; 3],
-    tensor: [[f64; 3]; 3],
-}
-
-impl Mass {
-    /// Two bodies fixed together (the second's frame at `offset` in the
-    /// first's, axes parallel): one body about the common centre of mass.
-    fn merged(&self, other: &Mass, offset: [f64; 3]) -> Mass {
-        let m = self.mass + other.mass;
-        let b = [0, 1, 2].map(|k| other.com[k] + offset[k]);
-        let com = [0, 1, 2].map(|k| (self.mass * self.com[k] + other.mass * b[k]) / m);
-        let mut tensor = [[0.0; 3]; 3];
-        for (part, at) in [(self, self.com), (other, b)] {
-            let d = [0, 1, 2].map(|k| at[k] - com[k]);
-            let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            for i in 0..3 {
-                for j in 0..3 {
-                    let delta = if i == j { 1.0 } else { 0.0 };
-                    tensor[i][j] += part.tensor[i][j] + part.mass * (dd * delta - d[i] * d[j]);
-                }
-            }
-        }
-        Mass {
-            mass: m,
-            com,
-            tensor,
-        }
-    }
+/// Where a link sits: the link whose frame it is fixed in (itself for a
+/// link that a moving joint or nothing attaches) and its pose there, in
+/// the URDF's axes of both.
+#[derive(Clone)]
+struct Placement {
+    owner: usize,
+    rotation: Matrix,
+    position: [f64; 3],
 }
 
 /// The spec text of the URDF `text` (read from `path`, for messages).
 pub fn spec_from_urdf(path: &str, text: &str, options: &ImportOptions) -> Result<String, String> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| format!("{path}: not a URDF this reader takes: {e}"))?;
-    let at = |tag: &str, name: &str| format!("{path}:{}", line_of(text, tag, name));
+    let src = Source { path, text };
     for name in &options.free {
         if !robot.joints.iter().any(|j| &j.name == name) {
             return Err(format!("--free {name}: {path} has no joint `{name}`"));
         }
     }
-    // The tree: every link the child of at most one joint, one root.
-    let mut parent_joint = vec![None; robot.links.len()];
-    // Each joint's parent and child link, by index.
-    let mut ends: Vec<(usize, usize)> = Vec::with_capacity(robot.joints.len());
-    let link_index = |name: &str| robot.links.iter().position(|l| l.name == name);
-    for (j, joint) in robot.joints.iter().enumerate() {
-        let child = link_index(&joint.child.link).ok_or_else(|| {
-            format!(
-                "{}: joint `{}`: no link `{}`",
-                at("joint", &joint.name),
-                joint.name,
-                joint.child.link
-            )
-        })?;
-        let parent = link_index(&joint.parent.link).ok_or_else(|| {
-            format!(
-                "{}: joint `{}`: no link `{}`",
-                at("joint", &joint.name),
-                joint.name,
-                joint.parent.link
-            )
-        })?;
-        ends.push((parent, child));
-        if let Some(other) = parent_joint[child] {
-            let other: &urdf_rs::Joint = &robot.joints[other];
-            return Err(format!(
-                "{}: joint `{}`: link `{}` is already the child of joint `{}`: a closed loop, which a spec's frame tree cannot hold",
-                at("joint", &joint.name),
-                joint.name,
-                joint.child.link,
-                other.name
-            ));
-        }
-        parent_joint[child] = Some(j);
-        if joint.mimic.is_some() {
-            return Err(format!(
-                "{}: joint `{}` mimics another: a spec has no mimic joints (make it an input of its own)",
-                at("joint", &joint.name),
-                joint.name
-            ));
-        }
-    }
-    let roots: Vec<usize> = (0..robot.links.len())
-        .filter(|&i| parent_joint[i].is_none())
+    let tree = Tree::new(&robot, &src)?;
+    let placement = placements(&robot, &tree);
+    let masses = link_masses(&robot, &placement);
+    Ok(Import::new(&robot, &tree, &src, options)
+        .spec(&placement, masses)?
+        .write(path))
+}
+
+/// Each link's placement: fixed joints fold a link into its parent's owner.
+fn placements(robot: &urdf_rs::Robot, tree: &Tree) -> Vec<Placement> {
+    let mut out: Vec<Placement> = (0..robot.links.len())
+        .map(|i| Placement {
+            owner: i,
+            rotation: IDENTITY,
+            position: [0.0; 3],
+        })
         .collect();
-    if roots.len() != 1 {
-        let names: Vec<&str> = roots
-            .iter()
-            .map(|&i| robot.links[i].name.as_str())
-            .collect();
-        return Err(format!(
-            "{path}: expected one root link, found {}: {}",
-            names.len(),
-            names.join(", ")
-        ));
-    }
-    let root = roots[0];
-
-    // Each link's mass properties, checked; fixed joints merged into the
-    // nearest moving (or root) ancestor, which `owner` names.
-    let mut mass: Vec<Option<Mass>> = Vec::new();
-    for l in &robot.links {
-        let i = &l.inertial;
-        let rpy = i.origin.rpy.0;
-        if rpy.iter().any(|a| *a != 0.0) {
-            return Err(format!(
-                "{}: link `{}`: its inertial origin is turned (rpy = {rpy:?}); a spec's inertias are along its frame's axes (not in the spec language yet)",
-                at("link", &l.name),
-                l.name
-            ));
-        }
-        let t = &i.inertia;
-        let tensor = [
-            [t.ixx, t.ixy, t.ixz],
-            [t.ixy, t.iyy, t.iyz],
-            [t.ixz, t.iyz, t.izz],
-        ];
-        mass.push((i.mass.value > 0.0).then_some(Mass {
-            mass: i.mass.value,
-            com: i.origin.xyz.0,
-            tensor,
-        }));
-    }
-    // Children first (reverse of a parents-first order) so that a chain of
-    // fixed joints folds up.
-    let mut order = vec![root];
-    let mut k = 0;
-    while k < order.len() {
-        let p = order[k];
-        for &(parent, child) in &ends {
-            if parent == p {
-                order.push(child);
-            }
-        }
-        k += 1;
-    }
-    if order.len() != robot.links.len() {
-        return Err(format!(
-            "{path}: some links are not connected to the root `{}`",
-            robot.links[root].name
-        ));
-    }
-    // owner[i]: the link whose frame link i is fixed in; offset[i]: where
-    // link i's frame sits in it.
-    let mut owner: Vec<usize> = (0..robot.links.len()).collect();
-    let mut offset = vec![[0.0; 3]; robot.links.len()];
-    for &i in &order {
-        if let Some(j) = parent_joint[i] {
+    for &i in &tree.order {
+        if let Some(j) = tree.parent_joint[i] {
             let joint = &robot.joints[j];
-            let rpy = joint.origin.rpy.0;
-            if rpy.iter().any(|a| *a != 0.0) {
-                return Err(format!(
-                    "{}: joint `{}`: its origin is turned (rpy = {rpy:?}); a spec's frames turn only by coordinates and inputs (constant rotations are not in the spec language yet)",
-                    at("joint", &joint.name),
-                    joint.name
-                ));
-            }
             if joint.joint_type == urdf_rs::JointType::Fixed {
-                let p = ends[j].0;
-                owner[i] = owner[p];
-                offset[i] = [0, 1, 2].map(|k| offset[p][k] + joint.origin.xyz.0[k]);
+                let p = out[tree.ends[j].0].clone();
+                let at = rotation::apply(&p.rotation, joint.origin.xyz.0);
+                out[i] = Placement {
+                    owner: p.owner,
+                    rotation: rotation::mul(&p.rotation, &rotation::from_rpy(joint.origin.rpy.0)),
+                    position: [0, 1, 2].map(|k| p.position[k] + at[k]),
+                };
             }
         }
     }
-    for &i in order.iter().rev() {
-        if owner[i] != i
-            && let Some(m) = mass[i].take()
-        {
-            let o = owner[i];
-            mass[o] = Some(match &mass[o] {
-                Some(a) => a.merged(&m, offset[i]),
-                None => Mass {
-                    com: [0, 1, 2].map(|k| m.com[k] + offset[i][k]),
-                    ..m
-                },
-            });
-        }
-    }
+    out
+}
 
-    // The spec.
-    let name = identifier(if options.name.is_empty() {
-        &robot.name
-    } else {
-        &options.name
-    });
-    let mut coords: Vec<(String, &str, String)> = Vec::new();
-    let mut inputs: Vec<(String, &str, String)> = Vec::new();
-    let mut params = String::new();
-    let mut frames = String::new();
-    let mut bodies = String::new();
-    let mut used = BTreeSet::new();
-    let floating = mass[root].is_some();
-    if floating {
-        for (c, unit, doc) in [
-            ("X", "m", "root origin along earth X"),
-            ("Y", "m", "root origin along earth Y"),
-            ("Z", "m", "root origin along earth Z"),
-            ("phi", "rad", "root roll"),
-            ("theta", "rad", "root pitch"),
-            ("psi", "rad", "root yaw"),
-        ] {
-            coords.push((c.into(), unit, doc.into()));
-            used.insert(c.to_string());
-        }
-    }
-    let frame_name = |i: usize| identifier(&robot.links[i].name);
-    for &i in &order {
-        if owner[i] != i {
+/// Each owner's mass in its URDF axes, its fixed links merged in (`None`
+/// for a link without mass, and for every link that is not an owner).
+fn link_masses(robot: &urdf_rs::Robot, placement: &[Placement]) -> Vec<Option<Mass>> {
+    let mut out: Vec<Option<Mass>> = vec![None; robot.links.len()];
+    for (i, l) in robot.links.iter().enumerate() {
+        let inertial = &l.inertial;
+        if inertial.mass.value <= 0.0 {
             continue;
         }
-        let link = &robot.links[i];
-        let fname = frame_name(i);
-        let _ = writeln!(frames, "\n[[frame]]\nname = \"{fname}\"");
-        match parent_joint[i] {
-            None => {
-                frames.push_str("parent = \"earth\"\n");
-                if floating {
-                    frames.push_str("offset = [\"X\", \"Y\", \"Z\"]\nrotations = [[\"z\", \"psi\"], [\"y\", \"theta\"], [\"x\", \"phi\"]]\n");
-                } else {
-                    frames.push_str("offset = [\"0\", \"0\", \"0\"]\n");
-                }
-                let _ = writeln!(
-                    frames,
-                    "doc = \"link `{}` (the URDF's root{})\"",
-                    link.name,
-                    if floating {
-                        ", floating"
-                    } else {
-                        ", fixed to the earth"
-                    }
-                );
-            }
-            Some(j) => {
-                let joint = &robot.joints[j];
-                let p = ends[j].0;
-                let parent = owner[p];
-                let xyz = [0, 1, 2].map(|k| offset[p][k] + joint.origin.xyz.0[k]);
-                let axis = joint.axis.xyz.0;
-                let axis_index = (0..3)
-                    .find(|&k| axis[k] == 1.0 && axis.iter().filter(|a| **a != 0.0).count() == 1);
-                let variable = identifier(&joint.name);
-                let kind = &joint.joint_type;
-                let moving = matches!(
-                    kind,
-                    urdf_rs::JointType::Revolute
-                        | urdf_rs::JointType::Continuous
-                        | urdf_rs::JointType::Prismatic
-                );
-                if !moving {
-                    return Err(format!(
-                        "{}: joint `{}` is {:?}: a spec takes revolute, continuous, prismatic and fixed joints",
-                        at("joint", &joint.name),
-                        joint.name,
-                        kind
-                    ));
-                }
-                let Some(k) = axis_index else {
-                    return Err(format!(
-                        "{}: joint `{}`: axis {axis:?}; a spec's joints turn or slide along +x, +y or +z of their frame (other axes need constant rotations, not in the spec language yet)",
-                        at("joint", &joint.name),
-                        joint.name
-                    ));
-                };
-                if !used.insert(variable.clone()) {
-                    return Err(format!(
-                        "{}: joint `{}`: the name `{variable}` is taken",
-                        at("joint", &joint.name),
-                        joint.name
-                    ));
-                }
-                let prismatic = *kind == urdf_rs::JointType::Prismatic;
-                let unit = if prismatic { "m" } else { "rad" };
-                let doc = format!(
-                    "joint `{}` of the URDF ({} about/along {})",
-                    joint.name,
-                    if prismatic { "sliding" } else { "turning" },
-                    ["x", "y", "z"][k]
-                );
-                if options.free.contains(&joint.name) {
-                    coords.push((variable.clone(), unit, doc));
-                } else {
-                    inputs.push((variable.clone(), unit, doc));
-                }
-                let mut off: Vec<String> = xyz.iter().map(|x| format!("{x:?}")).collect();
-                if prismatic {
-                    if xyz[k] != 0.0 {
-                        return Err(format!(
-                            "{}: prismatic joint `{}` has its origin {} m along its own axis; a spec's offset is a constant or a variable, not their sum",
-                            at("joint", &joint.name),
-                            joint.name,
-                            xyz[k]
-                        ));
-                    }
-                    off[k] = variable.clone();
-                }
-                let _ = writeln!(frames, "parent = \"{}\"", frame_name(parent));
-                let _ = writeln!(
-                    frames,
-                    "offset = [\"{}\", \"{}\", \"{}\"]",
-                    off[0], off[1], off[2]
-                );
-                if !prismatic {
-                    let _ = writeln!(
-                        frames,
-                        "rotations = [[\"{}\", \"{variable}\"]]",
-                        ["x", "y", "z"][k]
-                    );
-                }
-                let _ = writeln!(
-                    frames,
-                    "doc = \"link `{}`, through joint `{}` ({})\"",
-                    link.name,
-                    joint.name,
-                    at("joint", &joint.name)
-                );
-            }
+        let t = &inertial.inertia;
+        // The URDF's tensor is in the inertial origin's axes.
+        let own = Mass {
+            mass: inertial.mass.value,
+            com: [0.0; 3],
+            tensor: [
+                [t.ixx, t.ixy, t.ixz],
+                [t.ixy, t.iyy, t.iyz],
+                [t.ixz, t.iyz, t.izz],
+            ],
         }
-        if let Some(m) = &mass[i] {
-            let t = m.tensor;
-            let largest = t[0][0].max(t[1][1]).max(t[2][2]);
-            let products = [t[0][1], t[0][2], t[1][2]];
-            if products
-                .iter()
-                .any(|p| p.abs() > PRODUCT_TOLERANCE * largest)
-            {
-                return Err(format!(
-                    "{}: link `{}`: products of inertia (ixy, ixz, iyz = {products:?}) after merging its fixed children; a spec's inertias are principal, along the frame's axes (full tensors are not in the spec language yet)",
-                    at("link", &link.name),
-                    link.name
-                ));
-            }
-            let b = identifier(&link.name);
-            let _ = write!(
-                params,
-                "\n[[parameter]]\nname = \"m_{b}\"\nvalue = {:?}\nunit = \"kg\"\ndoc = \"mass of link `{}` ({})\"\n",
-                m.mass,
-                link.name,
-                at("link", &link.name)
-            );
-            for (k, axis) in ["x", "y", "z"].iter().enumerate() {
-                let _ = write!(
-                    params,
-                    "\n[[parameter]]\nname = \"I_{b}_{axis}\"\nvalue = {:?}\nunit = \"kg m^2\"\ndoc = \"inertia of link `{}` about its {axis} axis through its C.M. ({})\"\n",
-                    t[k][k],
-                    link.name,
-                    at("link", &link.name)
-                );
-            }
-            let _ = write!(
-                bodies,
-                "\n[[body]]\nname = \"{b}\"\nframe = \"{fname}\"\nmass = \"m_{b}\"\ninertia = [\"I_{b}_x\", \"I_{b}_y\", \"I_{b}_z\"]\ncenter_of_mass = [\"{:?}\", \"{:?}\", \"{:?}\"]\n",
-                m.com[0], m.com[1], m.com[2]
-            );
-        }
+        .moved(
+            &rotation::from_rpy(inertial.origin.rpy.0),
+            inertial.origin.xyz.0,
+        );
+        let p = &placement[i];
+        let there = own.moved(&p.rotation, p.position);
+        let o = p.owner;
+        out[o] = Some(match &out[o] {
+            Some(m) => m.merged(&there),
+            None => there,
+        });
     }
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "# Imported from the URDF {path} by `boxfish import`. Every number's line in it\n\
-         # is in its doc. The rigid robot only: add the force laws (docs/exchange.md).\n\n\
-         [model]\nname = \"{name}\"\ndoc = \"{} (from {path})\"",
-        if robot.name.is_empty() {
-            "a robot".to_string()
+    out
+}
+
+/// The drawing shape of a link's first visual, as a spec's inline table:
+/// a box, a cylinder (along the link's z, as URDF's are) or a sphere, not
+/// turned by its origin's `rpy` (a mesh or a turned visual has none; the
+/// page then draws the body's equivalent-inertia box).
+fn shape(link: &urdf_rs::Link) -> Option<String> {
+    let v = link.visual.first()?;
+    if v.origin.rpy.0.iter().any(|a| *a != 0.0) {
+        return None;
+    }
+    let (kind, size) = match &v.geometry {
+        urdf_rs::Geometry::Box { size } => ("kind = \"box\"", size.0),
+        urdf_rs::Geometry::Cylinder { radius, length } => (
+            "kind = \"cylinder\", axis = \"z\"",
+            [2.0 * radius, 2.0 * radius, *length],
+        ),
+        urdf_rs::Geometry::Sphere { radius } => ("kind = \"ellipsoid\"", [2.0 * radius; 3]),
+        _ => return None,
+    };
+    let quoted = |v: [f64; 3]| v.map(|x| format!("\"{x:?}\"")).join(", ");
+    Some(format!(
+        "{{ {kind}, size = [{}], center = [{}] }}",
+        quoted(size),
+        quoted(v.origin.xyz.0)
+    ))
+}
+
+/// The spec under construction.
+struct Import<'a> {
+    robot: &'a urdf_rs::Robot,
+    tree: &'a Tree,
+    src: &'a Source<'a>,
+    options: &'a ImportOptions,
+    out: SpecText,
+    /// Every name given so far.
+    used: BTreeSet<String>,
+}
+
+impl<'a> Import<'a> {
+    fn new(
+        robot: &'a urdf_rs::Robot,
+        tree: &'a Tree,
+        src: &'a Source<'a>,
+        options: &'a ImportOptions,
+    ) -> Import<'a> {
+        let name = identifier(if options.name.is_empty() {
+            &robot.name
         } else {
-            format!("the URDF robot `{}`", robot.name)
+            &options.name
+        });
+        let doc = format!(
+            "{} (from {})",
+            if robot.name.is_empty() {
+                "a robot".to_string()
+            } else {
+                format!("the URDF robot `{}`", robot.name)
+            },
+            src.path
+        );
+        Import {
+            robot,
+            tree,
+            src,
+            options,
+            out: SpecText {
+                name,
+                doc,
+                coordinates: Vec::new(),
+                inputs: Vec::new(),
+                parameters: Vec::new(),
+                frames: Vec::new(),
+                bodies: Vec::new(),
+            },
+            used: BTreeSet::new(),
         }
-    );
-    for (c, unit, doc) in &coords {
-        let _ = write!(
-            out,
-            "\n[[coordinate]]\nname = \"{c}\"\nunit = \"{unit}\"\ndoc = \"{doc}\"\n"
-        );
     }
-    for (c, unit, doc) in &inputs {
-        let _ = write!(
-            out,
-            "\n[[input]]\nname = \"{c}\"\nunit = \"{unit}\"\ndoc = \"{doc}\"\n"
-        );
+
+    fn name(&mut self, name: String, what: &str) -> Result<String, String> {
+        if !self.used.insert(name.clone()) {
+            return Err(format!("{what}: the name `{name}` is taken"));
+        }
+        Ok(name)
     }
-    out.push_str(&params);
-    out.push_str(&frames);
-    out.push_str(&bodies);
-    out.push_str("\n[lagrangian]\nrule = \"kinetic-energy-of-bodies\"\npotential = \"0\"\n");
-    Ok(out)
+
+    fn parameter(&mut self, p: Parameter) -> Result<String, String> {
+        let name = self.name(p.name.clone(), &p.doc)?;
+        self.out.parameters.push(p);
+        Ok(name)
+    }
+
+    fn spec(
+        mut self,
+        placement: &[Placement],
+        mut masses: Vec<Option<Mass>>,
+    ) -> Result<SpecText, String> {
+        let robot = self.robot;
+        let tree = self.tree;
+        let root = tree.root;
+        let floating = masses[root].is_some();
+        if floating {
+            for (c, unit, doc) in [
+                ("X", "m", "root origin along earth X"),
+                ("Y", "m", "root origin along earth Y"),
+                ("Z", "m", "root origin along earth Z"),
+                ("phi", "rad", "root roll"),
+                ("theta", "rad", "root pitch"),
+                ("psi", "rad", "root yaw"),
+            ] {
+                let name = self.name(c.into(), "the floating base")?;
+                self.out.coordinates.push(Variable {
+                    name,
+                    unit,
+                    doc: doc.into(),
+                });
+            }
+        }
+        // Each owner's turn: its frame's axes in its URDF axes (`v_urdf = A v_spec`).
+        let mut turn: Vec<Matrix> = vec![IDENTITY; robot.links.len()];
+        for &i in &tree.order {
+            if placement[i].owner != i {
+                continue;
+            }
+            let link = &robot.links[i];
+            let fname = identifier(&link.name);
+            match tree.parent_joint[i] {
+                None => {
+                    let (offset, rotations) = if floating {
+                        (
+                            ["X", "Y", "Z"].map(String::from),
+                            vec![
+                                ("z", "psi".into()),
+                                ("y", "theta".into()),
+                                ("x", "phi".into()),
+                            ],
+                        )
+                    } else {
+                        (["0", "0", "0"].map(String::from), Vec::new())
+                    };
+                    self.out.frames.push(Frame {
+                        name: fname.clone(),
+                        parent: "earth".into(),
+                        offset,
+                        rotations,
+                        doc: format!(
+                            "link `{}` (the URDF's root, {})",
+                            link.name,
+                            if floating {
+                                "floating"
+                            } else {
+                                "fixed to the earth"
+                            }
+                        ),
+                    });
+                }
+                Some(j) => turn[i] = self.joint_frame(j, placement, &turn)?,
+            }
+            if let Some(m) = masses[i].take() {
+                // The mass in the frame's (turned) axes.
+                let m = m.moved(&rotation::transpose(&turn[i]), [0.0; 3]);
+                let shape = rotation::is_identity(&turn[i])
+                    .then(|| shape(link))
+                    .flatten();
+                self.body(i, &fname, &m, shape)?;
+            }
+        }
+        Ok(self.out)
+    }
+
+    /// The frame (or two, for a turned prismatic joint) of the moving joint
+    /// `j`; returns the child's turn.
+    fn joint_frame(
+        &mut self,
+        j: usize,
+        placement: &[Placement],
+        turn: &[Matrix],
+    ) -> Result<Matrix, String> {
+        let robot = self.robot;
+        let joint = &robot.joints[j];
+        let at = self.src.at("joint", &joint.name);
+        let (p, child) = self.tree.ends[j];
+        let from = &placement[p];
+        let parent = from.owner;
+        let kind = &joint.joint_type;
+        let prismatic = *kind == urdf_rs::JointType::Prismatic;
+        if !(prismatic
+            || matches!(
+                kind,
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
+            ))
+        {
+            return Err(format!(
+                "{at}: joint `{}` is {kind:?}: a spec takes revolute, continuous, prismatic and fixed joints",
+                joint.name,
+            ));
+        }
+        let Some((a_child, k)) = rotation::aligned(joint.axis.xyz.0) else {
+            return Err(format!(
+                "{at}: joint `{}`: axis {:?} has no direction",
+                joint.name, joint.axis.xyz.0
+            ));
+        };
+        // The joint's origin in the parent owner's URDF axes, then in its frame's.
+        let a_parent = turn[parent];
+        let at_origin = rotation::apply(&from.rotation, joint.origin.xyz.0);
+        let origin = [0, 1, 2].map(|k| from.position[k] + at_origin[k]);
+        let offset = rotation::apply(&rotation::transpose(&a_parent), origin);
+        let rpy = rotation::from_rpy(joint.origin.rpy.0);
+        let written = rotation::is_identity(&a_parent)
+            && rotation::is_identity(&from.rotation)
+            && rotation::is_identity(&a_child);
+        let fixed = rotation::mul(
+            &rotation::mul(
+                &rotation::transpose(&a_parent),
+                &rotation::mul(&from.rotation, &rpy),
+            ),
+            &a_child,
+        );
+        // R = Rz(yaw) Ry(pitch) Rx(roll): the URDF's own numbers when no axes were turned.
+        let [roll, pitch, yaw] = if written {
+            joint.origin.rpy.0
+        } else {
+            rotation::rpy(&fixed)
+        };
+        let variable = self.name(
+            identifier(&joint.name),
+            &format!("{at}: joint `{}`", joint.name),
+        )?;
+        let mut rotations = Vec::new();
+        for (axis, angle, word) in [(2, yaw, "yaw"), (1, pitch, "pitch"), (0, roll, "roll")] {
+            if angle.abs() <= ANGLE_TOLERANCE {
+                continue;
+            }
+            let name = self.parameter(Parameter {
+                name: format!("{variable}_{word}"),
+                value: angle,
+                unit: "rad",
+                doc: format!(
+                    "fixed {word} of joint `{}`'s frame about its {} axis ({})",
+                    joint.name,
+                    AXES[axis],
+                    if written {
+                        format!("rpy of {at}")
+                    } else {
+                        format!("from the rpy of {at}, the axes turned")
+                    }
+                ),
+                any_sign: false,
+            })?;
+            rotations.push((AXES[axis], name));
+        }
+        let unit = if prismatic { "m" } else { "rad" };
+        let doc = format!(
+            "joint `{}` of the URDF ({} {}, {at})",
+            joint.name,
+            if prismatic {
+                "sliding along"
+            } else {
+                "turning about"
+            },
+            if rotation::is_identity(&a_child) {
+                AXES[k].to_string()
+            } else {
+                format!("its axis {:?}, the frame's {}", joint.axis.xyz.0, AXES[k])
+            }
+        );
+        let v = Variable {
+            name: variable.clone(),
+            unit,
+            doc,
+        };
+        if self.options.free.contains(&joint.name) {
+            self.out.coordinates.push(v);
+        } else {
+            self.out.inputs.push(v);
+        }
+        let link = &robot.links[child];
+        let fname = identifier(&link.name);
+        let numbers = offset.map(|x| format!("{x:?}"));
+        let doc = format!(
+            "link `{}`, through joint `{}` ({at})",
+            link.name, joint.name
+        );
+        let mut parent_name = identifier(&robot.links[parent].name);
+        let mut frame_offset = numbers.clone();
+        if prismatic {
+            if rotations.is_empty() && offset[k] == 0.0 {
+                frame_offset[k] = variable.clone();
+            } else {
+                // The slide's axis is turned: a fixed mount frame first.
+                let mount = self.name(
+                    format!("{fname}_mount"),
+                    &format!("{at}: joint `{}`", joint.name),
+                )?;
+                self.out.frames.push(Frame {
+                    name: mount.clone(),
+                    parent: parent_name,
+                    offset: numbers,
+                    rotations: std::mem::take(&mut rotations),
+                    doc: format!("where joint `{}` slides from ({at})", joint.name),
+                });
+                parent_name = mount;
+                frame_offset = ["0", "0", "0"].map(String::from);
+                frame_offset[k] = variable.clone();
+            }
+        } else {
+            rotations.push((AXES[k], variable));
+        }
+        self.out.frames.push(Frame {
+            name: fname,
+            parent: parent_name,
+            offset: frame_offset,
+            rotations,
+            doc,
+        });
+        Ok(a_child)
+    }
+
+    /// Link `i`'s body: its mass, inertia and (when it has any) products as
+    /// parameters, its centre of mass as numbers.
+    fn body(
+        &mut self,
+        i: usize,
+        frame: &str,
+        m: &Mass,
+        shape: Option<String>,
+    ) -> Result<(), String> {
+        let link = &self.robot.links[i];
+        let at = self.src.at("link", &link.name);
+        let b = identifier(&link.name);
+        let t = m.tensor;
+        let mass = self.parameter(Parameter {
+            name: format!("m_{b}"),
+            value: m.mass,
+            unit: "kg",
+            doc: format!("mass of link `{}` ({at})", link.name),
+            any_sign: false,
+        })?;
+        let mut inertia = Vec::new();
+        for (k, axis) in AXES.iter().enumerate() {
+            inertia.push(self.parameter(Parameter {
+                name: format!("I_{b}_{axis}"),
+                value: t[k][k],
+                unit: "kg m^2",
+                doc: format!(
+                    "inertia of link `{}` about its {axis} axis through its C.M. ({at})",
+                    link.name
+                ),
+                any_sign: false,
+            })?);
+        }
+        let largest = t[0][0].max(t[1][1]).max(t[2][2]);
+        let pairs = [(0, 1), (0, 2), (1, 2)];
+        let products = if pairs
+            .iter()
+            .any(|&(r, c)| t[r][c].abs() > PRODUCT_TOLERANCE * largest)
+        {
+            let mut names = Vec::new();
+            for (r, c) in pairs {
+                let axes = format!("{}{}", AXES[r], AXES[c]);
+                names.push(self.parameter(Parameter {
+                    name: format!("I_{b}_{axes}"),
+                    value: t[r][c],
+                    unit: "kg m^2",
+                    doc: format!(
+                        "product of inertia {axes} of link `{}` through its C.M. ({at})",
+                        link.name
+                    ),
+                    any_sign: true,
+                })?);
+            }
+            Some(names.try_into().expect("three products"))
+        } else {
+            None
+        };
+        self.out.bodies.push(Body {
+            name: b,
+            frame: frame.into(),
+            mass,
+            inertia: inertia.try_into().expect("three moments"),
+            products,
+            center_of_mass: m.com,
+            shape,
+        });
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -447,31 +537,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn lines_and_names() {
-        let text = "<robot>\n<link name=\"a\"/>\n<joint name=\"j\" type=\"fixed\">\n";
-        assert_eq!(line_of(text, "joint", "j"), 3);
-        assert_eq!(line_of(text, "link", "a"), 2);
+    fn names() {
         assert_eq!(identifier("base-link.1"), "base_link_1");
         assert_eq!(identifier("2nd"), "n2nd");
-    }
-
-    #[test]
-    fn two_point_masses_merge_about_their_common_centre() {
-        // Two 1 kg points 2 m apart along x: I about the middle is 2 kg m^2 about y and z.
-        let point = Mass {
-            mass: 1.0,
-            com: [0.0; 3],
-            tensor: [[0.0; 3]; 3],
-        };
-        let both = point.merged(&point, [2.0, 0.0, 0.0]);
-        assert_eq!(both.mass, 2.0);
-        assert_eq!(both.com, [1.0, 0.0, 0.0]);
-        assert_eq!(
-            both.tensor,
-            [[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]]
-        );
-        // Apart along x and y: a product of inertia appears.
-        let skew = point.merged(&point, [2.0, 2.0, 0.0]);
-        assert_eq!(skew.tensor[0][1], -2.0);
     }
 }
