@@ -12,7 +12,9 @@ use boxfish_tests::{DEG, Rng, simulate, tight};
 
 /// The chains checked: each yaws its links about z, symmetric about its
 /// x-z plane, with plate laws and body drag that `rho = 0` switches off.
-const MODELS: [&str; 2] = ["carangiform", "anguilliform"];
+/// `urdf_fish` is imported from a URDF with an overlay of force laws
+/// (model-spec/imports/), its hull carrying products of inertia.
+const MODELS: [&str; 3] = ["carangiform", "anguilliform", "urdf_fish"];
 
 fn model(name: &str) -> Robot {
     Robot::new(name).expect("a shipped spec")
@@ -250,7 +252,10 @@ fn swims(name: &str) {
     };
     let (v1, v2) = (speed(1.0), speed(2.0));
     eprintln!("{name} forward wave: {v1:.4} m/s at 1 Hz, {v2:.4} m/s at 2 Hz");
-    assert!(v1 > 0.1, "{v1}");
+    // The imported fish is 0.32 m long and its generic forward gait beats
+    // both joints in phase, not as a wave: about 0.15 body lengths a second.
+    let least = if name == "urdf_fish" { 0.02 } else { 0.1 };
+    assert!(v1 > least, "{v1}");
     assert!(v2 > 1.5 * v1, "{v1} {v2}");
 }
 
@@ -263,7 +268,7 @@ fn e_kin_is_the_bodies_kinetic_energy_while_the_joints_move() {
 
 fn kinetic_energy_body_by_body(name: &str) {
     // E_kin (the model's kinetic_energy) against the sum over the spec's
-    // bodies of 1/2 m |v_o + w x c|^2 + 1/2 sum_k I_k w_k^2, with each
+    // bodies of 1/2 m |v_o + w x c|^2 + 1/2 w . (I w), with each
     // frame's origin velocity and angular velocity as observed (own axes)
     // and the masses, inertias and centres of mass read from the spec. The
     // coordinates' `qd . dL/dqd - L`, which the CSV reported before, is
@@ -297,6 +302,11 @@ fn kinetic_energy_body_by_body(name: &str) {
             t += 0.5 * mass * (vc[0] * vc[0] + vc[1] * vc[1] + vc[2] * vc[2]);
             for (k, i) in b.inertia.iter().enumerate() {
                 t += 0.5 * m.parameter(i).unwrap() * w[k] * w[k];
+            }
+            // The off-diagonal entries of w . (I w), twice each.
+            if let Some([xy, xz, yz]) = &b.products {
+                let p = |n: &str| m.parameter(n).unwrap();
+                t += p(xy) * w[0] * w[1] + p(xz) * w[0] * w[2] + p(yz) * w[1] * w[2];
             }
         }
         let e = m.kinetic_energy(&s.y[..n], &s.y[n..2 * n], &s.signals);

@@ -12,5 +12,5 @@ pub mod rotation;
 pub mod urdf;
 mod xml;
 
-pub use import::{ImportOptions, spec_from_urdf};
+pub use import::{ImportOptions, spec_from_urdf, with_overlay};
 pub use rigid::{Joint, JointKind, Link, RigidRobot};

@@ -120,7 +120,7 @@ def thin_plate_fins(name):
     return {f"I_{s}z": p[f"I_{s}x"] + p[f"I_{s}y"] for s in ("L", "R")}
 
 
-@pytest.mark.parametrize("name", ["boxfish", "carangiform", "cart_arm"])
+@pytest.mark.parametrize("name", ["boxfish", "carangiform", "cart_arm", "panda", "urdf_fish"])
 def test_mujoco_has_boxfish_mass_matrix_and_kinetic_energy(cli, tmp_path, name):
     model, values = dry_model(name, thin_plate_fins(name))
     m = export(cli, tmp_path, name, values)

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use boxfish::exchange::{ImportOptions, spec_from_urdf};
+use boxfish::exchange::{ImportOptions, spec_from_urdf, with_overlay};
 use boxfish_model_spec::Spec;
 
 use super::CliError;
@@ -26,6 +26,10 @@ pub struct ImportArgs {
     /// A joint that becomes a free coordinate rather than a prescribed input; repeatable.
     #[arg(long, value_name = "JOINT")]
     pub free: Vec<String>,
+    /// Spec tables to add after the imported robot: the force laws, the forces applied with them
+    /// and their parameters (docs/exchange.md), kept apart so that the URDF can be imported again.
+    #[arg(long, value_name = "FILE.toml")]
+    pub forces: Option<PathBuf>,
 }
 
 pub(super) fn import_command(a: &ImportArgs) -> Result<(), CliError> {
@@ -50,9 +54,22 @@ pub(super) fn import_command(a: &ImportArgs) -> Result<(), CliError> {
             "the spec made from {shown} does not load (a bug of the import; please report it): {e}"
         ))
     })?;
+    let spec = match &a.forces {
+        None => spec,
+        Some(path) => {
+            let overlay_path = path.display().to_string();
+            let overlay = std::fs::read_to_string(path)
+                .map_err(|e| CliError::Input(format!("cannot read {overlay_path}: {e}")))?;
+            with_overlay(&out, &spec, &overlay_path, &overlay).map_err(CliError::Input)?
+        }
+    };
     write_file(&a.out, "spec", |w| w.write_all(spec.as_bytes()))?;
-    say(&format!(
-        "wrote {out}: add force laws to it (docs/exchange.md), then `cargo build` derives its equations"
-    ));
+    say(&if a.forces.is_some() {
+        format!("wrote {out}: `cargo build` derives its equations")
+    } else {
+        format!(
+            "wrote {out}: add force laws to it (`--forces`, docs/exchange.md), then `cargo build` derives its equations"
+        )
+    });
     Ok(())
 }

@@ -2,6 +2,8 @@
 //! link tree, [`mass`] moves and merges mass properties, this file decides
 //! each frame, body and parameter, and [`text`] writes them.
 //!
+//! [`with_overlay`] then adds what a URDF has no words for: the force laws.
+//!
 //! Links become bodies (mass, full inertia tensor, centre of mass), joints
 //! frames: a joint's origin is the frame's offset and its `rpy` fixed
 //! rotations (parameters), then the joint itself, a prescribed input or,
@@ -13,8 +15,11 @@
 //! axes.
 
 mod mass;
+mod overlay;
 mod text;
 mod tree;
+
+pub use overlay::with_overlay;
 
 use std::collections::BTreeSet;
 
