@@ -741,3 +741,33 @@ fn unknown_subcommand_and_flag_are_usage_errors() {
     let o = boxfish(&["simulate", "--no-such-flag"], d.path());
     assert_eq!(status(&o), 2);
 }
+
+#[test]
+fn a_robot_without_fins_reports_no_angle_of_attack() {
+    // The imported arm applies no force law, so no fin observes an angle of
+    // attack: the summary says none (null), not 0.
+    let d = tmp();
+    let o = boxfish(
+        &[
+            "simulate",
+            "forward",
+            "--model",
+            "panda",
+            "--duration",
+            "1",
+            "--summary",
+            "s.json",
+        ],
+        d.path(),
+    );
+    assert_eq!(status(&o), 0, "{}", stderr(&o));
+    assert!(!stdout(&o).contains("angle of attack"), "{}", stdout(&o));
+    let text = std::fs::read_to_string(d.path().join("s.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let m = &json["metrics"];
+    assert!(m["mean_forward_speed"].is_f64(), "{m}");
+    assert!(
+        m["tail_aoa_min"].is_null() && m["tail_aoa_max"].is_null(),
+        "{m}"
+    );
+}

@@ -7,7 +7,7 @@ use boxfish_studies::scenario::Scenario;
 use plotters::prelude::SeriesLabelPosition;
 
 use crate::kit::{BLUE_, Figure, Line, Marker, ORANGE_, Panel, Series};
-use crate::run::{RunData, pts, simulate_scenario};
+use crate::run::{RunData, aoa_text, pts, simulate_scenario};
 
 /// Frequencies of the multi-link fish's speed curve, Hz.
 pub const CARANGIFORM_FREQUENCIES: [f64; 6] = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0];
@@ -45,15 +45,14 @@ pub fn carangiform_figure(summary: &mut String) -> Result<Figure, String> {
         let m = measure::settled(&run.samples, measure::beat_frequency(&sc.gait))?;
         let _ = writeln!(
             summary,
-            "{name} ({}): speed {:.4} m/s ({} BL/s), turning radius {}, yaw p2p {:.2} deg, caudal AoA [{:.1}, {:.1}] deg, steady from {}",
+            "{name} ({}): speed {:.4} m/s ({} BL/s), turning radius {}, yaw p2p {:.2} deg, caudal AoA {} deg, steady from {}",
             sc.description,
             m.mean_speed,
             m.mean_speed_bl.map_or("-".into(), |v| format!("{v:.3}")),
             m.turning_radius
                 .map_or("none".into(), |r| format!("{r:.3} m")),
             m.yaw_p2p.to_degrees(),
-            m.aoa_range.0.to_degrees(),
-            m.aoa_range.1.to_degrees(),
+            aoa_text(&m),
             m.steady_from
                 .map_or("never".into(), |t| format!("{t:.1} s"))
         );

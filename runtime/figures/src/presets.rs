@@ -15,7 +15,7 @@ use boxfish_studies::sweep::SWEEP_DURATION;
 use plotters::prelude::SeriesLabelPosition;
 
 use crate::kit::{BLUE_, Figure, GREEN_, ORANGE_, PURPLE_, Panel, Series};
-use crate::run::{RunData, pts, simulate_scenario, within};
+use crate::run::{RunData, aoa_text, pts, simulate_scenario, within};
 use crate::sensitivity::SENSITIVITY_DURATION;
 
 /// The boxfish's presets, the default first.
@@ -248,11 +248,7 @@ pub fn presets_study(summary: &mut String, csv: &mut String) -> Result<Figure, S
             cell(fwd.map(|m| m.yaw_p2p.to_degrees()), 2),
             pair(fx),
             pair(fy),
-            fwd.map_or("-".into(), |m| format!(
-                "[{:.1}, {:.1}]",
-                m.aoa_range.0.to_degrees(),
-                m.aoa_range.1.to_degrees()
-            )),
+            fwd.map_or("-".into(), aoa_text),
             cell(speed_at(&r.rest_speeds, 10.0), 4),
             cell(speed_at(&r.rest_speeds, 30.0), 4),
             cell(t90, 1),
@@ -272,8 +268,8 @@ pub fn presets_study(summary: &mut String, csv: &mut String) -> Result<Figure, S
             opt(fx.map(|x| x.1)),
             opt(fy.map(|x| x.0)),
             opt(fy.map(|x| x.1)),
-            opt(fwd.map(|m| m.aoa_range.0.to_degrees())),
-            opt(fwd.map(|m| m.aoa_range.1.to_degrees())),
+            opt(fwd.and_then(|m| m.aoa_range).map(|r| r.0.to_degrees())),
+            opt(fwd.and_then(|m| m.aoa_range).map(|r| r.1.to_degrees())),
             opt(speed_at(&r.rest_speeds, 10.0)),
             opt(speed_at(&r.rest_speeds, 30.0)),
             opt(t90),

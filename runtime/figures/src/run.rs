@@ -35,3 +35,19 @@ pub fn within(samples: &[Sample], t0: f64, t1: f64) -> &[Sample] {
     let b = samples.partition_point(|s| s.t <= t1 + 1e-9);
     &samples[a..b.max(a)]
 }
+
+/// The last fin's angle of attack at a sample, deg. Every robot these
+/// figures draw (the boxfish, the carangiform fish) has fins that observe it.
+pub fn tail_alpha_deg(s: &Sample) -> f64 {
+    boxfish_studies::measure::caudal_alpha(s)
+        .expect("the robots of the figures observe their fins' angle of attack")
+        .to_degrees()
+}
+
+/// A settled run's angle-of-attack range as text: `[lo, hi]` in degrees,
+/// `none` for a robot without fins.
+pub fn aoa_text(m: &boxfish_studies::measure::Settled) -> String {
+    m.aoa_range.map_or("none".into(), |(lo, hi)| {
+        format!("[{:.1}, {:.1}]", lo.to_degrees(), hi.to_degrees())
+    })
+}

@@ -112,12 +112,14 @@ pub fn human_summary(s: &Summary) -> String {
             m.mean_yaw_rate.to_degrees(),
             m.window_s
         ));
-        out.push_str(&format!(
-            "  tail angle of attack {:.2} .. {:.2} deg (last {:.3} s)\n",
-            m.tail_aoa_min.to_degrees(),
-            m.tail_aoa_max.to_degrees(),
-            m.window_s
-        ));
+        if let (Some(lo), Some(hi)) = (m.tail_aoa_min, m.tail_aoa_max) {
+            out.push_str(&format!(
+                "  tail angle of attack {:.2} .. {:.2} deg (last {:.3} s; the last fin's)\n",
+                lo.to_degrees(),
+                hi.to_degrees(),
+                m.window_s
+            ));
+        }
     }
     if let Some(c) = &s.control {
         let settle = c.settling_time_s.map_or_else(

@@ -7,7 +7,7 @@ use boxfish_studies::sweep::SWEEP_DURATION;
 use boxfish_studies::{analysis, measure};
 
 use crate::kit::{BLUE_, Figure, Panel, Series};
-use crate::run::{pts, simulate_scenario, within};
+use crate::run::{aoa_text, pts, simulate_scenario, tail_alpha_deg, within};
 use crate::variant::{Variant, scenario};
 
 pub fn fig4(summary: &mut String) -> Result<Figure, String> {
@@ -78,14 +78,13 @@ pub fn fig4(summary: &mut String) -> Result<Figure, String> {
     );
     let _ = writeln!(
         summary,
-        "steady ({:.0} s run): speed {:.4} m/s ({:.3} BL/s), yaw p2p {:.2} deg, sway {:.2} mm, tail AoA [{:.1}, {:.1}] deg, mean fin thrust {:.4} N, steady from {}",
+        "steady ({:.0} s run): speed {:.4} m/s ({:.3} BL/s), yaw p2p {:.2} deg, sway {:.2} mm, tail AoA {} deg, mean fin thrust {:.4} N, steady from {}",
         SWEEP_DURATION,
         m.mean_speed,
         m.mean_speed / super::body_length(),
         m.yaw_p2p.to_degrees(),
         1e3 * m.sway,
-        m.aoa_range.0.to_degrees(),
-        m.aoa_range.1.to_degrees(),
+        aoa_text(&m),
         m.mean_thrust,
         m.steady_from
             .map_or("never".into(), |t| format!("{t:.1} s"))
@@ -169,7 +168,7 @@ pub fn fig4(summary: &mut String) -> Result<Figure, String> {
             "(f) tail angle of attack",
             "t (s)",
             "alpha_T (deg)",
-            series(|x| measure::caudal_alpha(x).to_degrees()),
+            series(tail_alpha_deg),
         ),
     ];
     Ok(Figure {

@@ -5,7 +5,7 @@ use boxfish_studies::{analysis, measure};
 use plotters::prelude::SeriesLabelPosition;
 
 use crate::kit::{BLACK_, BLUE_, Figure, GREY_, Line, Marker, ORANGE_, Panel, Series};
-use crate::run::{pts, simulate_scenario, within};
+use crate::run::{aoa_text, pts, simulate_scenario, tail_alpha_deg, within};
 use crate::variant::{Variant, scenario};
 
 /// Length of the turning run of Fig. 5, s: long enough for a full circle.
@@ -50,7 +50,7 @@ pub fn fig5(summary: &mut String) -> Result<Figure, String> {
         let m = measure::settled(&run.samples, 1.2)?;
         let _ = writeln!(
             summary,
-            "{}: turning radius {} (fit rms residual {}), speed {:.4} m/s, mean yaw rate {:.4} rad/s (V/|r| = {:.3} m), yaw p2p (detrended) {:.2} deg, tail AoA [{:.1}, {:.1}] deg, steady from {}",
+            "{}: turning radius {} (fit rms residual {}), speed {:.4} m/s, mean yaw rate {:.4} rad/s (V/|r| = {:.3} m), yaw p2p (detrended) {:.2} deg, tail AoA {} deg, steady from {}",
             variant.label(),
             m.turning_radius
                 .map_or("none".into(), |r| format!("{r:.3} m")),
@@ -60,8 +60,7 @@ pub fn fig5(summary: &mut String) -> Result<Figure, String> {
             m.mean_yaw_rate,
             m.mean_speed / m.mean_yaw_rate.abs(),
             m.yaw_p2p.to_degrees(),
-            m.aoa_range.0.to_degrees(),
-            m.aoa_range.1.to_degrees(),
+            aoa_text(&m),
             m.steady_from
                 .map_or("never".into(), |t| format!("{t:.1} s"))
         );
@@ -118,12 +117,8 @@ pub fn fig5(summary: &mut String) -> Result<Figure, String> {
         let mean = analysis::cycle_mean(&tw, &f_yb, 1.0 / 1.2, 12).unwrap_or(f64::NAN);
         let mean_fin = analysis::cycle_mean(&tw, &f_fin, 1.0 / 1.2, 12).unwrap_or(f64::NAN);
         let r = analysis::range(&f_yb).unwrap_or((f64::NAN, f64::NAN));
-        let al = analysis::range(
-            &w.iter()
-                .map(|x| measure::caudal_alpha(x).to_degrees())
-                .collect::<Vec<_>>(),
-        )
-        .unwrap_or((f64::NAN, f64::NAN));
+        let al = analysis::range(&w.iter().map(tail_alpha_deg).collect::<Vec<_>>())
+            .unwrap_or((f64::NAN, f64::NAN));
         let _ = writeln!(
             summary,
             "  20-30 s: F_yb in [{:.3}, {:.3}] N, cycle mean {:.4} N (fins alone {:.4} N); tail AoA in [{:.1}, {:.1}] deg",
@@ -132,11 +127,7 @@ pub fn fig5(summary: &mut String) -> Result<Figure, String> {
         let zero = Series::line("", vec![(20.0, 0.0), (30.0, 0.0)], GREY_)
             .with(Line::Dotted, Marker::None);
         let fy = Series::line("", tw.iter().copied().zip(f_yb).collect(), color);
-        let al_s = Series::line(
-            "",
-            pts(w, 1, |x| (x.t, measure::caudal_alpha(x).to_degrees())),
-            color,
-        );
+        let al_s = Series::line("", pts(w, 1, |x| (x.t, tail_alpha_deg(x))), color);
         panels.push(a);
         panels.push(Panel::new(
             format!(

@@ -188,9 +188,10 @@ pub fn caudal_fin(info: &ModelInfo) -> Option<&'static str> {
     fin_names(info).last().copied()
 }
 
-/// The caudal fin's angle of attack, rad.
-pub fn caudal_alpha(s: &Sample) -> f64 {
-    probe(s.info).caudal_alpha.map_or(0.0, |a| s.observed[a])
+/// The caudal fin's angle of attack, rad; `None` for a robot without fins
+/// (one whose spec applies no force law that observes `alpha`).
+pub fn caudal_alpha(s: &Sample) -> Option<f64> {
+    probe(s.info).caudal_alpha.map(|a| s.observed[a])
 }
 
 /// The heading averaged over the last beat cycle at every sample,

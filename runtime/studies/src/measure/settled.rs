@@ -75,9 +75,10 @@ pub struct Settled {
     pub sway: f64,
     /// Radius of the fitted circle, m; `None` if the path is not a circle.
     pub turning_radius: Option<f64>,
-    /// `(min, max)` of the tail's angle of attack `alpha_T` over the window,
-    /// rad (as the run's fin law defines it).
-    pub aoa_range: (f64, f64),
+    /// `(min, max)` of the last fin's angle of attack (the boxfish's
+    /// `alpha_T`) over the window, rad (as the run's fin law defines it);
+    /// `None` for a robot without fins.
+    pub aoa_range: Option<(f64, f64)>,
     /// Cycle mean of the body-x component of the summed fin forces
     /// (`R^T (F_L + F_R + F_T)`), N.
     pub mean_thrust: f64,
@@ -274,8 +275,10 @@ pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
     let (lo, hi) = analysis::range(&lateral).ok_or_else(|| bad("position"))?;
     let sway = hi - lo;
 
-    let alpha: Vec<f64> = win.iter().map(caudal_alpha).collect();
-    let aoa_range = analysis::range(&alpha).ok_or_else(|| bad("tail angle of attack"))?;
+    let aoa_range = match win.iter().map(caudal_alpha).collect::<Option<Vec<f64>>>() {
+        Some(alpha) => Some(analysis::range(&alpha).ok_or_else(|| bad("tail angle of attack"))?),
+        None => None,
+    };
 
     let thrust: Vec<f64> = detailed.iter().map(|s| fin_force_body(s)[0]).collect();
     let mean_thrust =
@@ -436,7 +439,8 @@ mod tests {
         assert!((m.yaw_p2p - 2.0 * ay).abs() < 5e-4, "{m:?}");
         assert!((m.sway - 2.0 * s).abs() < 1e-5, "{m:?}");
         assert_eq!(m.turning_radius, None);
-        assert!((m.aoa_range.0 + 0.4).abs() < 1e-9 && (m.aoa_range.1 - 0.4).abs() < 1e-9);
+        let (lo, hi) = m.aoa_range.unwrap();
+        assert!((lo + 0.4).abs() < 1e-9 && (hi - 0.4).abs() < 1e-9);
         // The yaw ripple tilts the 0.3 N: its body-x mean is 0.3 (1 - ay^2 / 4).
         assert!(
             (m.mean_thrust - 0.3 * (1.0 - ay * ay / 4.0)).abs() < 2e-5,

@@ -133,14 +133,14 @@ pub const SETTLED: &[Measure<Settled>] = &[
         key: "aoa_min",
         unit: "rad",
         doc: "smallest angle of attack of the caudal fin over the window",
-        value: |m| Some(m.aoa_range.0),
+        value: |m| m.aoa_range.map(|r| r.0),
         column: degrees(Fixed(3)),
     },
     Measure {
         key: "aoa_max",
         unit: "rad",
         doc: "largest angle of attack of the caudal fin over the window",
-        value: |m| Some(m.aoa_range.1),
+        value: |m| m.aoa_range.map(|r| r.1),
         column: degrees(Fixed(3)),
     },
     Measure {
@@ -236,14 +236,14 @@ pub const LAST_WINDOW: &[Measure<LastWindow>] = &[
         key: "tail_aoa_min",
         unit: "rad",
         doc: "smallest angle of attack of the caudal fin over the window",
-        value: |m| Some(m.tail_aoa_min),
+        value: |m| m.tail_aoa_min,
         column: None,
     },
     Measure {
         key: "tail_aoa_max",
         unit: "rad",
         doc: "largest angle of attack of the caudal fin over the window",
-        value: |m| Some(m.tail_aoa_max),
+        value: |m| m.tail_aoa_max,
         column: None,
     },
     Measure {

@@ -22,9 +22,10 @@ pub struct LastWindow {
     pub yaw_peak_to_peak: f64,
     /// Mean yaw rate `(psi_end - psi_start) / window`, rad/s.
     pub mean_yaw_rate: f64,
-    /// Smallest and largest tail angle of attack, rad.
-    pub tail_aoa_min: f64,
-    pub tail_aoa_max: f64,
+    /// Smallest and largest angle of attack of the last fin (the
+    /// boxfish's tail), rad; `None` for a robot without fins.
+    pub tail_aoa_min: Option<f64>,
+    pub tail_aoa_max: Option<f64>,
     /// Straight-line distance of the body C.M. from its start, over the whole run, m.
     pub displacement: f64,
     /// Length of the sampled path of the body C.M., over the whole run, m.
@@ -49,8 +50,14 @@ pub fn last_window(samples: &[Sample]) -> Option<LastWindow> {
         .collect();
     let psi: Vec<f64> = samples.iter().map(sample::heading).collect();
     let start = t.partition_point(|&ti| ti < last.t - window * (1.0 + 1e-12));
-    let alpha: Vec<f64> = samples[start..].iter().map(sample::caudal_alpha).collect();
-    let (tail_aoa_min, tail_aoa_max) = analysis::range(&alpha)?;
+    let alpha: Option<Vec<f64>> = samples[start..].iter().map(sample::caudal_alpha).collect();
+    let (tail_aoa_min, tail_aoa_max) = match alpha {
+        Some(alpha) => {
+            let (lo, hi) = analysis::range(&alpha)?;
+            (Some(lo), Some(hi))
+        }
+        None => (None, None),
+    };
     let dist = |a: &Sample, b: &Sample| {
         let (pa, pb) = (sample::position(a), sample::position(b));
         ((0..3).map(|k| (pa[k] - pb[k]).powi(2)).sum::<f64>()).sqrt()
