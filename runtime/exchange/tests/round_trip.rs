@@ -148,3 +148,29 @@ fn what_a_spec_cannot_hold_is_an_error_naming_the_element_and_line() {
     .unwrap_err();
     assert_eq!(e, "--free nope: r.urdf has no joint `nope`");
 }
+
+#[test]
+fn a_free_joint_asks_for_the_closed_form_route() {
+    // A free joint is a coordinate below the root frame, which the recursive
+    // route does not take: the import says so in the spec it writes.
+    let robot = r#"<robot name="r">
+  <link name="a"><inertial><origin xyz="0 0 0"/><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="b"><inertial><origin xyz="0 0 0"/><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j" type="continuous">
+    <parent link="a"/><child link="b"/><origin xyz="1 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+</robot>"#;
+    let prescribed = spec_from_urdf("r.urdf", robot, &ImportOptions::default()).unwrap();
+    assert!(!prescribed.contains("[derivation]"), "{prescribed}");
+    let free = ImportOptions {
+        free: vec!["j".into()],
+        ..Default::default()
+    };
+    let text = spec_from_urdf("r.urdf", robot, &free).unwrap();
+    let spec = Spec::parse("r.toml", &text).unwrap();
+    assert_eq!(
+        spec.derivation.route,
+        boxfish_model_spec::Route::ClosedForm,
+        "{text}"
+    );
+}

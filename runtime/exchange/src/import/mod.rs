@@ -222,6 +222,7 @@ impl<'a> Import<'a> {
                 parameters: Vec::new(),
                 frames: Vec::new(),
                 bodies: Vec::new(),
+                closed_form: !options.free.is_empty(),
             },
             used: BTreeSet::new(),
         }

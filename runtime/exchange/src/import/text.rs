@@ -48,6 +48,9 @@ pub struct SpecText {
     pub parameters: Vec<Parameter>,
     pub frames: Vec<Frame>,
     pub bodies: Vec<Body>,
+    /// Whether a coordinate moves a frame below the root, which only the
+    /// closed-form route derives (docs/model.md 12).
+    pub closed_form: bool,
 }
 
 fn list(items: &[String]) -> String {
@@ -126,6 +129,13 @@ impl SpecText {
             }
         }
         out.push_str("\n[lagrangian]\nrule = \"kinetic-energy-of-bodies\"\npotential = \"0\"\n");
+        if self.closed_form {
+            out.push_str(
+                "\n# A free joint is a coordinate below the root frame: the recursive route\n\
+                 # takes coordinates of the root only (docs/model.md 12).\n\
+                 [derivation]\nroute = \"closed-form\"\n",
+            );
+        }
         out
     }
 }
