@@ -4,7 +4,9 @@
 use std::f64::consts::TAU;
 
 use crate::cpg::gait::Gait;
-use crate::cpg::state::{AMPLITUDE, AMPLITUDE_RATE, OFFSET, OFFSET_RATE, PHASE, state_index};
+use crate::cpg::state::{
+    AMPLITUDE, AMPLITUDE_RATE, OFFSET, OFFSET_RATE, PHASE, STATES_PER_OSCILLATOR, state_index,
+};
 
 /// Filter and coupling gains of the CPG.
 #[derive(Debug, Clone, PartialEq)]
@@ -208,11 +210,13 @@ fn evaluate_with(
 ) {
     let n = gait.len();
     let (theta, thetad, thetadd) = (&mut theta[..n], &mut thetad[..n], &mut thetadd[..n]);
+    // The state's blocks, one slice for the bounds checks to test once.
+    let oscs = &state[..STATES_PER_OSCILLATOR * n];
+    let osc = |i: usize| osc(oscs, i);
     // The sine and cosine of each phase zeta_i, once (after the n x n block).
     let (sin, sin_zeta) = sin.split_at_mut(n * n);
     let (cos, cos_zeta) = cos.split_at_mut(n * n);
     let (sin_zeta, cos_zeta) = (&mut sin_zeta[..n], &mut cos_zeta[..n]);
-    let osc = |i: usize| osc(state, i);
     for i in 0..n {
         (sin_zeta[i], cos_zeta[i]) = osc(i).zeta.sin_cos();
     }
@@ -247,18 +251,23 @@ fn evaluate_with(
     // acceleration needs all of them.
     for (i, zd) in thetad.iter_mut().enumerate() {
         let (mu, sin) = (&gains.mu[i][..n], &sin[i * n..(i + 1) * n]);
-        let coupling: f64 = (0..n).map(|j| mu[j] * osc(j).k * sin[j]).sum();
+        let coupling: f64 = mu
+            .iter()
+            .zip(oscs.chunks_exact(STATES_PER_OSCILLATOR))
+            .zip(sin)
+            .map(|((m, b), s)| m * b[AMPLITUDE] * s)
+            .sum();
         *zd = TAU * gait.f[i] + coupling;
     }
     if let Some(d) = d {
-        for i in 0..n {
+        let d = &mut d[..STATES_PER_OSCILLATOR * n];
+        for (i, di) in d.chunks_exact_mut(STATES_PER_OSCILLATOR).enumerate() {
             let o = osc(i);
-            d[state_index(i, AMPLITUDE)] = o.kd;
-            d[state_index(i, AMPLITUDE_RATE)] =
-                filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
-            d[state_index(i, OFFSET)] = o.xd;
-            d[state_index(i, OFFSET_RATE)] = filter_accel(o.x, o.xd, gait.offset[i], gains.eta);
-            d[state_index(i, PHASE)] = thetad[i];
+            di[AMPLITUDE] = o.kd;
+            di[AMPLITUDE_RATE] = filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
+            di[OFFSET] = o.xd;
+            di[OFFSET_RATE] = filter_accel(o.x, o.xd, gait.offset[i], gains.eta);
+            di[PHASE] = thetad[i];
         }
     }
     for i in 0..n {
@@ -270,10 +279,13 @@ fn evaluate_with(
             &cos[i * n..(i + 1) * n],
         );
         // zdd_i = sum_j mu_ij [kd_j sin(a_ij) + k_j cos(a_ij) (zd_j - zd_i)]
-        let zdd: f64 = (0..n)
-            .map(|j| {
-                let oj = osc(j);
-                mu[j] * (oj.kd * sin[j] + oj.k * cos[j] * (thetad[j] - zd_i))
+        let zdd: f64 = mu
+            .iter()
+            .zip(oscs.chunks_exact(STATES_PER_OSCILLATOR))
+            .zip(sin.iter().zip(cos))
+            .zip(thetad.iter())
+            .map(|(((m, b), (s, c)), zd_j)| {
+                m * (b[AMPLITUDE_RATE] * s + b[AMPLITUDE] * c * (zd_j - zd_i))
             })
             .sum();
         let (s, c) = (sin_zeta[i], cos_zeta[i]);
