@@ -77,7 +77,8 @@ pub fn generate(path: &str, text: &str, stamp: &str) -> Result<Generated, Codege
         .iter()
         .map(|l| crate::derive::laws::parse_law(&spec, l))
         .collect::<Result<Vec<_>, _>>()?;
-    let potential = symbolica::try_parse!(spec.potential.as_str()).map_err(|e| {
+    let potential_text = boxfish_model_spec::expr::exact_numbers(&spec.potential);
+    let potential = symbolica::try_parse!(potential_text.as_str()).map_err(|e| {
         let span = potential_span(&spec);
         CodegenError::Spec(spec.error(
             span,

@@ -233,6 +233,46 @@ enum Tok {
     End,
 }
 
+/// The expression's text with every number that is not an integer written
+/// as an exact ratio of integers, `0.333` as `(333/1000)` and `1.5e-7` as
+/// `(15/100000000)`, the rest of the text as it is: for a consumer whose own
+/// parser would read a decimal as a binary float (the generator's CAS).
+/// Tokens as this grammar reads them; a text it cannot lex comes back as it
+/// is, for that consumer to report.
+pub fn exact_numbers(text: &str) -> String {
+    let Ok(tokens) = lex(text) else {
+        return text.to_string();
+    };
+    let mut out = String::with_capacity(text.len());
+    let mut at = 0;
+    for (tok, span) in tokens {
+        let Tok::Num(_) = tok else { continue };
+        let written = &text[span.clone()];
+        if !written.contains(['.', 'e', 'E']) {
+            continue;
+        }
+        let (mantissa, exponent) = match written.find(['e', 'E']) {
+            Some(k) => (&written[..k], written[k + 1..].parse::<i64>().unwrap_or(0)),
+            None => (written, 0),
+        };
+        let (whole, fraction) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+        let digits = format!("{whole}{fraction}");
+        let digits = digits.trim_start_matches('0');
+        let digits = if digits.is_empty() { "0" } else { digits };
+        let power = exponent - fraction.len() as i64;
+        let ratio = if power >= 0 {
+            format!("({digits}{})", "0".repeat(power as usize))
+        } else {
+            format!("({digits}/1{})", "0".repeat((-power) as usize))
+        };
+        out.push_str(&text[at..span.start]);
+        out.push_str(&ratio);
+        at = span.end;
+    }
+    out.push_str(&text[at..]);
+    out
+}
+
 fn lex(text: &str) -> Result<Vec<(Tok, Range<usize>)>, ExprError> {
     let b = text.as_bytes();
     let mut out = Vec::new();
@@ -530,6 +570,18 @@ mod tests {
                 format!("{}({})", f.name(), args.join(", "))
             }
         }
+    }
+
+    #[test]
+    fn decimals_become_exact_ratios() {
+        assert_eq!(exact_numbers("0.333*x + 2*y_1"), "(333/1000)*x + 2*y_1");
+        assert_eq!(
+            exact_numbers("1.5e-7*v + 3E2 - .5"),
+            "(15/100000000)*v + (300) - (5/10)"
+        );
+        assert_eq!(exact_numbers("1/2*rho*S_1^2"), "1/2*rho*S_1^2");
+        assert_eq!(exact_numbers("0.0"), "(0/10)");
+        assert_eq!(exact_numbers("x $ 0.5"), "x $ 0.5");
     }
 
     #[test]

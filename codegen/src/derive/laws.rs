@@ -89,7 +89,9 @@ fn parse_definitions(
     let mut definitions = Vec::new();
     let mut reads: Vec<HashSet<String>> = Vec::new();
     for d in lines {
-        let expression = try_parse!(d.expression.as_str()).map_err(|e| {
+        // Decimals as exact ratios: the CAS would read them as floats.
+        let text = boxfish_model_spec::expr::exact_numbers(&d.expression);
+        let expression = try_parse!(text.as_str()).map_err(|e| {
             spec.error(
                 d.span.clone(),
                 &d.field,
