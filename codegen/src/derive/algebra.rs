@@ -25,7 +25,13 @@ fn term_atom(t: &Term) -> Atom {
 /// the optimizer and the printer take rationals exactly, where a float atom
 /// would print with its precision rather than its value.
 pub fn decimal(x: f64) -> Atom {
-    // `{:e}` is the shortest form that reads back as `x`: `-3.33e-1`.
+    let (digits, power) = decimal_parts(x);
+    Atom::num(digits) * Atom::num(10).pow(Atom::num(power))
+}
+
+/// `x = digits * 10^power` from its shortest decimal form (`{:e}` is the
+/// shortest text that reads back as `x`: `-3.33e-1` is `(-333, -3)`).
+fn decimal_parts(x: f64) -> (i64, i64) {
     let text = format!("{x:e}");
     let (mantissa, exponent) = text.split_once('e').expect("`{:e}` has an exponent");
     let exponent: i64 = exponent.parse().expect("an integer exponent");
@@ -33,8 +39,7 @@ pub fn decimal(x: f64) -> Atom {
     let digits: i64 = format!("{whole}{fraction}")
         .parse()
         .expect("at most 17 significant digits");
-    let power = exponent - fraction.len() as i64;
-    Atom::num(digits) * Atom::num(10).pow(Atom::num(power))
+    (digits, exponent - fraction.len() as i64)
 }
 
 pub fn vector(terms: &[Term; 3]) -> Vec3 {
@@ -120,18 +125,19 @@ pub fn upper_triangle(m: &[Vec<Atom>]) -> Vec<Atom> {
 mod tests {
     use super::*;
 
+    // Only the text: the tests never call Symbolica (one use at a time).
     #[test]
-    fn a_spec_number_is_the_rational_it_reads_as() {
-        for (x, text) in [
-            (0.333, "333/1000"),
-            (-0.0825, "-33/400"),
-            (1.5e-7, "3/20000000"),
-            (2.0, "2"),
-            (0.0, "0"),
-            (-1.23456789012, "-30864197253/25000000000"),
-            (6.02e23, "602000000000000000000000"),
+    fn a_spec_number_is_the_decimal_it_reads_as() {
+        for (x, parts) in [
+            (0.333, (333, -3)),
+            (-0.0825, (-825, -4)),
+            (1.5e-7, (15, -8)),
+            (2.0, (2, 0)),
+            (0.0, (0, 0)),
+            (-1.23456789012, (-123456789012, -11)),
+            (6.02e23, (602, 21)),
         ] {
-            assert_eq!(decimal(x).to_string(), text, "{x}");
+            assert_eq!(decimal_parts(x), parts, "{x}");
         }
     }
 }

@@ -499,27 +499,3 @@ pub fn numeric_value(expr: &Atom) -> Result<Option<f64>, String> {
         _ => Ok(None),
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use symbolica::atom::AtomView;
-
-    /// A law's decimal reaches the emitted code as the number written:
-    /// read by the CAS directly, `0.333` would be a float that prints as
-    /// `3.3299999999999`.
-    #[test]
-    fn a_decimal_in_a_law_is_the_number_written() {
-        for (text, value) in [("0.333", 0.333), ("1.5e-7", 1.5e-7), ("0.0825", 0.0825)] {
-            let exact = boxfish_model_spec::expr::exact_numbers(text);
-            let atom = symbolica::try_parse!(exact.as_str()).unwrap();
-            let view = atom.as_view();
-            let AtomView::Num(n) = view else {
-                panic!("{text} is not a number: {atom}")
-            };
-            assert_eq!(
-                super::number_value(n.get_coeff_view(), &view).unwrap(),
-                value
-            );
-        }
-    }
-}
