@@ -119,11 +119,20 @@ def test_the_gil_is_released_during_a_sweep():
     t.start()
     running.wait()
     before = len(ticks)
-    boxfish.sweep(grid={"f": [1, 2]}, duration=60, jobs=1)
+    start = time.perf_counter()
+    boxfish.sweep(grid={"f": [1, 2, 3]}, duration=60, jobs=1)
+    elapsed_ms = 1e3 * (time.perf_counter() - start)
     during = len(ticks) - before
     done.set()
     t.join()
-    assert during > 50, f"the other thread ran only {during} times during the sweep"
+    # A tick takes at least a millisecond of sleep; a sweep that held the
+    # GIL would let through one or two, however long it ran. Measured
+    # against the sweep's own time, not a fixed count, which a faster
+    # sweep would miss.
+    assert elapsed_ms > 20, f"the sweep took only {elapsed_ms:.1f} ms: the test would be vacuous"
+    assert during >= 0.25 * elapsed_ms, (
+        f"the other thread ran only {during} times in the sweep's {elapsed_ms:.0f} ms"
+    )
 
 
 def test_simulate_releases_the_gil():
