@@ -28,19 +28,22 @@ fn momenta(m: &Robot, s: &Sample) -> Vec<f64> {
     p
 }
 
-/// The momentum the motion is measured against: `sqrt(2 m T)`, with `m`
-/// the robot's mass (its bodies' mass parameters) and `T` its kinetic energy.
-fn momentum_scale(m: &Robot, energy: f64) -> f64 {
+/// The robot's mass: its bodies' mass parameters, summed.
+fn total_mass(m: &Robot) -> f64 {
     let t = boxfish_generated::TEXTS
         .iter()
         .find(|t| t.name == "panda")
         .expect("a shipped spec");
     let spec = boxfish_model_spec::Spec::parse(t.spec_path, t.spec).expect("it parses");
-    let mass: f64 = spec
-        .bodies
+    spec.bodies
         .iter()
         .map(|b| m.parameter(&b.mass).expect("a mass parameter"))
-        .sum();
+        .sum()
+}
+
+/// The momentum the motion is measured against: `sqrt(2 m T)`, with `m`
+/// the robot's mass and `T` its kinetic energy.
+fn momentum_scale(mass: f64, energy: f64) -> f64 {
     (2.0 * mass * energy).sqrt()
 }
 
@@ -65,6 +68,7 @@ fn constants(m: &Robot, s: &Sample) -> (f64, [f64; 3], f64) {
 fn the_tumbling_arm_keeps_its_energy_and_momenta() {
     // Joints still: one rigid body, thrown.
     let m = panda();
+    let mass = total_mass(&m);
     let n = m.info().n();
     let mut rng = Rng::new(11);
     let (mut energy, mut linear, mut angular) = (0.0f64, 0.0f64, 0.0f64);
@@ -77,7 +81,7 @@ fn the_tumbling_arm_keeps_its_energy_and_momenta() {
         let r = simulate(&m, m.still_gait(), &init, &tight(2.0));
         let (e0, p0, l0) = constants(&m, &r.samples[0]);
         assert!(e0 > 1e-2, "a trivial initial state");
-        scale = scale.max(momentum_scale(&m, e0));
+        scale = scale.max(momentum_scale(mass, e0));
         for s in &r.samples {
             let (e, p, l) = constants(&m, s);
             energy = energy.max((e - e0).abs() / e0);
@@ -105,6 +109,7 @@ fn the_arm_moving_its_joints_from_rest_keeps_its_momenta_zero() {
     // The joints driven (every joint 20 deg at 1 Hz): internal forces
     // only, so the momenta stay zero while the base recoils.
     let m = panda();
+    let mass = total_mass(&m);
     let n = m.info().n();
     let gait = boxfish::catalog::builtin("panda", "forward")
         .unwrap()
@@ -116,7 +121,7 @@ fn the_arm_moving_its_joints_from_rest_keeps_its_momenta_zero() {
     let psi = index(&m, "psi");
     for s in &r.samples {
         let (e, p, l) = constants(&m, s);
-        scale = scale.max(momentum_scale(&m, e));
+        scale = scale.max(momentum_scale(mass, e));
         linear = linear.max(p.iter().fold(0.0, |a, v| a.max(v.abs())));
         angular = angular.max(l.abs());
         recoil = recoil.max(s.y[psi].abs());

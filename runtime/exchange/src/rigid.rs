@@ -181,24 +181,23 @@ impl RigidRobot {
                 ));
             }
             let tensor = b.tensor(|n| value(n));
-            if b.products.is_some()
-                && let Some(a) = triangle_violation(principal_moments(tensor))
-            {
-                let m = principal_moments(tensor);
-                return Err(format!(
-                    "body `{}`: its principal inertias ({:e}, {:e}, {:e} kg m^2) break the triangle inequality, {:e} > {:e} + {:e}: no rigid body has them, and MuJoCo refuses them",
-                    b.name,
-                    m[0],
-                    m[1],
-                    m[2],
-                    m[a],
-                    m[(a + 1) % 3],
-                    m[(a + 2) % 3]
-                ));
-            }
-            let inertia = [0, 1, 2].map(|k| tensor[k][k]);
+            // Without products these are the diagonal itself, axis by axis.
+            let inertia = principal_moments(tensor);
             if let Some(a) = triangle_violation(inertia) {
                 let (o1, o2) = ((a + 1) % 3, (a + 2) % 3);
+                if b.products.is_some() {
+                    // Moments about turned axes: no one parameter is the fix.
+                    return Err(format!(
+                        "body `{}`: its principal inertias ({:e}, {:e}, {:e} kg m^2) break the triangle inequality, {:e} > {:e} + {:e}: no rigid body has them, and MuJoCo refuses them",
+                        b.name,
+                        inertia[0],
+                        inertia[1],
+                        inertia[2],
+                        inertia[a],
+                        inertia[o1],
+                        inertia[o2]
+                    ));
+                }
                 // The fix: a thin plate, whose moment about its normal is the
                 // sum of the other two. Its normal is the shape's thinnest
                 // axis where the spec draws one, else the axis that is too large.

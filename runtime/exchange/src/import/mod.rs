@@ -24,7 +24,7 @@ pub use overlay::with_overlay;
 use std::collections::BTreeSet;
 
 use mass::Mass;
-use text::{Body, Frame, Parameter, SpecText, Variable};
+use text::{Body, Frame, Parameter, Shape, SpecText, Variable};
 use tree::{Source, Tree};
 
 use crate::rotation::{self, IDENTITY, Matrix};
@@ -155,26 +155,25 @@ fn link_masses(robot: &urdf_rs::Robot, placement: &[Placement]) -> Vec<Option<Ma
 /// a box, a cylinder (along the link's z, as URDF's are) or a sphere, not
 /// turned by its origin's `rpy` (a mesh or a turned visual has none; the
 /// page then draws the body's equivalent-inertia box).
-fn shape(link: &urdf_rs::Link) -> Option<String> {
+fn shape(link: &urdf_rs::Link) -> Option<Shape> {
     let v = link.visual.first()?;
     if v.origin.rpy.0.iter().any(|a| *a != 0.0) {
         return None;
     }
-    let (kind, size) = match &v.geometry {
-        urdf_rs::Geometry::Box { size } => ("kind = \"box\"", size.0),
-        urdf_rs::Geometry::Cylinder { radius, length } => (
-            "kind = \"cylinder\", axis = \"z\"",
-            [2.0 * radius, 2.0 * radius, *length],
-        ),
-        urdf_rs::Geometry::Sphere { radius } => ("kind = \"ellipsoid\"", [2.0 * radius; 3]),
+    let (kind, axis, size) = match &v.geometry {
+        urdf_rs::Geometry::Box { size } => ("box", None, size.0),
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            ("cylinder", Some("z"), [2.0 * radius, 2.0 * radius, *length])
+        }
+        urdf_rs::Geometry::Sphere { radius } => ("ellipsoid", None, [2.0 * radius; 3]),
         _ => return None,
     };
-    let quoted = |v: [f64; 3]| v.map(|x| format!("\"{x:?}\"")).join(", ");
-    Some(format!(
-        "{{ {kind}, size = [{}], center = [{}] }}",
-        quoted(size),
-        quoted(v.origin.xyz.0)
-    ))
+    Some(Shape {
+        kind,
+        axis,
+        size,
+        center: v.origin.xyz.0,
+    })
 }
 
 /// The spec under construction.
@@ -475,7 +474,7 @@ impl<'a> Import<'a> {
         i: usize,
         frame: &str,
         m: &Mass,
-        shape: Option<String>,
+        shape: Option<Shape>,
     ) -> Result<(), String> {
         let link = &self.robot.links[i];
         let at = self.src.at("link", &link.name);

@@ -36,8 +36,19 @@ pub struct Body {
     pub inertia: [String; 3],
     pub products: Option<[String; 3]>,
     pub center_of_mass: [f64; 3],
-    /// A `shape` inline table, from the link's visual.
-    pub shape: Option<String>,
+    /// The drawing shape, from the link's visual.
+    pub shape: Option<Shape>,
+}
+
+/// A body's `shape = { kind, axis, size, center }`.
+pub struct Shape {
+    /// `box`, `cylinder` or `ellipsoid`.
+    pub kind: &'static str,
+    /// A cylinder's axis.
+    pub axis: Option<&'static str>,
+    /// Full extents along x, y, z, m.
+    pub size: [f64; 3],
+    pub center: [f64; 3],
 }
 
 pub struct SpecText {
@@ -124,8 +135,17 @@ impl SpecText {
             }
             let c = b.center_of_mass.map(|x| format!("{x:?}"));
             let _ = writeln!(out, "center_of_mass = {}", list(&c));
-            if let Some(shape) = &b.shape {
-                let _ = writeln!(out, "shape = {shape}");
+            if let Some(s) = &b.shape {
+                let axis = s
+                    .axis
+                    .map_or(String::new(), |a| format!(", axis = \"{a}\""));
+                let _ = writeln!(
+                    out,
+                    "shape = {{ kind = \"{}\"{axis}, size = {}, center = {} }}",
+                    s.kind,
+                    list(&s.size.map(|x| format!("{x:?}"))),
+                    list(&s.center.map(|x| format!("{x:?}")))
+                );
             }
         }
         out.push_str("\n[lagrangian]\nrule = \"kinetic-energy-of-bodies\"\npotential = \"0\"\n");
