@@ -482,3 +482,30 @@ fn merge_refuses_a_torn_last_line() {
     assert!(e.contains("shard-2.csv") && e.contains("torn"), "{e}");
     assert!(!dir.join("all.csv").exists());
 }
+
+#[test]
+fn a_sweep_on_lanes_writes_the_rows_of_its_points_run_alone() {
+    let dir = scratch("lanes");
+    // Nine points on four lanes: each lane takes a second or third run
+    // when its first ends (runs with gait changes: boxfish-sim's lanes tests).
+    let grid = ["f=0.8:1.6:0.4", "K_T=10,20,30"];
+    let by_row = |path: &Path| {
+        let wall = 2 + column("wall_s");
+        let mut rows = rows(path, 2);
+        rows.iter_mut().for_each(|r| {
+            r.remove(wall);
+        });
+        rows.sort();
+        rows
+    };
+    for scenario in ["forward", "turning"] {
+        let alone = dir.join(format!("{scenario}-alone.csv"));
+        run_sweep(&args(base(scenario), &grid, &alone), &boxfish::Silent).unwrap();
+        let side = dir.join(format!("{scenario}-lanes.csv"));
+        let mut a = args(base(scenario), &grid, &side);
+        a.lanes = true;
+        let r = run_sweep(&a, &boxfish::Silent).unwrap();
+        assert_eq!((r.ran, r.failed), (9, 0), "{scenario}");
+        assert_eq!(by_row(&alone), by_row(&side), "{scenario}");
+    }
+}

@@ -90,11 +90,21 @@ impl Layout {
     }
 }
 
-/// Whether every value is finite: one pass without an early exit, which
-/// the compiler turns into vector compares (each evaluation checks some
-/// seventy values).
+/// Whether every value is finite: `v - v` is 0 for a finite `v` and NaN
+/// for an infinity or a NaN, and NaN survives a sum. Four sums side by
+/// side, so that the compiler keeps them in vector registers (each
+/// evaluation checks some seventy values).
+#[allow(clippy::eq_op)]
 fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(true, |ok, v| ok & v.is_finite())
+    let mut sums = [0.0f64; 4];
+    let mut chunks = values.chunks_exact(4);
+    for c in &mut chunks {
+        for (s, v) in sums.iter_mut().zip(c) {
+            *s += v - v;
+        }
+    }
+    let rest = chunks.remainder().iter().fold(0.0, |a, v| a + (v - v));
+    sums[0] + sums[1] + sums[2] + sums[3] + rest == 0.0
 }
 
 /// A state with a NaN or an infinity is refused before any evaluation.
@@ -336,5 +346,26 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
             d,
             coupling,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    #[test]
+    fn all_finite_finds_every_infinity_and_nan_in_every_place() {
+        for len in 0..11 {
+            let values: Vec<f64> = (0..len).map(|i| (i as f64 - 4.5) * 1e300).collect();
+            assert!(all_finite(&values), "{len}");
+            for at in 0..len {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let mut v = values.clone();
+                    v[at] = bad;
+                    assert!(!all_finite(&v), "{len}, {bad} at {at}");
+                }
+            }
+        }
+        assert!(all_finite(&[f64::MAX, -f64::MAX, f64::MIN_POSITIVE, -0.0]));
     }
 }

@@ -13,12 +13,12 @@ use std::cell::RefCell;
 
 use boxfish_model::Model;
 use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, OVector};
+use nalgebra::{DefaultAllocator, Dim, OVector};
 use ode_solvers::System;
-use ode_solvers::dop_shared::IntegrationError;
 
 use crate::control::Controller;
 use crate::cpg::{Gait, Schedule};
+use crate::dopri5::{LaneSystem, StepError};
 use crate::evaluation::{DynamicsError, Evaluator, Workspace};
 use crate::output::{Cause, Failure, Run, Sample, Settings};
 use crate::samples as sample;
@@ -37,21 +37,43 @@ where
     DefaultAllocator: Allocator<D>,
 {
     fn system(&self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>) {
+        self.derivative(t, y.as_slice(), dy.as_mut_slice());
+    }
+
+    fn solout(&mut self, _t: f64, y: &OVector<f64, D>, _dy: &OVector<f64, D>) -> bool {
+        self.failed(y.as_slice())
+    }
+}
+
+impl<E: Model + ?Sized> Segment<'_, E> {
+    /// `dy` at `(t, y)`, or NaN with the first failure recorded.
+    fn derivative(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         let mut ws = self.ws.borrow_mut();
-        if let Err(e) = self
-            .ev
-            .derivative(y.as_slice(), &self.gait, dy.as_mut_slice(), &mut ws)
-        {
+        if let Err(e) = self.ev.derivative(y, &self.gait, dy, &mut ws) {
             let mut slot = self.error.borrow_mut();
             if slot.is_none() {
-                *slot = Some((t, y.as_slice().to_vec(), e));
+                *slot = Some((t, y.to_vec(), e));
             }
             dy.fill(f64::NAN);
         }
     }
 
-    fn solout(&mut self, _t: f64, y: &OVector<f64, D>, _dy: &OVector<f64, D>) -> bool {
+    /// Whether the integration must stop: a failed evaluation, or a state
+    /// that is not finite.
+    fn failed(&self, y: &[f64]) -> bool {
         self.error.borrow().is_some() || !y.iter().all(|v| v.is_finite())
+    }
+}
+
+impl<E: Model + ?Sized> LaneSystem<f64> for Segment<'_, E> {
+    fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        Segment::derivative(self, t, y, dy);
+    }
+    fn derivative_of_lane(&mut self, _: usize, t: f64, y: &[f64], dy: &mut [f64]) {
+        Segment::derivative(self, t, y, dy);
+    }
+    fn stop(&mut self, _: usize, y: &[f64]) -> bool {
+        self.failed(y)
     }
 }
 
@@ -77,7 +99,6 @@ where
     DefaultAllocator: Allocator<D>,
     OVector<f64, D>: std::ops::Mul<f64, Output = OVector<f64, D>>,
 {
-    let dim = D::from_usize(y.len());
     let ws = RefCell::new(Workspace::new(ev.layout));
     let mut samples: Vec<Sample> = Vec::new();
     let mut gaits: Vec<(usize, Gait)> = Vec::new();
@@ -163,21 +184,19 @@ where
             ws: &ws,
             error: &error,
         };
-        let y0 = OVector::<f64, D>::from_column_slice_generic(dim, Const::<1>, &y);
-        let stretch = solver::stretch(
+        let stretch = solver::stretch::<_, D>(
             settings.solver,
             segment,
             t0,
             t1,
             dt,
-            y0,
+            y.clone(),
             settings.rtol,
             settings.atol,
         );
         counts += stretch.counts;
         // Up to the first state that is not finite (the samples refuse it).
-        for (t, yv) in stretch.grid {
-            let y = yv.as_slice().to_vec();
+        for (t, y) in stretch.grid {
             match sample::on_grid(&ev, settings.detail, &gait, t, y, &mut ws.borrow_mut()) {
                 Ok(s) => samples.push(s),
                 Err(_) => break,
@@ -187,15 +206,15 @@ where
             return Err(fail(t, state, Cause::Dynamics(e), samples, counts));
         }
         match stretch.error {
-            Some(IntegrationError::StepSizeUnderflow { x }) => {
+            Some(StepError::StepSizeUnderflow { x }) => {
                 let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::StepSizeTooSmall, samples, counts));
             }
-            Some(IntegrationError::MaxNumStepReached { x, .. }) => {
+            Some(StepError::MaxSteps { x }) => {
                 let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::MaxStepsReached, samples, counts));
             }
-            Some(IntegrationError::StiffnessDetected { x }) => {
+            Some(StepError::Stiff { x }) => {
                 let state = samples.last().map_or(y, |s| s.y.clone());
                 return Err(fail(x, state, Cause::Stiff, samples, counts));
             }
@@ -204,7 +223,7 @@ where
         let Some(last) = stretch.end_state else {
             return Err(fail(t0, y, Cause::StepSizeTooSmall, samples, counts));
         };
-        y = last.as_slice().to_vec();
+        y = last;
         // The exact end state replaces an interpolated sample at t1, and is
         // appended when t1 is not on the output grid (a state that is not
         // finite fails here, the sample refuses it).

@@ -1,41 +1,33 @@
-//! Runs side by side: up to [`LANES`] open-loop runs of one robot (the same
-//! equations, parameters, laws, CPG gains and solver settings; each its own
-//! gait schedule, with the same switch times, and its own initial state)
-//! integrated as one system, so that every evaluation of the equations of
-//! motion computes all lanes at once on [`Lanes`]
-//! ([`Model::equations_of_motion_lanes`]: SIMD arithmetic where the model
-//! is generated generic over its number type).
+//! Runs side by side: open-loop runs of one robot (the same equations,
+//! parameters, laws, CPG gains and solver settings; each its own gait
+//! schedule and initial state) integrated on [`LANES`] lanes, so that
+//! every evaluation of the equations of motion computes four runs at once
+//! on [`Lanes`] ([`Model::equations_of_motion_lanes`]: SIMD arithmetic
+//! where the model is generated generic over its number type).
 //!
-//! Each lane's derivative is bit for bit its own run's: the CPG, the checks
-//! and the Cholesky solve run lane by lane with the scalar code, and the
-//! equations' lanes are independent. What the lanes share is the solver's
-//! steps. `ode_solvers` measures a step's error as the RMS over every
-//! component of every lane, so one lane's error may reach `sqrt(LANES)`
-//! times that norm; the batch therefore runs at its tolerances divided by
-//! `sqrt(LANES)`, which keeps every lane's local error within the tolerance
-//! it asked for. A lane's results differ from its run alone by the solver's
-//! error, not by rounding (docs/performance.md measures by how much).
+//! Each lane steps on its own ([`crate::dopri5::Stepper`]): its own step
+//! size, its own rejected steps, its own gait changes and its own end. A
+//! lane whose run ends takes the next run of the queue, so that no lane
+//! waits for another but at the queue's end. Each lane's derivative is bit
+//! for bit its run's (the CPG, the checks and the Cholesky solve run lane
+//! by lane with the scalar code, and the equations' lanes are
+//! independent), and so each lane's run is bit for bit the run alone:
+//! samples, counts and failures.
 //!
-//! A lane whose dynamics fail (a singular pitch, a NaN) is frozen, its
-//! derivative zero from then on, and the other lanes go on; [`run_lanes`]
-//! gives `None` for it, and the caller runs it alone for its failure report.
-
-use std::cell::RefCell;
+//! A lane whose run fails (a singular pitch, a NaN, a collapsed step)
+//! gives `None`, and the caller runs it alone for the failure's report.
 
 use boxfish_model::{LANES, Lanes, Model, Point};
-use nalgebra::allocator::Allocator;
-use nalgebra::{Const, DefaultAllocator, Dim, Dyn, OVector};
-use ode_solvers::System;
 
-use crate::cpg::{self, Gait, Schedule, Signals};
-use crate::evaluation::{
-    DynamicsError, Evaluator, Layout, STATIC_COORDINATES, Workspace, finite_state,
-};
+use crate::cpg::{Gait, Schedule, Signals};
+use crate::dopri5::{Event, LaneSystem, Stepper};
+use crate::evaluation::{DynamicsError, Evaluator, STATIC_COORDINATES, Workspace, finite_state};
+use crate::lane_number::LaneNumber;
 use crate::output::{Initial, Run, Sample, Settings};
 use crate::robot::Robot;
 use crate::samples as sample;
 use crate::simulate::initial_state;
-use crate::solver::{self, Counts};
+use crate::solver::{Counts, GridTimes, Solver};
 
 /// One run of a batch: its gait schedule and initial state.
 #[derive(Debug, Clone, Copy)]
@@ -47,80 +39,77 @@ pub struct Lane<'a> {
 /// Why runs cannot share lanes.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Unbatchable {
-    /// No run, or more than [`LANES`].
-    Count(usize),
+    /// No run at all.
+    Empty,
     /// More coordinates than the lanes' stack solve takes.
     TooManyCoordinates(usize),
-    /// The schedules switch gait at different times.
-    SwitchTimes,
+    /// A solver other than Dopri5 (only [`Stepper`] steps lanes).
+    Solver(Solver),
 }
 
 impl std::fmt::Display for Unbatchable {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Unbatchable::Count(k) => write!(f, "{k} runs: a batch has 1 to {LANES}"),
+            Unbatchable::Empty => write!(f, "no run to batch"),
             Unbatchable::TooManyCoordinates(n) => write!(
                 f,
                 "{n} coordinates: batches take at most {STATIC_COORDINATES}"
             ),
-            Unbatchable::SwitchTimes => write!(f, "the runs change gait at different times"),
+            Unbatchable::Solver(s) => write!(f, "{}: only dopri5 runs side by side", s.name()),
         }
     }
 }
 
-/// Integrate `lanes` of `robot` side by side for `settings.duration`:
-/// each lane's run, or `None` for a lane that failed (run it alone for
-/// the failure's report). Every lane is `None` when the shared integration
-/// itself failed (its step size collapsed, ...).
+/// Integrate every run of `runs` of `robot` for `settings.duration`, four
+/// at a time on lanes that each take the next run when theirs ends: each
+/// run's result, or `None` for a run that failed (run it alone for the
+/// failure's report).
 pub fn run_lanes(
     robot: &Robot,
-    lanes: &[Lane],
+    runs: &[Lane],
     settings: &Settings,
 ) -> Result<Vec<Option<Run>>, Unbatchable> {
-    if lanes.is_empty() || lanes.len() > LANES {
-        return Err(Unbatchable::Count(lanes.len()));
+    if runs.is_empty() {
+        return Err(Unbatchable::Empty);
     }
     let n = robot.info().n();
     if n > STATIC_COORDINATES {
         return Err(Unbatchable::TooManyCoordinates(n));
     }
-    let first = lanes[0].schedule.switches_within(settings.duration);
-    if lanes
-        .iter()
-        .any(|l| l.schedule.switches_within(settings.duration) != first)
-    {
-        return Err(Unbatchable::SwitchTimes);
+    if settings.solver != Solver::Dopri5 {
+        return Err(Unbatchable::Solver(settings.solver));
     }
-    let y: Vec<f64> = (0..LANES)
-        .flat_map(|i| {
-            let lane = &lanes[i.min(lanes.len() - 1)];
-            initial_state(robot, lane.init, lane.schedule.initial())
-        })
-        .collect();
     macro_rules! static_path {
         ($(($ty:ty, $n:expr, $m:expr)),* $(,)?) => {
             $(
                 if let Some(equations) = robot.equations.as_any().downcast_ref::<$ty>() {
                     let ev = Evaluator::new(equations, &robot.gains);
-                    return Ok(integrate_lanes::<$ty, Const<{ LANES * (2 * $n + cpg::states($m)) }>>(
-                        ev, y, lanes, &first, settings,
-                    ));
+                    return Ok(Queue::new(ev, robot, runs, settings).run());
                 }
             )*
         };
     }
     boxfish_generated::for_each_model!(static_path);
     let ev: Evaluator<dyn Model> = robot.evaluator();
-    Ok(integrate_lanes::<dyn Model, Dyn>(
-        ev, y, lanes, &first, settings,
-    ))
+    Ok(Queue::new(ev, robot, runs, settings).run())
 }
 
-/// What the lanes' evaluations write besides their outputs, made once per batch.
-struct LaneWorkspace {
-    /// Each lane's joint signals, and the CPG's scratch.
+/// A lane's first failure: the time, its state, why.
+type LaneError = Option<(f64, Vec<f64>, DynamicsError)>;
+
+/// The system of every lane: each lane's gait and first failure, and what
+/// an evaluation writes besides its outputs (made once per batch).
+struct LanesSystem<'a, E: Model + ?Sized> {
+    ev: Evaluator<'a, E>,
+    gaits: Vec<Gait>,
+    /// Lanes without a run: not evaluated, their derivative zero.
+    idle: [bool; LANES],
+    errors: Vec<LaneError>,
     signals: Vec<Signals>,
     scalar: Workspace,
+    /// One lane's state and derivative.
+    lane_y: Vec<f64>,
+    lane_dy: Vec<f64>,
     q: Vec<Lanes>,
     qd: Vec<Lanes>,
     u: Vec<Lanes>,
@@ -128,16 +117,29 @@ struct LaneWorkspace {
     udd: Vec<Lanes>,
     mass: Vec<Lanes>,
     rhs: Vec<Lanes>,
-    /// One lane's M.
+    /// One lane's M and accelerations.
     lane_mass: Vec<f64>,
+    lane_qdd: Vec<f64>,
+    /// The state, M and the derivative with their lanes apart
+    /// (component-major).
+    apart: Vec<[f64; LANES]>,
+    mass_apart: Vec<[f64; LANES]>,
+    together: Vec<[f64; LANES]>,
 }
 
-impl LaneWorkspace {
-    fn new(l: Layout) -> Self {
+impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
+    fn new(ev: Evaluator<'a, E>) -> Self {
+        let l = ev.layout;
         let zeros = |k: usize| vec![Lanes::default(); k];
-        LaneWorkspace {
+        LanesSystem {
+            ev,
+            gaits: vec![Gait::still(l.m); LANES],
+            idle: [true; LANES],
+            errors: vec![None; LANES],
             signals: (0..LANES).map(|_| Signals::zero(l.m)).collect(),
             scalar: Workspace::new(l),
+            lane_y: vec![0.0; l.len()],
+            lane_dy: vec![0.0; l.len()],
             q: zeros(l.n),
             qd: zeros(l.n),
             u: zeros(l.m),
@@ -146,216 +148,341 @@ impl LaneWorkspace {
             mass: zeros(l.n * l.n),
             rhs: zeros(l.n),
             lane_mass: vec![0.0; l.n * l.n],
+            lane_qdd: vec![0.0; l.n],
+            apart: vec![[0.0; LANES]; l.len()],
+            mass_apart: vec![[0.0; LANES]; l.n * l.n],
+            together: vec![[0.0; LANES]; l.len()],
+        }
+    }
+
+    /// Lane `i` failed at `(t, y)`: the first failure is kept.
+    fn fail(&mut self, i: usize, t: f64, y: &[f64], e: DynamicsError) {
+        if self.errors[i].is_none() {
+            self.errors[i] = Some((t, y.to_vec(), e));
         }
     }
 }
 
-/// A lane's first failure: the time, its state, why.
-type LaneError = Option<(f64, Vec<f64>, DynamicsError)>;
-
-/// The system of every lane during one gait segment.
-struct LanesSegment<'a, E: Model + ?Sized> {
-    ev: Evaluator<'a, E>,
-    gaits: &'a [Gait],
-    ws: &'a RefCell<LaneWorkspace>,
-    /// Lanes that are padding or have failed: their derivative is zero.
-    frozen: &'a RefCell<[bool; LANES]>,
-    errors: &'a RefCell<Vec<LaneError>>,
-}
-
-impl<E: Model + ?Sized, D: Dim> System<f64, OVector<f64, D>> for LanesSegment<'_, E>
-where
-    DefaultAllocator: Allocator<D>,
-{
-    fn system(&self, t: f64, y: &OVector<f64, D>, dy: &mut OVector<f64, D>) {
-        derivative_lanes(
-            &self.ev,
-            t,
-            y.as_slice(),
-            self.gaits,
-            dy.as_mut_slice(),
-            &mut self.ws.borrow_mut(),
-            &mut self.frozen.borrow_mut(),
-            &mut self.errors.borrow_mut(),
-        );
+/// Every lane of `dy` set to `v` in lane `i`.
+fn fill_lane(dy: &mut [Lanes], i: usize, v: f64) {
+    for d in dy {
+        *d = d.with_lane(i, v);
     }
 }
 
-/// Every lane's state derivative into `dy` (lane `i` at `i * len`).
-#[allow(clippy::too_many_arguments)]
-fn derivative_lanes<E: Model + ?Sized>(
-    ev: &Evaluator<E>,
-    t: f64,
-    y: &[f64],
-    gaits: &[Gait],
-    dy: &mut [f64],
-    ws: &mut LaneWorkspace,
-    frozen: &mut [bool; LANES],
-    errors: &mut [LaneError],
-) {
-    let l = ev.layout;
-    let (n, m, len) = (l.n, l.m, l.len());
-    let mut fail = |i: usize, yi: &[f64], e: DynamicsError, frozen: &mut [bool; LANES]| {
-        errors[i] = Some((t, yi.to_vec(), e));
-        frozen[i] = true;
-    };
-    for i in 0..LANES {
-        let (yi, dyi) = (&y[i * len..(i + 1) * len], &mut dy[i * len..(i + 1) * len]);
-        if frozen[i] {
-            dyi.fill(0.0);
-            continue;
+impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
+    fn derivative(&mut self, t: Lanes, y: &[Lanes], dy: &mut [Lanes]) {
+        let l = self.ev.layout;
+        let n = l.n;
+        // The lanes apart once (component-major), for the scalar code.
+        for (o, v) in self.apart.iter_mut().zip(y) {
+            *o = v.to_array();
         }
-        if let Err(e) = finite_state(yi).and_then(|()| ev.check_pitch(&yi[l.q()])) {
-            fail(i, yi, e, frozen);
-            dyi.fill(0.0);
-            continue;
+        let t = t.to_array();
+        let mut live = [false; LANES];
+        let mut failed = [false; LANES];
+        // Each lane's checks and CPG, in the scalar code.
+        for i in 0..LANES {
+            if self.idle[i] {
+                continue;
+            }
+            for (o, v) in self.lane_y.iter_mut().zip(&self.apart) {
+                *o = v[i];
+            }
+            let yi = &self.lane_y;
+            if let Err(e) = finite_state(yi).and_then(|()| self.ev.check_pitch(&yi[l.q()])) {
+                let yi = yi.clone();
+                self.fail(i, t[i], &yi, e);
+                failed[i] = true;
+                continue;
+            }
+            let dcpg = &mut self.lane_dy[l.cpg()];
+            self.ev.signals_in(
+                &self.lane_y,
+                &self.gaits[i],
+                &mut self.signals[i],
+                Some(dcpg),
+                &mut self.scalar.coupling,
+            );
+            for (o, &d) in self.together[l.cpg()]
+                .iter_mut()
+                .zip(&self.lane_dy[l.cpg()])
+            {
+                o[i] = d;
+            }
+            live[i] = true;
         }
-        let (dq, rest) = dyi.split_at_mut(n);
-        ev.signals_in(
-            yi,
-            &gaits[i],
-            &mut ws.signals[i],
-            Some(&mut rest[n..]),
-            &mut ws.scalar.coupling,
-        );
-        dq.copy_from_slice(&yi[l.qd()]);
-    }
-    let lanes = |at: &dyn Fn(usize) -> f64| Lanes::new(std::array::from_fn(at));
-    for j in 0..n {
-        ws.q[j] = lanes(&|i| y[i * len + j]);
-        ws.qd[j] = lanes(&|i| y[i * len + n + j]);
-    }
-    for j in 0..m {
-        let s = &ws.signals;
-        ws.u[j] = lanes(&|i| s[i].theta[j]);
-        ws.ud[j] = lanes(&|i| s[i].thetad[j]);
-        ws.udd[j] = lanes(&|i| s[i].thetadd[j]);
-    }
-    let x = Point {
-        q: &ws.q,
-        qd: &ws.qd,
-        u: &ws.u,
-        ud: &ws.ud,
-        udd: &ws.udd,
-    };
-    ev.equations
-        .equations_of_motion_lanes(&x, &mut ws.mass, &mut ws.rhs);
-    for i in 0..LANES {
-        if frozen[i] {
-            continue;
+        // dq = qd in every lane at once.
+        dy[..n].copy_from_slice(&y[n..2 * n]);
+        self.q.copy_from_slice(&y[..n]);
+        self.qd.copy_from_slice(&y[n..2 * n]);
+        for j in 0..l.m {
+            let s = &self.signals;
+            self.u[j] = Lanes::new(std::array::from_fn(|i| s[i].theta[j]));
+            self.ud[j] = Lanes::new(std::array::from_fn(|i| s[i].thetad[j]));
+            self.udd[j] = Lanes::new(std::array::from_fn(|i| s[i].thetadd[j]));
         }
-        for (k, v) in ws.lane_mass.iter_mut().enumerate() {
-            *v = ws.mass[k].lane(i);
+        let x = Point {
+            q: &self.q,
+            qd: &self.qd,
+            u: &self.u,
+            ud: &self.ud,
+            udd: &self.udd,
+        };
+        self.ev
+            .equations
+            .equations_of_motion_lanes(&x, &mut self.mass, &mut self.rhs);
+        for (o, m) in self.mass_apart.iter_mut().zip(&self.mass) {
+            *o = m.to_array();
         }
-        let qdd = &mut dy[i * len + n..i * len + 2 * n];
-        for (k, v) in qdd.iter_mut().enumerate() {
-            *v = ws.rhs[k].lane(i);
+        for (o, r) in self.together[n..2 * n].iter_mut().zip(&self.rhs) {
+            *o = r.to_array();
         }
-        if let Err(e) = ev.solve_small(&ws.lane_mass, qdd) {
-            let yi = &y[i * len..(i + 1) * len];
-            fail(i, yi, e, frozen);
-            dy[i * len..(i + 1) * len].fill(0.0);
-        }
-    }
-}
-
-/// The shared integration of [`run_lanes`], on a state of `D` numbers
-/// (`LANES` blocks of the layout's length).
-fn integrate_lanes<E: Model + ?Sized, D: Dim>(
-    ev: Evaluator<E>,
-    mut y: Vec<f64>,
-    lanes: &[Lane],
-    switches: &[f64],
-    settings: &Settings,
-) -> Vec<Option<Run>>
-where
-    DefaultAllocator: Allocator<D>,
-    OVector<f64, D>: std::ops::Mul<f64, Output = OVector<f64, D>>,
-{
-    let k = lanes.len();
-    let len = ev.layout.len();
-    let dim = D::from_usize(y.len());
-    let end = settings.duration;
-    let dt = settings.output_interval;
-    // One lane's error may reach sqrt(LANES) times the shared norm.
-    let scale = (LANES as f64).sqrt();
-    let (rtol, atol) = (settings.rtol / scale, settings.atol / scale);
-    let ws = RefCell::new(LaneWorkspace::new(ev.layout));
-    let mut scalar_ws = Workspace::new(ev.layout);
-    let frozen = RefCell::new(std::array::from_fn(|i| i >= k));
-    let errors = RefCell::new(vec![None; LANES]);
-    let mut samples: Vec<Vec<Sample>> = vec![Vec::new(); k];
-    let mut gaits: Vec<Vec<(usize, Gait)>> = vec![Vec::new(); k];
-    let mut counts = Counts::default();
-    let all_failed = || vec![None; k];
-    let mut t0 = 0.0;
-    let mut bounds = switches.iter().copied().chain(std::iter::once(end));
-    while t0 < end {
-        let t1 = bounds.next().unwrap_or(end);
-        let now: Vec<Gait> = (0..LANES)
-            .map(|i| lanes[i.min(k - 1)].schedule.gait_at(t0).clone())
-            .collect();
-        for i in 0..k {
-            gaits[i].push((samples[i].len(), now[i].clone()));
-            if samples[i].is_empty() {
-                let yi = y[i * len..(i + 1) * len].to_vec();
-                match sample::full(&ev, &now[i], t0, yi, &mut scalar_ws) {
-                    Ok(s) => samples[i].push(s),
-                    Err(_) => frozen.borrow_mut()[i] = true,
+        for i in 0..LANES {
+            if !live[i] {
+                continue;
+            }
+            for (v, mk) in self.lane_mass.iter_mut().zip(&self.mass_apart) {
+                *v = mk[i];
+            }
+            for (v, r) in self.lane_qdd.iter_mut().zip(&self.together[n..2 * n]) {
+                *v = r[i];
+            }
+            match self.ev.solve_small(&self.lane_mass, &mut self.lane_qdd) {
+                Ok(()) => {
+                    for (o, &a) in self.together[n..2 * n].iter_mut().zip(&self.lane_qdd) {
+                        o[i] = a;
+                    }
+                }
+                Err(e) => {
+                    let yi: Vec<f64> = self.apart.iter().map(|v| v[i]).collect();
+                    self.fail(i, t[i], &yi, e);
+                    failed[i] = true;
                 }
             }
         }
-        let segment = || LanesSegment {
-            ev,
-            gaits: &now,
-            ws: &ws,
-            frozen: &frozen,
-            errors: &errors,
-        };
-        let y0 = OVector::<f64, D>::from_column_slice_generic(dim, Const::<1>, &y);
-        let stretch = solver::stretch(settings.solver, segment, t0, t1, dt, y0, rtol, atol);
-        counts += stretch.counts;
-        if stretch.error.is_some() {
-            return all_failed();
-        }
-        let Some(last) = stretch.end_state else {
-            return all_failed();
-        };
-        let live: Vec<usize> = (0..k).filter(|&i| !frozen.borrow()[i]).collect();
-        for (t, yv) in &stretch.grid {
-            for &i in &live {
-                let yi = yv.as_slice()[i * len..(i + 1) * len].to_vec();
-                match sample::on_grid(&ev, settings.detail, &now[i], *t, yi, &mut scalar_ws) {
-                    Ok(s) => samples[i].push(s),
-                    Err(_) => frozen.borrow_mut()[i] = true,
+        // As the scalar run's: a failed evaluation's derivative is NaN;
+        // an idle lane's is zero.
+        for o in &mut self.together[n..] {
+            for i in 0..LANES {
+                if failed[i] {
+                    o[i] = f64::NAN;
+                } else if self.idle[i] {
+                    o[i] = 0.0;
                 }
             }
         }
-        y = last.as_slice().to_vec();
+        for (d, o) in dy[n..].iter_mut().zip(&self.together[n..]) {
+            *d = Lanes::new(*o);
+        }
+        for i in (0..LANES).filter(|&i| failed[i]) {
+            fill_lane(&mut dy[..n], i, f64::NAN);
+        }
+    }
+
+    fn derivative_of_lane(&mut self, lane: usize, t: f64, y: &[f64], dy: &mut [f64]) {
+        if let Err(e) = self
+            .ev
+            .derivative(y, &self.gaits[lane], dy, &mut self.scalar)
+        {
+            self.fail(lane, t, y, e);
+            dy.fill(f64::NAN);
+        }
+    }
+
+    fn stop(&mut self, lane: usize, y: &[f64]) -> bool {
+        self.errors[lane].is_some() || !y.iter().all(|v| v.is_finite())
+    }
+}
+
+/// A run on a lane: where it is in its schedule and what it has produced.
+struct Job {
+    /// Its index in the queue.
+    index: usize,
+    /// The ends of its gait segments still to come (switches, then the end).
+    bounds: Vec<f64>,
+    /// The segment under way, from `t0` to `t1`.
+    t0: f64,
+    t1: f64,
+    grid: GridTimes,
+    samples: Vec<Sample>,
+    gaits: Vec<(usize, Gait)>,
+    counts: Counts,
+}
+
+/// The runs of a batch and the lanes that integrate them.
+struct Queue<'a, 'r, E: Model + ?Sized> {
+    sys: LanesSystem<'a, E>,
+    stepper: Stepper<Lanes>,
+    runs: &'r [Lane<'r>],
+    settings: &'r Settings,
+    robot: &'r Robot,
+    /// The next run to start.
+    next: usize,
+    lanes: [Option<Job>; LANES],
+    results: Vec<Option<Run>>,
+    /// Samples' scratch: one lane's state.
+    state: Vec<f64>,
+    ws: Workspace,
+}
+
+impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
+    fn new(
+        ev: Evaluator<'a, E>,
+        robot: &'r Robot,
+        runs: &'r [Lane<'r>],
+        settings: &'r Settings,
+    ) -> Self {
+        let layout = ev.layout;
+        Queue {
+            sys: LanesSystem::new(ev),
+            stepper: Stepper::new(layout.len(), settings.rtol, settings.atol),
+            runs,
+            settings,
+            robot,
+            next: 0,
+            lanes: std::array::from_fn(|_| None),
+            results: vec![None; runs.len()],
+            state: vec![0.0; layout.len()],
+            ws: Workspace::new(layout),
+        }
+    }
+
+    /// Every run, to its end or its failure.
+    fn run(mut self) -> Vec<Option<Run>> {
+        for i in 0..LANES {
+            self.refill(i);
+        }
+        while self.lanes.iter().any(Option::is_some) {
+            let ev = self.sys.ev;
+            let detail = self.settings.detail;
+            let Queue {
+                stepper,
+                sys,
+                lanes,
+                state,
+                ws,
+                ..
+            } = &mut self;
+            let events = stepper.step(sys, |i, dense| {
+                let Some(job) = lanes[i].as_mut() else {
+                    return;
+                };
+                let gait = &job.gaits.last().expect("a segment has its gait").1;
+                let samples = &mut job.samples;
+                let mut failed = false;
+                job.grid.reached(dense, state, |t, y| {
+                    if failed {
+                        return;
+                    }
+                    match sample::on_grid(&ev, detail, gait, t, y.to_vec(), ws) {
+                        Ok(s) => samples.push(s),
+                        Err(_) => failed = true,
+                    }
+                });
+            });
+            for (i, event) in events.into_iter().enumerate() {
+                match event {
+                    Event::Accepted { done: true, .. } => self.segment_done(i),
+                    Event::Failed(_) => self.drop_lane(i),
+                    Event::Accepted { .. } | Event::Rejected | Event::Idle => {}
+                }
+            }
+        }
+        self.results
+    }
+
+    /// Lane `i` takes the next run of the queue, if any: its first sample
+    /// and its first segment.
+    fn refill(&mut self, i: usize) {
+        self.lanes[i] = None;
+        self.sys.idle[i] = true;
+        while self.next < self.runs.len() {
+            let index = self.next;
+            self.next += 1;
+            let run = self.runs[index];
+            let end = self.settings.duration;
+            let mut bounds = run.schedule.switches_within(end);
+            bounds.push(end);
+            bounds.reverse();
+            let gait = run.schedule.gait_at(0.0).clone();
+            let y = initial_state(self.robot, run.init, run.schedule.initial());
+            let ev = self.sys.ev;
+            let Ok(first) = sample::full(&ev, &gait, 0.0, y.clone(), &mut self.ws) else {
+                continue;
+            };
+            self.lanes[i] = Some(Job {
+                index,
+                bounds,
+                t0: 0.0,
+                t1: 0.0,
+                grid: GridTimes::new(0.0, 0.0, self.settings.output_interval),
+                samples: vec![first],
+                gaits: vec![(0, gait)],
+                counts: Counts::default(),
+            });
+            self.start_segment(i, y);
+            return;
+        }
+    }
+
+    /// Lane `i`'s run starts its next segment from state `y` (its gait
+    /// already pushed).
+    fn start_segment(&mut self, i: usize, y: Vec<f64>) {
+        let job = self.lanes[i].as_mut().expect("a lane with a run");
+        let t1 = job.bounds.pop().expect("a segment to come");
+        job.t1 = t1;
+        job.grid = GridTimes::new(job.t0, t1, self.settings.output_interval);
+        self.sys.gaits[i] = job.gaits.last().expect("its gait").1.clone();
+        self.sys.errors[i] = None;
+        self.sys.idle[i] = false;
+        self.stepper.start(&mut self.sys, i, job.t0, t1, &y);
+    }
+
+    /// Lane `i`'s segment ended: its exact end state, then its next
+    /// segment, or the run's end and the next run.
+    fn segment_done(&mut self, i: usize) {
+        let counts = self.stepper.counts(i);
+        let failed = self.sys.errors[i].is_some();
+        self.stepper.state(i, &mut self.state);
+        let y = self.state.clone();
+        let ev = self.sys.ev;
+        let dt = self.settings.output_interval;
+        let Some(job) = self.lanes[i].as_mut() else {
+            return;
+        };
+        job.counts += counts;
+        if failed {
+            return self.drop_lane(i);
+        }
+        let t1 = job.t1;
         // The exact end state replaces an interpolated sample at t1.
-        for &i in &live {
-            sample::drop_interpolated_end(&mut samples[i], t1, dt);
-            let yi = y[i * len..(i + 1) * len].to_vec();
-            match sample::full(&ev, &now[i], t1, yi, &mut scalar_ws) {
-                Ok(s) => samples[i].push(s),
-                Err(_) => frozen.borrow_mut()[i] = true,
-            }
+        sample::drop_interpolated_end(&mut job.samples, t1, dt);
+        let gait = job.gaits.last().expect("its gait").1.clone();
+        match sample::full(&ev, &gait, t1, y.clone(), &mut self.ws) {
+            Ok(s) => job.samples.push(s),
+            Err(_) => return self.drop_lane(i),
         }
-        t0 = t1;
+        if job.bounds.is_empty() {
+            let job = self.lanes[i].take().expect("a lane with a run");
+            self.results[job.index] = Some(Run {
+                samples: job.samples,
+                counts: job.counts,
+                gaits: job.gaits,
+            });
+            return self.refill(i);
+        }
+        job.t0 = t1;
+        let next = self.runs[job.index].schedule.gait_at(t1).clone();
+        job.gaits.push((job.samples.len(), next));
+        self.start_segment(i, y);
     }
-    let frozen = frozen.into_inner();
-    samples
-        .into_iter()
-        .zip(gaits)
-        .enumerate()
-        .map(|(i, (samples, gaits))| {
-            (!frozen[i]).then_some(Run {
-                samples,
-                counts,
-                gaits,
-            })
-        })
-        .collect()
+
+    /// Lane `i`'s run failed: `None`, and the lane takes the next run.
+    fn drop_lane(&mut self, i: usize) {
+        self.stepper.stop(i);
+        self.refill(i);
+    }
 }
 
 #[cfg(test)]
@@ -364,26 +491,30 @@ mod tests {
     use crate::robot::model_names;
     use crate::simulate::run;
 
-    /// Four gaits of a robot: every input beating, with lane-dependent
-    /// frequency and amplitudes.
-    fn gaits(robot: &Robot) -> Vec<Gait> {
-        (0..LANES)
+    /// Six gaits of a robot: every input beating, with run-dependent
+    /// frequency and amplitudes, and a gait change at a run's own time.
+    fn schedules(robot: &Robot) -> Vec<Schedule> {
+        (0..6)
             .map(|i| {
                 let mut g = robot.still_gait();
                 for (j, k) in g.amplitude.iter_mut().enumerate() {
                     *k = 0.15 + 0.04 * i as f64 + 0.02 * j as f64;
                 }
                 g.f.iter_mut().for_each(|f| *f = 0.8 + 0.3 * i as f64);
-                g
+                let mut faster = g.clone();
+                faster.f.iter_mut().for_each(|f| *f *= 1.4);
+                let changes = if i % 2 == 0 {
+                    vec![(0.3 + 0.11 * i as f64, faster)]
+                } else {
+                    vec![]
+                };
+                Schedule::new(g, changes).unwrap()
             })
             .collect()
     }
 
-    fn schedules(robot: &Robot) -> Vec<Schedule> {
-        gaits(robot)
-            .into_iter()
-            .map(|g| Schedule::new(g, vec![]).unwrap())
-            .collect()
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
     }
 
     #[test]
@@ -397,7 +528,7 @@ mod tests {
             };
             let init = Initial::zero(l.n);
             // Four states from four runs, so that no two lanes are alike.
-            let scheds = schedules(&robot);
+            let scheds = &schedules(&robot)[..LANES];
             let states: Vec<Vec<f64>> = scheds
                 .iter()
                 .map(|s| {
@@ -405,71 +536,60 @@ mod tests {
                     r.samples.last().unwrap().y.clone()
                 })
                 .collect();
-            let g = gaits(&robot);
-            let y: Vec<f64> = states.concat();
-            let mut dy = vec![0.0; y.len()];
-            let ev = robot.evaluator();
-            let mut ws = LaneWorkspace::new(l);
-            let mut frozen = [false; LANES];
-            let mut errors = vec![None; LANES];
-            derivative_lanes(&ev, 0.7, &y, &g, &mut dy, &mut ws, &mut frozen, &mut errors);
-            assert_eq!(frozen, [false; LANES], "{name}");
-            for i in 0..LANES {
+            let mut sys = LanesSystem::new(robot.evaluator());
+            for (i, s) in scheds.iter().enumerate() {
+                sys.gaits[i] = s.gait_at(0.7).clone();
+                sys.idle[i] = false;
+            }
+            let y: Vec<Lanes> = (0..l.len())
+                .map(|j| Lanes::new(std::array::from_fn(|i| states[i][j])))
+                .collect();
+            let mut dy = vec![Lanes::default(); l.len()];
+            sys.derivative(Lanes::new([0.7; LANES]), &y, &mut dy);
+            assert!(sys.errors.iter().all(Option::is_none), "{name}");
+            for (i, state) in states.iter().enumerate() {
                 let mut alone = vec![0.0; l.len()];
-                robot.derivative(&states[i], &g[i], &mut alone).unwrap();
-                let lane = &dy[i * l.len()..(i + 1) * l.len()];
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(lane), bits(&alone), "{name}, lane {i}");
+                robot
+                    .derivative(state, scheds[i].gait_at(0.7), &mut alone)
+                    .unwrap();
+                let lane: Vec<f64> = dy.iter().map(|d| d.lane(i)).collect();
+                assert_eq!(bits(&lane), bits(&alone), "{name}, lane {i}");
             }
         }
     }
 
     #[test]
-    fn a_batch_agrees_with_its_runs_alone_to_the_solver_s_tolerance() {
-        for name in ["boxfish", "carangiform"] {
+    fn each_run_on_a_lane_is_the_run_alone_bit_for_bit() {
+        for &name in model_names() {
             let robot = Robot::new(name).unwrap();
             let init = Initial::zero(robot.info().n());
             let settings = Settings {
-                duration: 4.0,
-                rtol: 1e-9,
-                atol: 1e-12,
+                duration: 1.5,
+                output_interval: 0.02,
                 ..Settings::default()
             };
+            // Six runs on four lanes: two lanes take a second run.
             let scheds = schedules(&robot);
-            let lanes: Vec<Lane> = scheds
+            let runs: Vec<Lane> = scheds
                 .iter()
                 .map(|schedule| Lane {
                     schedule,
                     init: &init,
                 })
                 .collect();
-            let batch = run_lanes(&robot, &lanes, &settings).unwrap();
+            let batch = run_lanes(&robot, &runs, &settings).unwrap();
             for (i, (b, s)) in batch.iter().zip(&scheds).enumerate() {
-                let b = b.as_ref().expect("every lane runs");
+                let b = b.as_ref().expect("every run runs");
                 let alone = run(&robot, s, &init, &settings, |_| {}).unwrap();
-                assert_eq!(b.samples.len(), alone.samples.len());
-                let (yb, ya) = (
-                    &b.samples.last().unwrap().y,
-                    &alone.samples.last().unwrap().y,
-                );
-                let scale = ya.iter().fold(1.0f64, |a, v| a.max(v.abs()));
-                let worst = yb
-                    .iter()
-                    .zip(ya)
-                    .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
-                assert!(worst < 1e-7 * scale, "{name}, lane {i}: {worst:e}");
-                assert!(
-                    b.samples
-                        .iter()
-                        .zip(&alone.samples)
-                        .all(|(p, q)| p.t == q.t)
-                );
+                assert_eq!(b.counts, alone.counts, "{name}, run {i}");
+                assert_eq!(b.gaits, alone.gaits, "{name}, run {i}");
+                assert_eq!(b.samples, alone.samples, "{name}, run {i}");
             }
         }
     }
 
     #[test]
-    fn a_failing_lane_is_dropped_and_the_others_go_on() {
+    fn a_failing_run_is_dropped_and_the_others_go_on() {
         let robot = Robot::new("boxfish").unwrap();
         let n = robot.info().n();
         let fine = Initial::zero(n);
@@ -477,27 +597,24 @@ mod tests {
         let mut pitched = Initial::zero(n);
         pitched.q[robot.info().root_rotations[1].1] = std::f64::consts::FRAC_PI_2;
         let scheds = schedules(&robot);
-        let lanes = [
-            Lane {
-                schedule: &scheds[0],
-                init: &fine,
-            },
-            Lane {
-                schedule: &scheds[1],
-                init: &pitched,
-            },
-            Lane {
-                schedule: &scheds[2],
-                init: &fine,
-            },
-        ];
+        let inits = [&fine, &pitched, &fine, &fine, &pitched, &fine];
+        let runs: Vec<Lane> = scheds
+            .iter()
+            .zip(inits)
+            .map(|(schedule, init)| Lane { schedule, init })
+            .collect();
         let settings = Settings {
             duration: 1.0,
             ..Settings::default()
         };
-        let out = run_lanes(&robot, &lanes, &settings).unwrap();
-        assert_eq!(out.len(), 3);
-        assert!(out[0].is_some() && out[1].is_none() && out[2].is_some());
-        assert!(run_lanes(&robot, &[], &settings).is_err());
+        let out = run_lanes(&robot, &runs, &settings).unwrap();
+        let ran: Vec<bool> = out.iter().map(Option::is_some).collect();
+        assert_eq!(ran, [true, false, true, true, false, true]);
+        let alone = run(&robot, &scheds[5], &fine, &settings, |_| {}).unwrap();
+        assert_eq!(out[5].as_ref().unwrap().samples, alone.samples);
+        assert_eq!(
+            run_lanes(&robot, &[], &settings).err(),
+            Some(Unbatchable::Empty)
+        );
     }
 }

@@ -8,8 +8,10 @@
 
 pub mod control;
 pub mod cpg;
+pub mod dopri5;
 pub mod evaluation;
 pub mod integrate;
+pub mod lane_number;
 pub mod lanes;
 pub mod output;
 pub mod robot;

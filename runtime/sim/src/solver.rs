@@ -2,8 +2,10 @@
 //! `ode_solvers`, and how each one gives a gait segment's states on the
 //! global output grid `k * output_interval`.
 //!
-//! - **Dopri5**, order 5(4): its continuous output (order 4) is evaluated at
-//!   the grid times, and its last step's end is the segment's end state.
+//! - **Dopri5**, order 5(4), on [`crate::dopri5::Stepper`], the crate's
+//!   method reproduced step for step without its storage: each accepted
+//!   step's continuous output (order 4) gives the grid times it reaches,
+//!   and its last step's end is the segment's end state.
 //! - **Dop853**, order 8(5,3): `ode_solvers` gives its dense output (order
 //!   7) only at `x0 + j * dx` from a leg's start, so a segment that starts
 //!   between two grid times is integrated in two legs: to its first grid
@@ -15,10 +17,12 @@
 use std::cell::RefCell;
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, OVector};
-use ode_solvers::continuous_output_model::ContinuousOutputModel;
+use nalgebra::{Const, DefaultAllocator, Dim, OVector};
 use ode_solvers::dop_shared::{IntegrationError, OutputType, Stats};
-use ode_solvers::{Dop853, Dopri5, System};
+use ode_solvers::{Dop853, System};
+
+use crate::dopri5::{Dense, Event, LaneSystem, StepError, Stepper};
+use crate::lane_number::LaneNumber;
 
 /// An explicit adaptive Runge-Kutta pair of `ode_solvers`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -77,6 +81,16 @@ impl std::ops::AddAssign for Counts {
     }
 }
 
+impl From<IntegrationError> for StepError {
+    fn from(e: IntegrationError) -> StepError {
+        match e {
+            IntegrationError::StepSizeUnderflow { x } => StepError::StepSizeUnderflow { x },
+            IntegrationError::MaxNumStepReached { x, .. } => StepError::MaxSteps { x },
+            IntegrationError::StiffnessDetected { x } => StepError::Stiff { x },
+        }
+    }
+}
+
 impl From<Stats> for Counts {
     fn from(stats: Stats) -> Counts {
         Counts {
@@ -88,21 +102,60 @@ impl From<Stats> for Counts {
 }
 
 /// One gait segment integrated from `t0` to `t1`.
-pub(crate) struct Stretch<D: Dim>
-where
-    DefaultAllocator: Allocator<D>,
-{
+pub(crate) struct Stretch {
     /// The first failure, if any.
-    pub error: Option<IntegrationError>,
+    pub error: Option<StepError>,
     /// The end state of the last step taken.
-    pub end_state: Option<OVector<f64, D>>,
+    pub end_state: Option<Vec<f64>>,
     /// The states at the grid times in `(t0, t1]` reached, in order.
-    pub grid: Vec<(f64, OVector<f64, D>)>,
+    pub grid: Vec<(f64, Vec<f64>)>,
     pub counts: Counts,
 }
 
 /// Within this fraction of the output interval, an instant is on the grid.
 const ON_GRID: f64 = 1e-9;
+
+/// The output grid's times `k * dt` in `(t0, t1]`, handed out as the steps
+/// that reach them are accepted: each from the dense output of the first
+/// step that ends at or after it (the interval `ode_solvers`'
+/// `ContinuousOutputModel` would look it up in), the last clamped to `t1`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GridTimes {
+    k: u64,
+    t1: f64,
+    dt: f64,
+}
+
+impl GridTimes {
+    /// The grid times of a segment from `t0` to `t1`.
+    pub fn new(t0: f64, t1: f64, dt: f64) -> GridTimes {
+        GridTimes {
+            k: (t0 / dt + ON_GRID).floor() as u64 + 1,
+            t1,
+            dt,
+        }
+    }
+
+    /// The grid times that the accepted step `dense` reaches, each with its
+    /// state into `out` and handed to `emit`.
+    pub fn reached<S: LaneNumber>(
+        &mut self,
+        dense: &Dense<S>,
+        out: &mut [f64],
+        mut emit: impl FnMut(f64, &[f64]),
+    ) {
+        loop {
+            let t = self.k as f64 * self.dt;
+            let te = t.min(self.t1);
+            if t > self.t1 + ON_GRID * self.dt || te > dense.end() || t > dense.end() + 1e-12 {
+                return;
+            }
+            dense.at(te, out);
+            emit(te, out);
+            self.k += 1;
+        }
+    }
+}
 
 /// Integrate `f` from `(t0, y0)` to `t1` with `solver`, the output grid's
 /// spacing being `dt`.
@@ -113,70 +166,70 @@ pub(crate) fn stretch<F, D>(
     t0: f64,
     t1: f64,
     dt: f64,
-    y0: OVector<f64, D>,
+    y0: Vec<f64>,
     rtol: f64,
     atol: f64,
-) -> Stretch<D>
+) -> Stretch
 where
-    F: System<f64, OVector<f64, D>>,
+    F: System<f64, OVector<f64, D>> + LaneSystem<f64>,
     D: Dim,
     DefaultAllocator: Allocator<D>,
     OVector<f64, D>: std::ops::Mul<f64, Output = OVector<f64, D>>,
 {
     match solver {
         Solver::Dopri5 => dopri5(f(), t0, t1, dt, y0, rtol, atol),
-        Solver::Dop853 => dop853(f, t0, t1, dt, y0, rtol, atol),
+        Solver::Dop853 => {
+            let dim = D::from_usize(y0.len());
+            let y0 = OVector::<f64, D>::from_column_slice_generic(dim, Const::<1>, &y0);
+            dop853(f, t0, t1, dt, y0, rtol, atol)
+        }
     }
 }
 
-fn dopri5<F, D>(
-    f: F,
+/// Dormand-Prince 5(4) on [`Stepper`]: the grid's states from each accepted
+/// step's dense output, and the segment's last state the exact end of its
+/// last step.
+fn dopri5(
+    mut f: impl LaneSystem<f64>,
     t0: f64,
     t1: f64,
     dt: f64,
-    y0: OVector<f64, D>,
+    y0: Vec<f64>,
     rtol: f64,
     atol: f64,
-) -> Stretch<D>
-where
-    F: System<f64, OVector<f64, D>>,
-    D: Dim,
-    DefaultAllocator: Allocator<D>,
-    OVector<f64, D>: std::ops::Mul<f64, Output = OVector<f64, D>>,
-{
-    // Continuous output: the grid's states from the solver's dense output,
-    // and the segment's last state is the exact end of its last step.
-    let mut stepper = Dopri5::new(f, t0, t1, dt, y0, rtol, atol);
-    let mut dense = ContinuousOutputModel::new();
-    let result = stepper.integrate_with_continuous_output_model(&mut dense);
-    let end_state = stepper.y_out().last().cloned();
-    let reached = stepper.x_out().last().copied().unwrap_or(t0);
-    let mut counts = Counts::default();
-    let error = match result {
-        Ok(stats) => {
-            counts += stats.into();
-            None
-        }
-        Err(e) => Some(e),
-    };
+) -> Stretch {
+    let len = y0.len();
+    let mut stepper = Stepper::<f64>::new(len, rtol, atol);
+    stepper.start(&mut f, 0, t0, t1, &y0);
+    let mut times = GridTimes::new(t0, t1, dt);
     let mut grid = Vec::new();
-    let mut k = (t0 / dt + ON_GRID).floor() as u64 + 1;
-    loop {
-        let t = k as f64 * dt;
-        if t > t1 + ON_GRID * dt || t > reached + 1e-12 {
-            break;
+    let mut out = vec![0.0; len];
+    let mut reached = false;
+    let error = loop {
+        let events = stepper.step(&mut f, |_, dense| {
+            times.reached(dense, &mut out, |t, y| grid.push((t, y.to_vec())));
+        });
+        match events[0] {
+            Event::Rejected => {}
+            Event::Accepted { done, .. } => {
+                reached = true;
+                if done {
+                    break None;
+                }
+            }
+            Event::Failed(e) => break Some(e),
+            Event::Idle => break None,
         }
-        k += 1;
-        let Some(y) = dense.evaluate(t.min(t1)) else {
-            break;
-        };
-        grid.push((t.min(t1), y));
-    }
+    };
+    let end_state = reached.then(|| {
+        stepper.state(0, &mut out);
+        out.clone()
+    });
     Stretch {
         error,
         end_state,
         grid,
-        counts,
+        counts: stepper.counts(0),
     }
 }
 
@@ -223,7 +276,7 @@ fn dop853<F, D>(
     y0: OVector<f64, D>,
     rtol: f64,
     atol: f64,
-) -> Stretch<D>
+) -> Stretch
 where
     F: System<f64, OVector<f64, D>>,
     D: Dim,
@@ -240,7 +293,7 @@ where
     let k0 = (t0 / dt - ON_GRID).ceil();
     let g0 = (k0 * dt).clamp(t0, t1);
     // One leg from x to b: its end state, and its dense points when `dense`.
-    let leg = |out: &mut Stretch<D>, x: f64, b: f64, y: OVector<f64, D>, dense: bool| {
+    let leg = |out: &mut Stretch, x: f64, b: f64, y: OVector<f64, D>, dense: bool| {
         let end = RefCell::new(None);
         let wrapped = LegEnd {
             f: f(),
@@ -258,7 +311,7 @@ where
             for (xj, yj) in stepper.x_out().iter().zip(stepper.y_out()).skip(1) {
                 let t = ((xj / dt).round() * dt).clamp(t0, t1);
                 if t < b - ON_GRID * dt {
-                    out.grid.push((t, yj.clone()));
+                    out.grid.push((t, yj.as_slice().to_vec()));
                 }
             }
         }
@@ -268,7 +321,7 @@ where
                 end.into_inner()
             }
             Err(e) => {
-                out.error = Some(e);
+                out.error = Some(e.into());
                 None
             }
         }
@@ -279,7 +332,7 @@ where
         let Some(end) = leg(&mut out, x, g0, y, false) else {
             return out;
         };
-        out.grid.push((g0, end.clone()));
+        out.grid.push((g0, end.as_slice().to_vec()));
         (x, y) = (g0, end);
     }
     // Over the grid times to the segment's end.
@@ -287,8 +340,8 @@ where
         return out;
     };
     if (t1 / dt - (t1 / dt).round()).abs() <= ON_GRID {
-        out.grid.push((t1, end.clone()));
+        out.grid.push((t1, end.as_slice().to_vec()));
     }
-    out.end_state = Some(end);
+    out.end_state = Some(end.as_slice().to_vec());
     out
 }

@@ -35,9 +35,9 @@ pub struct SweepCliArgs {
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
     /// Run points that can share lanes (the same robot and solver settings)
-    /// side by side, four at a time with SIMD arithmetic. They share the
-    /// solver's steps, so a row may then differ from its point run alone
-    /// within the solver's tolerance (docs/performance.md).
+    /// side by side, four at a time with SIMD arithmetic, each with its own
+    /// steps: every row is its point's run alone, bit for bit
+    /// (docs/performance.md says what it gains).
     #[arg(long)]
     pub lanes: bool,
     /// Write the sweep as a page to open in a browser: any measure over the

@@ -21,7 +21,6 @@ use crate::load;
 use crate::measure::Settled;
 use crate::record::{self, Summary};
 use crate::scenario::{Scenario, ScenarioError};
-use boxfish_model::LANES;
 use boxfish_sim::cpg::Schedule;
 use boxfish_sim::lanes::{self, Lane};
 use boxfish_sim::simulate::{self, Failure, Run};
@@ -179,15 +178,17 @@ pub fn can_share_lanes(a: &Scenario, b: &Scenario) -> bool {
         && b.controller.is_none()
 }
 
-/// [`settle`] for up to [`LANES`] scenarios at once: run side by side when
-/// they can share lanes, else one by one. A lane that fails is run alone,
-/// so a failure's message is the one [`settle`] gives.
+/// [`settle`] for many scenarios: on [`boxfish_model::LANES`] lanes, each taking the next
+/// scenario when its run ends, when they can share lanes, else one by one.
+/// Each lane's run is bit for bit the run alone ([`lanes::run_lanes`]), so
+/// the results are [`settle`]'s whatever ran beside what. A lane that fails
+/// is run alone, so a failure's message is the one [`settle`] gives.
 pub fn settle_lanes(scs: &[Scenario]) -> Vec<Result<Settled, String>> {
     let alone = || scs.iter().map(|sc| settle(sc, &sc.schedule())).collect();
     let Some(first) = scs.first() else {
         return Vec::new();
     };
-    if scs.len() < 2 || scs.len() > LANES || !scs.iter().all(|sc| can_share_lanes(first, sc)) {
+    if scs.len() < 2 || !scs.iter().all(|sc| can_share_lanes(first, sc)) {
         return alone();
     }
     let schedules: Vec<Schedule> = scs.iter().map(Scenario::schedule).collect();

@@ -70,11 +70,16 @@ fn batches(base: &Scenario, names: &[&str], order: &[Point], lanes: usize) -> Ve
     out
 }
 
+/// Points in a batch that runs on lanes: [`LANES`] lanes each run four
+/// points in turn, so that only a batch's last runs leave lanes idle.
+pub(crate) const LANE_BATCH: usize = 4 * LANES;
+
 /// Run `pending` grid points from `base` on `jobs` threads (0: one per
 /// core), longest first, each worker taking the next batch when it is
-/// free; points of similar cost that can share lanes run side by side in
-/// batches of up to [`LANES`] when `lanes` is set (a batch's rows share its
-/// wall time equally). `on_row` is called with each finished run, one call
+/// free; points of similar cost that can share lanes run on lanes in
+/// batches of up to [`LANE_BATCH`] when `lanes` is set (a batch's rows
+/// share its wall time equally; every row is its point's run alone, bit
+/// for bit). `on_row` is called with each finished run, one call
 /// at a time. No new batch starts once `stop` is set or `on_row` has failed
 /// (batches under way finish). Returns the number of runs reported.
 pub(crate) fn run_points(
@@ -96,7 +101,7 @@ pub(crate) fn run_points(
         return Ok(0);
     }
     let order: Vec<Point> = pending.iter().map(|(_, _, p)| p.clone()).collect();
-    let work_items = batches(base, names, &order, if lanes { LANES } else { 1 });
+    let work_items = batches(base, names, &order, if lanes { LANE_BATCH } else { 1 });
     let jobs = if jobs == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     } else {

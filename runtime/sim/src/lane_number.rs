@@ -1,0 +1,63 @@
+//! The numbers the stepper and the lanes' evaluation run on: `f64` (one
+//! run) or [`Lanes`] (up to four runs side by side), with what the
+//! generated equations' [`Scalar`] does not need: reading and writing one
+//! lane, and choosing lanes from two values.
+
+use boxfish_model::{LANES, Lanes, Scalar};
+
+/// A [`Scalar`] whose lanes can be read and written one by one.
+pub trait LaneNumber: Scalar {
+    /// How many runs one value carries.
+    const COUNT: usize;
+    /// Lane `i`.
+    fn lane(self, i: usize) -> f64;
+    /// `self` with lane `i` set to `v`.
+    fn with_lane(self, i: usize, v: f64) -> Self;
+    /// The value whose lanes are `v` (`COUNT` of them).
+    fn from_lanes(v: &[f64]) -> Self;
+    /// Lane by lane, `a` where `take` is true, else `b`.
+    fn select(take: &[bool], a: Self, b: Self) -> Self;
+}
+
+impl LaneNumber for f64 {
+    const COUNT: usize = 1;
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn with_lane(self, _: usize, v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn from_lanes(v: &[f64]) -> Self {
+        v[0]
+    }
+    #[inline(always)]
+    fn select(take: &[bool], a: Self, b: Self) -> Self {
+        if take[0] { a } else { b }
+    }
+}
+
+impl LaneNumber for Lanes {
+    const COUNT: usize = LANES;
+    #[inline(always)]
+    fn lane(self, i: usize) -> f64 {
+        self.to_array()[i]
+    }
+    #[inline(always)]
+    fn with_lane(self, i: usize, v: f64) -> Self {
+        let mut a = self.to_array();
+        a[i] = v;
+        Lanes::new(a)
+    }
+    #[inline(always)]
+    fn from_lanes(v: &[f64]) -> Self {
+        Lanes::new(std::array::from_fn(|i| v[i]))
+    }
+    #[inline(always)]
+    fn select(take: &[bool], a: Self, b: Self) -> Self {
+        let (a, b) = (a.to_array(), b.to_array());
+        Lanes::new(std::array::from_fn(|i| if take[i] { a[i] } else { b[i] }))
+    }
+}
