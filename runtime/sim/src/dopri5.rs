@@ -18,8 +18,8 @@
 //! together; the error norm, the step-size controller and the initial step
 //! run lane by lane in `f64`, as the crate computes them.
 
+use crate::counts::Counts;
 use crate::lane_number::LaneNumber;
-use crate::solver::Counts;
 
 /// Dormand-Prince 5(4): the stages' coefficients `a`, their times `c`, the
 /// dense output's `d` and the error estimate's `e` (the 4th-order

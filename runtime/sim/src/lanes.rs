@@ -19,7 +19,7 @@
 
 use boxfish_model::{LANES, Lanes, Model, Point};
 
-use crate::cpg::{Gait, Schedule, Signals};
+use crate::cpg::{self, Gait, Schedule};
 use crate::dopri5::{Event, LaneSystem, Stepper};
 use crate::evaluation::{DynamicsError, Evaluator, STATIC_COORDINATES, Workspace, finite_state};
 use crate::lane_number::LaneNumber;
@@ -102,14 +102,15 @@ type LaneError = Option<(f64, Vec<f64>, DynamicsError)>;
 struct LanesSystem<'a, E: Model + ?Sized> {
     ev: Evaluator<'a, E>,
     gaits: Vec<Gait>,
+    /// The gaits' commands a lane each: `f`, `amplitude`, `offset`, `lag`.
+    commands: [Vec<Lanes>; 4],
+    cpg: cpg::Scratch<Lanes>,
     /// Lanes without a run: not evaluated, their derivative zero.
     idle: [bool; LANES],
     errors: Vec<LaneError>,
-    signals: Vec<Signals>,
     scalar: Workspace,
-    /// One lane's state and derivative.
+    /// One lane's state.
     lane_y: Vec<f64>,
-    lane_dy: Vec<f64>,
     q: Vec<Lanes>,
     qd: Vec<Lanes>,
     u: Vec<Lanes>,
@@ -120,11 +121,11 @@ struct LanesSystem<'a, E: Model + ?Sized> {
     /// One lane's M and accelerations.
     lane_mass: Vec<f64>,
     lane_qdd: Vec<f64>,
-    /// The state, M and the derivative with their lanes apart
+    /// The state, M and the accelerations with their lanes apart
     /// (component-major).
     apart: Vec<[f64; LANES]>,
     mass_apart: Vec<[f64; LANES]>,
-    together: Vec<[f64; LANES]>,
+    qdd_apart: Vec<[f64; LANES]>,
 }
 
 impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
@@ -134,12 +135,12 @@ impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
         LanesSystem {
             ev,
             gaits: vec![Gait::still(l.m); LANES],
+            commands: std::array::from_fn(|_| zeros(l.m)),
+            cpg: cpg::Scratch::new(l.m),
             idle: [true; LANES],
             errors: vec![None; LANES],
-            signals: (0..LANES).map(|_| Signals::zero(l.m)).collect(),
             scalar: Workspace::new(l),
             lane_y: vec![0.0; l.len()],
-            lane_dy: vec![0.0; l.len()],
             q: zeros(l.n),
             qd: zeros(l.n),
             u: zeros(l.m),
@@ -151,8 +152,19 @@ impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
             lane_qdd: vec![0.0; l.n],
             apart: vec![[0.0; LANES]; l.len()],
             mass_apart: vec![[0.0; LANES]; l.n * l.n],
-            together: vec![[0.0; LANES]; l.len()],
+            qdd_apart: vec![[0.0; LANES]; l.n],
         }
+    }
+
+    /// Lane `i` runs under `gait` from now on.
+    fn set_gait(&mut self, i: usize, gait: &Gait) {
+        let fields = [&gait.f, &gait.amplitude, &gait.offset, &gait.lag];
+        for (lanes, values) in self.commands.iter_mut().zip(fields) {
+            for (l, &v) in lanes.iter_mut().zip(values) {
+                *l = l.with_lane(i, v);
+            }
+        }
+        self.gaits[i] = gait.clone();
     }
 
     /// Lane `i` failed at `(t, y)`: the first failure is kept.
@@ -174,14 +186,13 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
     fn derivative(&mut self, t: Lanes, y: &[Lanes], dy: &mut [Lanes]) {
         let l = self.ev.layout;
         let n = l.n;
-        // The lanes apart once (component-major), for the scalar code.
+        // The lanes apart once (component-major), for the scalar checks.
         for (o, v) in self.apart.iter_mut().zip(y) {
             *o = v.to_array();
         }
         let t = t.to_array();
         let mut live = [false; LANES];
         let mut failed = [false; LANES];
-        // Each lane's checks and CPG, in the scalar code.
         for i in 0..LANES {
             if self.idle[i] {
                 continue;
@@ -196,32 +207,30 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
                 failed[i] = true;
                 continue;
             }
-            let dcpg = &mut self.lane_dy[l.cpg()];
-            self.ev.signals_in(
-                &self.lane_y,
-                &self.gaits[i],
-                &mut self.signals[i],
-                Some(dcpg),
-                &mut self.scalar.coupling,
-            );
-            for (o, &d) in self.together[l.cpg()]
-                .iter_mut()
-                .zip(&self.lane_dy[l.cpg()])
-            {
-                o[i] = d;
-            }
             live[i] = true;
         }
+        // The CPG of every lane at once, each under its own gait.
+        let [f, amplitude, offset, lag] = &self.commands;
+        let commands = cpg::Commands {
+            f,
+            amplitude,
+            offset,
+            lag,
+        };
+        cpg::evaluate_lanes(
+            &y[l.cpg()],
+            commands,
+            self.ev.gains,
+            &mut self.u,
+            &mut self.ud,
+            &mut self.udd,
+            Some(&mut dy[l.cpg()]),
+            &mut self.cpg,
+        );
         // dq = qd in every lane at once.
         dy[..n].copy_from_slice(&y[n..2 * n]);
         self.q.copy_from_slice(&y[..n]);
         self.qd.copy_from_slice(&y[n..2 * n]);
-        for j in 0..l.m {
-            let s = &self.signals;
-            self.u[j] = Lanes::new(std::array::from_fn(|i| s[i].theta[j]));
-            self.ud[j] = Lanes::new(std::array::from_fn(|i| s[i].thetad[j]));
-            self.udd[j] = Lanes::new(std::array::from_fn(|i| s[i].thetadd[j]));
-        }
         let x = Point {
             q: &self.q,
             qd: &self.qd,
@@ -235,7 +244,7 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
         for (o, m) in self.mass_apart.iter_mut().zip(&self.mass) {
             *o = m.to_array();
         }
-        for (o, r) in self.together[n..2 * n].iter_mut().zip(&self.rhs) {
+        for (o, r) in self.qdd_apart.iter_mut().zip(&self.rhs) {
             *o = r.to_array();
         }
         for i in 0..LANES {
@@ -245,12 +254,12 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
             for (v, mk) in self.lane_mass.iter_mut().zip(&self.mass_apart) {
                 *v = mk[i];
             }
-            for (v, r) in self.lane_qdd.iter_mut().zip(&self.together[n..2 * n]) {
+            for (v, r) in self.lane_qdd.iter_mut().zip(&self.qdd_apart) {
                 *v = r[i];
             }
             match self.ev.solve_small(&self.lane_mass, &mut self.lane_qdd) {
                 Ok(()) => {
-                    for (o, &a) in self.together[n..2 * n].iter_mut().zip(&self.lane_qdd) {
+                    for (o, &a) in self.qdd_apart.iter_mut().zip(&self.lane_qdd) {
                         o[i] = a;
                     }
                 }
@@ -261,22 +270,17 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
                 }
             }
         }
-        // As the scalar run's: a failed evaluation's derivative is NaN;
-        // an idle lane's is zero.
-        for o in &mut self.together[n..] {
-            for i in 0..LANES {
-                if failed[i] {
-                    o[i] = f64::NAN;
-                } else if self.idle[i] {
-                    o[i] = 0.0;
-                }
-            }
-        }
-        for (d, o) in dy[n..].iter_mut().zip(&self.together[n..]) {
+        for (d, o) in dy[n..2 * n].iter_mut().zip(&self.qdd_apart) {
             *d = Lanes::new(*o);
         }
-        for i in (0..LANES).filter(|&i| failed[i]) {
-            fill_lane(&mut dy[..n], i, f64::NAN);
+        // As the scalar run's: a failed evaluation's derivative is NaN;
+        // an idle lane's is zero.
+        for i in 0..LANES {
+            if failed[i] {
+                fill_lane(dy, i, f64::NAN);
+            } else if self.idle[i] {
+                fill_lane(dy, i, 0.0);
+            }
         }
     }
 
@@ -433,7 +437,8 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
         let t1 = job.bounds.pop().expect("a segment to come");
         job.t1 = t1;
         job.grid = GridTimes::new(job.t0, t1, self.settings.output_interval);
-        self.sys.gaits[i] = job.gaits.last().expect("its gait").1.clone();
+        let gait = &job.gaits.last().expect("its gait").1;
+        self.sys.set_gait(i, gait);
         self.sys.errors[i] = None;
         self.sys.idle[i] = false;
         self.stepper.start(&mut self.sys, i, job.t0, t1, &y);
@@ -538,7 +543,7 @@ mod tests {
                 .collect();
             let mut sys = LanesSystem::new(robot.evaluator());
             for (i, s) in scheds.iter().enumerate() {
-                sys.gaits[i] = s.gait_at(0.7).clone();
+                sys.set_gait(i, s.gait_at(0.7));
                 sys.idle[i] = false;
             }
             let y: Vec<Lanes> = (0..l.len())

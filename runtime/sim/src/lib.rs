@@ -7,6 +7,7 @@
 //! model's `ModelInfo`, and what a run produced is returned as values.
 
 pub mod control;
+pub mod counts;
 pub mod cpg;
 pub mod dopri5;
 pub mod evaluation;

@@ -21,6 +21,7 @@ use nalgebra::{Const, DefaultAllocator, Dim, OVector};
 use ode_solvers::dop_shared::{IntegrationError, OutputType, Stats};
 use ode_solvers::{Dop853, System};
 
+pub use crate::counts::Counts;
 use crate::dopri5::{Dense, Event, LaneSystem, StepError, Stepper};
 use crate::lane_number::LaneNumber;
 
@@ -62,22 +63,6 @@ impl Solver {
     /// The solver called `name`.
     pub fn from_name(name: &str) -> Option<Solver> {
         Solver::ALL.into_iter().find(|s| s.name() == name)
-    }
-}
-
-/// Integrator statistics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct Counts {
-    pub evaluations: u64,
-    pub accepted_steps: u64,
-    pub rejected_steps: u64,
-}
-
-impl std::ops::AddAssign for Counts {
-    fn add_assign(&mut self, other: Counts) {
-        self.evaluations += other.evaluations;
-        self.accepted_steps += other.accepted_steps;
-        self.rejected_steps += other.rejected_steps;
     }
 }
 

@@ -36,7 +36,8 @@ pub mod state;
 
 pub use gait::{Gait, Schedule};
 pub use oscillator::{
-    Gains, Scratch, Signals, derivative, evaluate, evaluate_in, signals, signals_into,
+    Commands, Gains, Scratch, Signals, derivative, evaluate, evaluate_in, evaluate_lanes, signals,
+    signals_into,
 };
 pub use state::{
     AMPLITUDE, AMPLITUDE_RATE, FIELD_NAMES, OFFSET, OFFSET_RATE, PHASE, STATES_PER_OSCILLATOR,

@@ -7,6 +7,7 @@ use crate::cpg::gait::Gait;
 use crate::cpg::state::{
     AMPLITUDE, AMPLITUDE_RATE, OFFSET, OFFSET_RATE, PHASE, STATES_PER_OSCILLATOR, state_index,
 };
+use crate::lane_number::LaneNumber;
 
 /// Filter and coupling gains of the CPG.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,16 +68,16 @@ impl Signals {
 
 /// One oscillator's state, unpacked for readability.
 #[derive(Clone, Copy)]
-struct Osc {
-    k: f64,
-    kd: f64,
-    x: f64,
-    xd: f64,
-    zeta: f64,
+struct Osc<S> {
+    k: S,
+    kd: S,
+    x: S,
+    xd: S,
+    zeta: S,
 }
 
 #[inline(always)]
-fn osc(state: &[f64], i: usize) -> Osc {
+fn osc<S: LaneNumber>(state: &[S], i: usize) -> Osc<S> {
     Osc {
         k: state[state_index(i, AMPLITUDE)],
         kd: state[state_index(i, AMPLITUDE_RATE)],
@@ -86,9 +87,39 @@ fn osc(state: &[f64], i: usize) -> Osc {
     }
 }
 
+/// A sum in order, as `f64`'s `Sum` folds it (from -0.0).
+#[inline(always)]
+fn sum<S: LaneNumber>(terms: impl Iterator<Item = S>) -> S {
+    terms.fold(S::splat(-0.0), |a, b| a + b)
+}
+
 /// Critically damped second-order filter towards `target`.
-fn filter_accel(value: f64, rate: f64, target: f64, gain: f64) -> f64 {
-    gain * (gain * (target - value) - 2.0 * rate)
+#[inline(always)]
+fn filter_accel<S: LaneNumber>(value: S, rate: S, target: S, gain: f64) -> S {
+    let gain = S::splat(gain);
+    gain * (gain * (target - value) - S::splat(2.0) * rate)
+}
+
+/// A gait's commands, as the numbers the CPG runs on: one gait's on `f64`,
+/// or one gait a lane on [`boxfish_model::Lanes`].
+#[derive(Debug, Clone, Copy)]
+pub struct Commands<'a, S> {
+    pub f: &'a [S],
+    pub amplitude: &'a [S],
+    pub offset: &'a [S],
+    pub lag: &'a [S],
+}
+
+impl<'a> Commands<'a, f64> {
+    /// One gait's commands.
+    pub fn of(gait: &'a Gait) -> Self {
+        Commands {
+            f: &gait.f,
+            amplitude: &gait.amplitude,
+            offset: &gait.offset,
+            lag: &gait.lag,
+        }
+    }
 }
 
 /// Time derivative of the CPG state under a fixed `gait`, written into `d`;
@@ -147,11 +178,13 @@ pub fn evaluate(
     if n <= STACK_OSCILLATORS {
         let mut sin = [0.0; STACK_OSCILLATORS * (STACK_OSCILLATORS + 1)];
         let mut cos = [0.0; STACK_OSCILLATORS * (STACK_OSCILLATORS + 1)];
+        let gait = Commands::of(gait);
         evaluate_with(
             state, gait, gains, theta, thetad, thetadd, d, &mut sin, &mut cos,
         );
     } else {
         let (mut sin, mut cos) = (vec![0.0; n * (n + 1)], vec![0.0; n * (n + 1)]);
+        let gait = Commands::of(gait);
         evaluate_with(
             state, gait, gains, theta, thetad, thetadd, d, &mut sin, &mut cos,
         );
@@ -163,18 +196,18 @@ pub fn evaluate(
 /// allocate nothing (the eel's nine oscillators are more than the stack
 /// scratch of [`evaluate`] holds).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Scratch {
-    sin: Vec<f64>,
-    cos: Vec<f64>,
+pub struct Scratch<S = f64> {
+    sin: Vec<S>,
+    cos: Vec<S>,
 }
 
-impl Scratch {
+impl<S: LaneNumber> Scratch<S> {
     /// Scratch for `oscillators` oscillators.
     pub fn new(oscillators: usize) -> Self {
         let len = oscillators * (oscillators + 1);
         Scratch {
-            sin: vec![0.0; len],
-            cos: vec![0.0; len],
+            sin: vec![S::splat(0.0); len],
+            cos: vec![S::splat(0.0); len],
         }
     }
 }
@@ -193,22 +226,40 @@ pub fn evaluate_in(
     scratch: &mut Scratch,
 ) {
     let Scratch { sin, cos } = scratch;
+    let gait = Commands::of(gait);
+    evaluate_with(state, gait, gains, theta, thetad, thetadd, d, sin, cos);
+}
+
+/// [`evaluate_in`] on any number: on [`boxfish_model::Lanes`], every lane
+/// under its own gait, each lane bit for bit its `f64` evaluation.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_lanes<S: LaneNumber>(
+    state: &[S],
+    gait: Commands<S>,
+    gains: &Gains,
+    theta: &mut [S],
+    thetad: &mut [S],
+    thetadd: &mut [S],
+    d: Option<&mut [S]>,
+    scratch: &mut Scratch<S>,
+) {
+    let Scratch { sin, cos } = scratch;
     evaluate_with(state, gait, gains, theta, thetad, thetadd, d, sin, cos);
 }
 
 #[allow(clippy::too_many_arguments)]
-fn evaluate_with(
-    state: &[f64],
-    gait: &Gait,
+fn evaluate_with<S: LaneNumber>(
+    state: &[S],
+    gait: Commands<S>,
     gains: &Gains,
-    theta: &mut [f64],
-    thetad: &mut [f64],
-    thetadd: &mut [f64],
-    d: Option<&mut [f64]>,
-    sin: &mut [f64],
-    cos: &mut [f64],
+    theta: &mut [S],
+    thetad: &mut [S],
+    thetadd: &mut [S],
+    d: Option<&mut [S]>,
+    sin: &mut [S],
+    cos: &mut [S],
 ) {
-    let n = gait.len();
+    let n = gait.f.len();
     let (theta, thetad, thetadd) = (&mut theta[..n], &mut thetad[..n], &mut thetadd[..n]);
     // The state's blocks, one slice for the bounds checks to test once.
     let oscs = &state[..STATES_PER_OSCILLATOR * n];
@@ -227,10 +278,19 @@ fn evaluate_with(
     // The diagonal is a_ii = 0; it holds sin and cos of w_i until the
     // off-diagonal entries have been formed.
     for i in 0..n {
-        let (sw, cw) = if gait.lag[i] == 0.0 {
+        let mut no_lag = [false; 4];
+        let no_lag = &mut no_lag[..S::COUNT];
+        for (k, z) in no_lag.iter_mut().enumerate() {
+            *z = gait.lag[i].lane(k) == 0.0;
+        }
+        let (sw, cw) = if no_lag.iter().all(|&z| z) {
             (sin_zeta[i], cos_zeta[i])
         } else {
-            (osc(i).zeta + gait.lag[i]).sin_cos()
+            let (sw, cw) = (osc(i).zeta + gait.lag[i]).sin_cos();
+            (
+                S::select(no_lag, sin_zeta[i], sw),
+                S::select(no_lag, cos_zeta[i], cw),
+            )
         };
         sin[i * n + i] = sw;
         cos[i * n + i] = cw;
@@ -244,20 +304,19 @@ fn evaluate_with(
         }
     }
     for i in 0..n {
-        sin[i * n + i] = 0.0;
-        cos[i * n + i] = 1.0;
+        sin[i * n + i] = S::splat(0.0);
+        cos[i * n + i] = S::splat(1.0);
     }
     // The phase rates zd go into `thetad` first, as scratch: every
     // acceleration needs all of them.
     for (i, zd) in thetad.iter_mut().enumerate() {
         let (mu, sin) = (&gains.mu[i][..n], &sin[i * n..(i + 1) * n]);
-        let coupling: f64 = mu
+        let coupling = sum(mu
             .iter()
             .zip(oscs.chunks_exact(STATES_PER_OSCILLATOR))
             .zip(sin)
-            .map(|((m, b), s)| m * b[AMPLITUDE] * s)
-            .sum();
-        *zd = TAU * gait.f[i] + coupling;
+            .map(|((&m, b), &s)| S::splat(m) * b[AMPLITUDE] * s));
+        *zd = S::splat(TAU) * gait.f[i] + coupling;
     }
     if let Some(d) = d {
         let d = &mut d[..STATES_PER_OSCILLATOR * n];
@@ -279,20 +338,20 @@ fn evaluate_with(
             &cos[i * n..(i + 1) * n],
         );
         // zdd_i = sum_j mu_ij [kd_j sin(a_ij) + k_j cos(a_ij) (zd_j - zd_i)]
-        let zdd: f64 = mu
+        let zdd = sum(mu
             .iter()
             .zip(oscs.chunks_exact(STATES_PER_OSCILLATOR))
             .zip(sin.iter().zip(cos))
             .zip(thetad.iter())
-            .map(|(((m, b), (s, c)), zd_j)| {
-                m * (b[AMPLITUDE_RATE] * s + b[AMPLITUDE] * c * (zd_j - zd_i))
-            })
-            .sum();
+            .map(|(((&m, b), (&s, &c)), &zd_j)| {
+                S::splat(m) * (b[AMPLITUDE_RATE] * s + b[AMPLITUDE] * c * (zd_j - zd_i))
+            }));
         let (s, c) = (sin_zeta[i], cos_zeta[i]);
         let kdd = filter_accel(o.k, o.kd, gait.amplitude[i], gains.gamma);
         let xdd = filter_accel(o.x, o.xd, gait.offset[i], gains.eta);
         theta[i] = o.x + o.k * s;
-        thetadd[i] = xdd + kdd * s + 2.0 * o.kd * c * zd_i + o.k * (c * zdd - s * zd_i * zd_i);
+        thetadd[i] =
+            xdd + kdd * s + S::splat(2.0) * o.kd * c * zd_i + o.k * (c * zdd - s * zd_i * zd_i);
     }
     for (i, rate) in thetad.iter_mut().enumerate() {
         let o = osc(i);
