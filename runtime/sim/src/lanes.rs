@@ -275,10 +275,10 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
         }
         // As the scalar run's: a failed evaluation's derivative is NaN;
         // an idle lane's is zero.
-        for i in 0..LANES {
-            if failed[i] {
+        for (i, (&failed, &idle)) in failed.iter().zip(&self.idle).enumerate() {
+            if failed {
                 fill_lane(dy, i, f64::NAN);
-            } else if self.idle[i] {
+            } else if idle {
                 fill_lane(dy, i, 0.0);
             }
         }
