@@ -309,6 +309,9 @@ struct Job {
     t0: f64,
     t1: f64,
     grid: GridTimes,
+    /// A grid sample of this segment could not be evaluated: as in the
+    /// run alone, the segment's later grid times give none.
+    grid_broken: bool,
     samples: Vec<Sample>,
     gaits: Vec<(usize, Gait)>,
     counts: Counts,
@@ -373,15 +376,14 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
                     return;
                 };
                 let gait = &job.gaits.last().expect("a segment has its gait").1;
-                let samples = &mut job.samples;
-                let mut failed = false;
+                let (samples, broken) = (&mut job.samples, &mut job.grid_broken);
                 job.grid.reached(dense, state, |t, y| {
-                    if failed {
+                    if *broken {
                         return;
                     }
                     match sample::on_grid(&ev, detail, gait, t, y.to_vec(), ws) {
                         Ok(s) => samples.push(s),
-                        Err(_) => failed = true,
+                        Err(_) => *broken = true,
                     }
                 });
             });
@@ -421,6 +423,7 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
                 t0: 0.0,
                 t1: 0.0,
                 grid: GridTimes::new(0.0, 0.0, self.settings.output_interval),
+                grid_broken: false,
                 samples: vec![first],
                 gaits: vec![(0, gait)],
                 counts: Counts::default(),
@@ -437,6 +440,7 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
         let t1 = job.bounds.pop().expect("a segment to come");
         job.t1 = t1;
         job.grid = GridTimes::new(job.t0, t1, self.settings.output_interval);
+        job.grid_broken = false;
         let gait = &job.gaits.last().expect("its gait").1;
         self.sys.set_gait(i, gait);
         self.sys.errors[i] = None;
