@@ -260,11 +260,6 @@ impl<S: LaneNumber> Stepper<S> {
         self.control[lane].counts
     }
 
-    /// Whether lane `lane` is integrating.
-    pub fn is_active(&self, lane: usize) -> bool {
-        self.control[lane].active
-    }
-
     /// Start lane `lane` at `(x, y0)` towards `x_end`: the crate's initial
     /// step (`hinit`, two evaluations) and its first stage (a third).
     pub fn start(
@@ -295,8 +290,7 @@ impl<S: LaneNumber> Stepper<S> {
         for ((o, &yi), &fi) in y1.iter_mut().zip(y0).zip(f0.iter()) {
             *o = yi + fi * h0;
         }
-        let y1 = y1.clone();
-        sys.derivative_of_lane(lane, x + h0, &y1, f1);
+        sys.derivative_of_lane(lane, x + h0, y1, f1);
         let mut d2 = 0.0;
         for ((&yi, &a), &b) in y0.iter().zip(f0.iter()).zip(f1.iter()) {
             let sci = atol + yi.abs() * rtol;
@@ -378,8 +372,11 @@ impl<S: LaneNumber> Stepper<S> {
         }
         // An idle lane steps by 0 from where it is: its numbers are unused.
         let h = S::from_lanes(&hs[..S::COUNT]);
-        let xs: Vec<f64> = self.control.iter().map(|c| c.x).collect();
-        self.stages(sys, S::from_lanes(&xs), h);
+        let mut xs = [0.0; 4];
+        for (x, c) in xs.iter_mut().zip(&self.control) {
+            *x = c.x;
+        }
+        self.stages(sys, S::from_lanes(&xs[..S::COUNT]), h);
         let mut accept = [false; 4];
         for i in 0..S::COUNT {
             let c = &mut self.control[i];

@@ -19,7 +19,7 @@ use ode_solvers::System;
 use crate::control::Controller;
 use crate::cpg::{Gait, Schedule};
 use crate::dopri5::{LaneSystem, StepError};
-use crate::evaluation::{DynamicsError, Evaluator, Workspace};
+use crate::evaluation::{DynamicsError, Evaluator, Workspace, finite_state};
 use crate::output::{Cause, Failure, Run, Sample, Settings};
 use crate::samples as sample;
 use crate::solver::{self, Counts};
@@ -61,7 +61,7 @@ impl<E: Model + ?Sized> Segment<'_, E> {
     /// Whether the integration must stop: a failed evaluation, or a state
     /// that is not finite.
     fn failed(&self, y: &[f64]) -> bool {
-        self.error.borrow().is_some() || !y.iter().all(|v| v.is_finite())
+        self.error.borrow().is_some() || finite_state(y).is_err()
     }
 }
 

@@ -295,7 +295,7 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
     }
 
     fn stop(&mut self, lane: usize, y: &[f64]) -> bool {
-        self.errors[lane].is_some() || !y.iter().all(|v| v.is_finite())
+        self.errors[lane].is_some() || finite_state(y).is_err()
     }
 }
 

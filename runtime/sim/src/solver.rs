@@ -189,26 +189,22 @@ fn dopri5(
     let mut times = GridTimes::new(t0, t1, dt);
     let mut grid = Vec::new();
     let mut out = vec![0.0; len];
-    let mut reached = false;
     let error = loop {
         let events = stepper.step(&mut f, |_, dense| {
             times.reached(dense, &mut out, |t, y| grid.push((t, y.to_vec())));
         });
         match events[0] {
             Event::Rejected => {}
-            Event::Accepted { done, .. } => {
-                reached = true;
-                if done {
-                    break None;
-                }
-            }
+            Event::Accepted { done: true, .. } => break None,
+            Event::Accepted { .. } => {}
             Event::Failed(e) => break Some(e),
             Event::Idle => break None,
         }
     };
-    let end_state = reached.then(|| {
+    // The end of the last accepted step, if one was.
+    let end_state = (stepper.counts(0).accepted_steps > 0).then(|| {
         stepper.state(0, &mut out);
-        out.clone()
+        out
     });
     Stretch {
         error,

@@ -225,9 +225,8 @@ pub fn evaluate_in(
     d: Option<&mut [f64]>,
     scratch: &mut Scratch,
 ) {
-    let Scratch { sin, cos } = scratch;
     let gait = Commands::of(gait);
-    evaluate_with(state, gait, gains, theta, thetad, thetadd, d, sin, cos);
+    evaluate_lanes(state, gait, gains, theta, thetad, thetadd, d, scratch);
 }
 
 /// [`evaluate_in`] on any number: on [`boxfish_model::Lanes`], every lane
