@@ -1,5 +1,6 @@
 //! One evaluation of a robot's equations: `M qdd = rhs` solved for the
-//! accelerations with a Cholesky factorization of M, and the time
+//! accelerations (by L D L^T, [`crate::ldlt`], up to
+//! [`STATIC_COORDINATES`] coordinates; nalgebra's Cholesky beyond), and the time
 //! derivative of the whole integrated state (mechanics and CPG).
 //!
 //! The [`Evaluator`] is generic over the equations' type. A run dispatches
@@ -12,6 +13,9 @@
 use std::ops::Range;
 
 use boxfish_model::{Model, Point};
+
+use crate::lane_number::LaneNumber;
+use crate::ldlt;
 use nalgebra::{Cholesky, DMatrix, DVector};
 
 use crate::cpg::{self, Gains, Gait, Signals};
@@ -90,21 +94,28 @@ impl Layout {
     }
 }
 
-/// Whether every value is finite: `v - v` is 0 for a finite `v` and NaN
+/// A value that is 0 in each lane where every value of `values` is
+/// finite, and NaN in the others: `v - v` is 0 for a finite `v` and NaN
 /// for an infinity or a NaN, and NaN survives a sum. Four sums side by
 /// side, so that the compiler keeps them in vector registers (each
 /// evaluation checks some seventy values).
 #[allow(clippy::eq_op)]
-fn all_finite(values: &[f64]) -> bool {
-    let mut sums = [0.0f64; 4];
+pub(crate) fn finite_sum<S: LaneNumber>(values: &[S]) -> S {
+    let zero = S::splat(0.0);
+    let mut sums = [zero; 4];
     let mut chunks = values.chunks_exact(4);
     for c in &mut chunks {
-        for (s, v) in sums.iter_mut().zip(c) {
+        for (s, &v) in sums.iter_mut().zip(c) {
             *s += v - v;
         }
     }
-    let rest = chunks.remainder().iter().fold(0.0, |a, v| a + (v - v));
-    sums[0] + sums[1] + sums[2] + sums[3] + rest == 0.0
+    let rest = chunks.remainder().iter().fold(zero, |a, &v| a + (v - v));
+    sums[0] + sums[1] + sums[2] + sums[3] + rest
+}
+
+/// Whether every value is finite.
+fn all_finite(values: &[f64]) -> bool {
+    finite_sum(values) == 0.0
 }
 
 /// A state with a NaN or an infinity is refused before any evaluation.
@@ -155,50 +166,54 @@ impl Workspace {
     }
 }
 
-fn check_finite(mass: &[f64], rhs: &[f64]) -> Result<(), DynamicsError> {
-    if !all_finite(rhs) {
-        return Err(DynamicsError::NonFinite {
-            what: "the generalized forces",
-        });
-    }
-    if !all_finite(mass) {
-        return Err(DynamicsError::NonFinite {
-            what: "the mass matrix",
-        });
-    }
-    Ok(())
+/// What the checks of one solve found, lane by lane: the verdict of
+/// [`SolveChecks::verdict`], in one order for a run alone and a lane.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SolveChecks {
+    pub rhs_finite: bool,
+    pub mass_finite: bool,
+    pub positive_definite: bool,
+    pub accelerations_finite: bool,
 }
 
-fn finite_accelerations(qdd: &[f64]) -> Result<(), DynamicsError> {
-    if all_finite(qdd) {
-        Ok(())
-    } else {
-        Err(DynamicsError::NonFinite {
-            what: "the accelerations",
-        })
+impl SolveChecks {
+    /// The first check that failed, as an error.
+    pub(crate) fn verdict(self) -> Result<(), DynamicsError> {
+        let non_finite = |what| Err(DynamicsError::NonFinite { what });
+        if !self.rhs_finite {
+            non_finite("the generalized forces")
+        } else if !self.mass_finite {
+            non_finite("the mass matrix")
+        } else if !self.positive_definite {
+            Err(DynamicsError::SingularMass)
+        } else if !self.accelerations_finite {
+            non_finite("the accelerations")
+        } else {
+            Ok(())
+        }
     }
 }
 
-/// `M qdd = rhs` in place of `rhs` for `n <= STATIC_COORDINATES`, with
-/// nalgebra's Cholesky on an `n x n` matrix of static size (M symmetric, so
-/// the row-major slice is its column-major storage).
-fn solve_static(n: usize, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
-    macro_rules! sizes {
-        ($($k:literal)*) => {
-            match n {
-                $($k => {
-                    let m = nalgebra::SMatrix::<f64, $k, $k>::from_column_slice(mass);
-                    let chol = m.cholesky().ok_or(DynamicsError::SingularMass)?;
-                    let mut r = nalgebra::SVector::<f64, $k>::from_column_slice(rhs);
-                    chol.solve_mut(&mut r);
-                    rhs.copy_from_slice(r.as_slice());
-                })*
-                _ => unreachable!("solve_static is called for 1..=STATIC_COORDINATES"),
-            }
+/// `M qdd = rhs` in place of `rhs` for `n <= STATIC_COORDINATES` on any
+/// lanes ([`ldlt::solve`], M row-major), and what lane `i`'s checks found
+/// for each lane `i` into `checks`.
+pub(crate) fn solve_checked<S: LaneNumber>(
+    mass: &[S],
+    rhs: &mut [S],
+    pivots: &mut [S],
+    checks: &mut [SolveChecks],
+) {
+    let (rhs_sum, mass_sum) = (finite_sum(rhs), finite_sum(mass));
+    ldlt::solve(mass, rhs, pivots);
+    let qdd_sum = finite_sum(rhs);
+    for (i, c) in checks.iter_mut().enumerate().take(S::COUNT) {
+        *c = SolveChecks {
+            rhs_finite: rhs_sum.lane(i) == 0.0,
+            mass_finite: mass_sum.lane(i) == 0.0,
+            positive_definite: pivots.iter().all(|d| d.lane(i) > 0.0),
+            accelerations_finite: qdd_sum.lane(i) == 0.0,
         };
     }
-    sizes!(1 2 3 4 5 6 7 8 9 10 11 12);
-    finite_accelerations(rhs)
 }
 
 /// The equations of one robot with the CPG gains that drive them: what
@@ -251,7 +266,7 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         large: &mut Option<(DMatrix<f64>, DVector<f64>)>,
     ) -> Result<(), DynamicsError> {
         let n = self.layout.n;
-        self.check_pitch(x.q)?;
+        self.check_pitch(x.q, 0)?;
         if n == 0 {
             return Ok(());
         }
@@ -261,7 +276,13 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         };
         self.equations
             .equations_of_motion(x, mass.as_mut_slice(), rhs.as_mut_slice());
-        check_finite(mass.as_slice(), rhs.as_slice())?;
+        let finite = SolveChecks {
+            rhs_finite: all_finite(rhs.as_slice()),
+            mass_finite: all_finite(mass.as_slice()),
+            positive_definite: true,
+            accelerations_finite: true,
+        };
+        finite.verdict()?;
         // nalgebra's Cholesky factorizes the matrix in place and hands it back.
         let taken = std::mem::replace(mass, DMatrix::zeros(0, 0));
         let chol = Cholesky::new(taken);
@@ -269,7 +290,11 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
             Some(chol) => {
                 chol.solve_mut(rhs);
                 *mass = chol.unpack();
-                finite_accelerations(rhs.as_slice())
+                SolveChecks {
+                    accelerations_finite: all_finite(rhs.as_slice()),
+                    ..finite
+                }
+                .verdict()
             }
             None => {
                 *mass = DMatrix::zeros(n, n);
@@ -280,11 +305,16 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         result
     }
 
-    /// Refuses coordinates `q` at the singularity of the root's Euler angles.
-    pub(crate) fn check_pitch(&self, q: &[f64]) -> Result<(), DynamicsError> {
-        match self.pitch {
-            Some(c) if q[c].cos().abs() < PITCH_SINGULARITY => {
-                Err(DynamicsError::PitchSingular { theta: q[c] })
+    /// Refuses lane `lane` of coordinates `q` at the singularity of the
+    /// root's Euler angles.
+    pub(crate) fn check_pitch<S: LaneNumber>(
+        &self,
+        q: &[S],
+        lane: usize,
+    ) -> Result<(), DynamicsError> {
+        match self.pitch.map(|c| q[c].lane(lane)) {
+            Some(theta) if theta.cos().abs() < PITCH_SINGULARITY => {
+                Err(DynamicsError::PitchSingular { theta })
             }
             _ => Ok(()),
         }
@@ -293,8 +323,15 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
     /// `M qdd = rhs` solved in place of `rhs`, for a model of at most
     /// [`STATIC_COORDINATES`] coordinates (M row-major, symmetric).
     pub(crate) fn solve_small(&self, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
-        check_finite(mass, rhs)?;
-        solve_static(self.layout.n, mass, rhs)
+        let mut pivots = [0.0; STATIC_COORDINATES];
+        let mut checks = [SolveChecks {
+            rhs_finite: false,
+            mass_finite: false,
+            positive_definite: false,
+            accelerations_finite: false,
+        }];
+        solve_checked(mass, rhs, &mut pivots[..self.layout.n], &mut checks);
+        checks[0].verdict()
     }
 
     /// The time derivative of the whole state under one gait, into `dy`;

@@ -9,10 +9,10 @@
 //! size, its own rejected steps, its own gait changes and its own end. A
 //! lane whose run ends takes the next run of the queue, so that no lane
 //! waits for another but at the queue's end. Each lane's derivative is bit
-//! for bit its run's (the CPG, the checks and the Cholesky solve run lane
-//! by lane with the scalar code, and the equations' lanes are
-//! independent), and so each lane's run is bit for bit the run alone:
-//! samples, counts and failures.
+//! for bit its run's (the CPG, the equations, the checks and the L D L^T
+//! solve run on all lanes at once with the operations of a run alone, and
+//! the lanes of every operation are independent), and so each lane's run
+//! is bit for bit the run alone: samples, counts and failures.
 //!
 //! A lane whose run fails (a singular pitch, a NaN, a collapsed step)
 //! gives `None`, and the caller runs it alone for the failure's report.
@@ -21,7 +21,10 @@ use boxfish_model::{LANES, Lanes, Model, Point};
 
 use crate::cpg::{self, Gait, Schedule};
 use crate::dopri5::{Event, LaneSystem, Stepper};
-use crate::evaluation::{DynamicsError, Evaluator, STATIC_COORDINATES, Workspace, finite_state};
+use crate::evaluation::{
+    DynamicsError, Evaluator, STATIC_COORDINATES, SolveChecks, Workspace, finite_state, finite_sum,
+    solve_checked,
+};
 use crate::lane_number::LaneNumber;
 use crate::output::{Initial, Run, Sample, Settings};
 use crate::robot::Robot;
@@ -109,8 +112,6 @@ struct LanesSystem<'a, E: Model + ?Sized> {
     idle: [bool; LANES],
     errors: Vec<LaneError>,
     scalar: Workspace,
-    /// One lane's state.
-    lane_y: Vec<f64>,
     q: Vec<Lanes>,
     qd: Vec<Lanes>,
     u: Vec<Lanes>,
@@ -118,14 +119,8 @@ struct LanesSystem<'a, E: Model + ?Sized> {
     udd: Vec<Lanes>,
     mass: Vec<Lanes>,
     rhs: Vec<Lanes>,
-    /// One lane's M and accelerations.
-    lane_mass: Vec<f64>,
-    lane_qdd: Vec<f64>,
-    /// The state, M and the accelerations with their lanes apart
-    /// (component-major).
-    apart: Vec<[f64; LANES]>,
-    mass_apart: Vec<[f64; LANES]>,
-    qdd_apart: Vec<[f64; LANES]>,
+    /// D's diagonal of the last solve.
+    pivots: Vec<Lanes>,
 }
 
 impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
@@ -140,7 +135,6 @@ impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
             idle: [true; LANES],
             errors: vec![None; LANES],
             scalar: Workspace::new(l),
-            lane_y: vec![0.0; l.len()],
             q: zeros(l.n),
             qd: zeros(l.n),
             u: zeros(l.m),
@@ -148,11 +142,7 @@ impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
             udd: zeros(l.m),
             mass: zeros(l.n * l.n),
             rhs: zeros(l.n),
-            lane_mass: vec![0.0; l.n * l.n],
-            lane_qdd: vec![0.0; l.n],
-            apart: vec![[0.0; LANES]; l.len()],
-            mass_apart: vec![[0.0; LANES]; l.n * l.n],
-            qdd_apart: vec![[0.0; LANES]; l.n],
+            pivots: zeros(l.n),
         }
     }
 
@@ -175,6 +165,11 @@ impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
     }
 }
 
+/// Lane `i` of every value of `y`.
+fn lane_of(y: &[Lanes], i: usize) -> Vec<f64> {
+    y.iter().map(|v| v.lane(i)).collect()
+}
+
 /// Every lane of `dy` set to `v` in lane `i`.
 fn fill_lane(dy: &mut [Lanes], i: usize, v: f64) {
     for d in dy {
@@ -186,24 +181,22 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
     fn derivative(&mut self, t: Lanes, y: &[Lanes], dy: &mut [Lanes]) {
         let l = self.ev.layout;
         let n = l.n;
-        // The lanes apart once (component-major), for the scalar checks.
-        for (o, v) in self.apart.iter_mut().zip(y) {
-            *o = v.to_array();
-        }
-        let t = t.to_array();
+        // The state's checks, in the run alone's order: finite, then the
+        // pitch.
+        let finite = finite_sum(y);
         let mut live = [false; LANES];
         let mut failed = [false; LANES];
         for i in 0..LANES {
             if self.idle[i] {
                 continue;
             }
-            for (o, v) in self.lane_y.iter_mut().zip(&self.apart) {
-                *o = v[i];
-            }
-            let yi = &self.lane_y;
-            if let Err(e) = finite_state(yi).and_then(|()| self.ev.check_pitch(&yi[l.q()])) {
-                let yi = yi.clone();
-                self.fail(i, t[i], &yi, e);
+            let check = if finite.lane(i) == 0.0 {
+                self.ev.check_pitch(&y[l.q()], i)
+            } else {
+                finite_state(&lane_of(y, i))
+            };
+            if let Err(e) = check {
+                self.fail(i, t.lane(i), &lane_of(y, i), e);
                 failed[i] = true;
                 continue;
             }
@@ -241,37 +234,22 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
         self.ev
             .equations
             .equations_of_motion_lanes(&x, &mut self.mass, &mut self.rhs);
-        for (o, m) in self.mass_apart.iter_mut().zip(&self.mass) {
-            *o = m.to_array();
-        }
-        for (o, r) in self.qdd_apart.iter_mut().zip(&self.rhs) {
-            *o = r.to_array();
-        }
+        let mut checks = [SolveChecks {
+            rhs_finite: false,
+            mass_finite: false,
+            positive_definite: false,
+            accelerations_finite: false,
+        }; LANES];
+        solve_checked(&self.mass, &mut self.rhs, &mut self.pivots, &mut checks);
+        dy[n..2 * n].copy_from_slice(&self.rhs);
         for i in 0..LANES {
             if !live[i] {
                 continue;
             }
-            for (v, mk) in self.lane_mass.iter_mut().zip(&self.mass_apart) {
-                *v = mk[i];
+            if let Err(e) = checks[i].verdict() {
+                self.fail(i, t.lane(i), &lane_of(y, i), e);
+                failed[i] = true;
             }
-            for (v, r) in self.lane_qdd.iter_mut().zip(&self.qdd_apart) {
-                *v = r[i];
-            }
-            match self.ev.solve_small(&self.lane_mass, &mut self.lane_qdd) {
-                Ok(()) => {
-                    for (o, &a) in self.qdd_apart.iter_mut().zip(&self.lane_qdd) {
-                        o[i] = a;
-                    }
-                }
-                Err(e) => {
-                    let yi: Vec<f64> = self.apart.iter().map(|v| v[i]).collect();
-                    self.fail(i, t[i], &yi, e);
-                    failed[i] = true;
-                }
-            }
-        }
-        for (d, o) in dy[n..2 * n].iter_mut().zip(&self.qdd_apart) {
-            *d = Lanes::new(*o);
         }
         // As the scalar run's: a failed evaluation's derivative is NaN;
         // an idle lane's is zero.

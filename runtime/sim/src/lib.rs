@@ -14,6 +14,7 @@ pub mod evaluation;
 pub mod integrate;
 pub mod lane_number;
 pub mod lanes;
+pub mod ldlt;
 pub mod output;
 pub mod robot;
 pub mod samples;
