@@ -2,10 +2,12 @@
 //! `f64` for one run, [`Lanes`] for [`LANES`] runs side by side (a sweep's
 //! or a swarm's gaits evaluated together with SIMD arithmetic).
 //!
-//! Lanes are independent: `+ - * /` and negation are IEEE operations in
-//! each lane, and every other function is the `f64` function applied lane
-//! by lane ([`Scalar::map`]), so each lane of a [`Lanes`] evaluation is
-//! bit for bit the `f64` evaluation of that lane's inputs.
+//! Lanes are independent: `+ - * /`, negation, `sqrt` and `abs` are IEEE
+//! operations in each lane, sines and cosines are one vector polynomial
+//! that `f64` computes too (`vector_sin_cos`), and every other function is
+//! the `f64` function applied lane by lane ([`Scalar::map`]), so each lane
+//! of a [`Lanes`] evaluation is bit for bit the `f64` evaluation of that
+//! lane's inputs.
 
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -86,15 +88,18 @@ impl Scalar for f64 {
     }
     #[inline(always)]
     fn sin(self) -> Self {
-        f64::sin(self)
+        Scalar::sin_cos(self).0
     }
     #[inline(always)]
     fn cos(self) -> Self {
-        f64::cos(self)
+        Scalar::sin_cos(self).1
     }
+    /// Lane 0 of [`vector_sin_cos`] of `self` in every lane: the same
+    /// arithmetic as each lane of a [`Lanes`] sine.
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        f64::sin_cos(self)
+        let (s, c) = vector_sin_cos(wide::f64x4::splat(self));
+        (s.as_array()[0], c.as_array()[0])
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -133,9 +138,9 @@ impl Scalar for f64 {
 /// How many runs a [`Lanes`] value carries.
 pub const LANES: usize = 4;
 
-/// [`LANES`] numbers, one per run, computed together (`wide::f64x4`: two
-/// SSE2 operations per arithmetic operation on a baseline x86-64, one AVX
-/// operation where the build enables it).
+/// [`LANES`] numbers, one per run, computed together (`wide::f64x4`: one
+/// AVX operation per arithmetic operation in this project's x86-64-v3
+/// build, two SSE2 operations on a baseline x86-64).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Lanes(pub wide::f64x4);
 
@@ -219,10 +224,35 @@ impl Scalar for Lanes {
         Lanes(self.0.abs())
     }
     #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        let v = self.to_array().map(f64::sin_cos);
-        (Lanes::new(v.map(|(s, _)| s)), Lanes::new(v.map(|(_, c)| c)))
+    fn sin(self) -> Self {
+        Scalar::sin_cos(self).0
     }
+    #[inline(always)]
+    fn cos(self) -> Self {
+        Scalar::sin_cos(self).1
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = vector_sin_cos(self.0);
+        (Lanes(s), Lanes(c))
+    }
+}
+
+/// The sine and cosine of each lane of `x`, with `wide`'s vector
+/// polynomial (after Agner Fog's vector class library: the angle reduced
+/// by multiples of pi/2 in three parts, then degree-13 and degree-14
+/// polynomials), for `f64` and [`Lanes`] alike. A lane's result does not
+/// depend on the other lanes, so a run's sines are the same alone and on
+/// lanes. On the angles a run meets it is within 2 ulp of glibc's sine
+/// (correctly rounded nearly always) and differs from it in about a fifth
+/// of them (test `vector_sines_are_within_two_ulp_of_libm`). It is inlined
+/// and four lanes cost one evaluation, where glibc's `sincos` is a call per
+/// value that spills every vector register of the generated equations.
+/// With FMA (the build's x86-64-v3, `.cargo/config.toml`) its
+/// multiply-adds are fused; without, the last bits differ.
+#[inline(always)]
+fn vector_sin_cos(x: wide::f64x4) -> (wide::f64x4, wide::f64x4) {
+    x.sin_cos()
 }
 
 #[cfg(test)]
@@ -246,8 +276,10 @@ mod tests {
         assert_eq!(bits(-x), each(&|p, _| -p));
         assert_eq!(bits(x.abs().sqrt()), each(&|p, _| p.abs().sqrt()));
         assert_eq!(bits(x.abs()), each(&|p, _| p.abs()));
-        assert_eq!(bits(x.sin_cos().0), each(&|p, _| p.sin()));
-        assert_eq!(bits(x.sin_cos().1), each(&|p, _| p.cos()));
+        assert_eq!(bits(x.sin_cos().0), each(&|p, _| Scalar::sin(p)));
+        assert_eq!(bits(x.sin_cos().1), each(&|p, _| Scalar::cos(p)));
+        assert_eq!(bits(x.sin()), each(&|p, _| Scalar::sin(p)));
+        assert_eq!(bits(x.cos()), each(&|p, _| Scalar::cos(p)));
         assert_eq!(bits(x.atan2(y)), each(&|p, q| p.atan2(q)));
         assert_eq!(bits(x.atan()), each(&|p, _| p.atan()));
         assert_eq!(bits(x.exp()), each(&|p, _| p.exp()));
@@ -261,5 +293,70 @@ mod tests {
         z -= x;
         assert_eq!(bits(z), each(&|p, q| (p + q) * q - p));
         assert_eq!(x.lane(1), -1.7);
+    }
+
+    /// How many representable numbers lie between `a` and `b` (same sign).
+    fn ulps(a: f64, b: f64) -> u64 {
+        if a == b {
+            return 0;
+        }
+        assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{a} {b}");
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    /// The vector sine against glibc's (correctly rounded in all but rare
+    /// cases) over the angles a run meets: joint and body angles, and CPG
+    /// phases that grow by 2 pi f a second (a 1,000 s run at 3 Hz reaches
+    /// 2e4 rad), with the points near multiples of pi/2, where the
+    /// reduction loses most, sampled densely. Near a zero of the result
+    /// the error is measured against 1, the size of what it multiplies in
+    /// a rotation, as a relative error there says nothing about the run.
+    #[test]
+    fn vector_sines_are_within_two_ulp_of_libm() {
+        let (mut worst, mut differ, mut count) = (0u64, 0u64, 0u64);
+        let mut worst_near_zero: f64 = 0.0;
+        let mut check = |x: f64| {
+            let (s, c) = Scalar::sin_cos(x);
+            let (ls, lc) = x.sin_cos();
+            count += 1;
+            for (v, l) in [(s, ls), (c, lc)] {
+                if l.abs() < 1e-3 {
+                    worst_near_zero = worst_near_zero.max((v - l).abs() / f64::EPSILON);
+                } else {
+                    let u = ulps(v, l);
+                    worst = worst.max(u);
+                    differ += u64::from(u > 0);
+                }
+            }
+        };
+        for k in 0..=2_000_000 {
+            check(-2.0e4 + 2.0e-2 * k as f64);
+        }
+        for m in -4000..=4000 {
+            let centre = m as f64 * std::f64::consts::FRAC_PI_2;
+            for k in -50..=50 {
+                check(centre + k as f64 * 1e-9);
+            }
+        }
+        for x in [0.0, -0.0, 1e-300, 5e-324, 1e-8, -3.0e-5] {
+            check(x);
+        }
+        println!(
+            "{count} angles: {differ} values differ from libm, by {worst} ulp at most; \
+             near zero {worst_near_zero:.3} eps"
+        );
+        assert!(worst <= 2, "{worst} ulp");
+        assert!(worst_near_zero <= 1.0, "{worst_near_zero} eps");
+    }
+
+    /// Infinities and NaN give NaN, zero keeps its sign.
+    #[test]
+    fn vector_sines_of_the_edges_are_ieee() {
+        for x in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let (s, c) = Scalar::sin_cos(x);
+            assert!(s.is_nan() && c.is_nan(), "{x}");
+        }
+        let (s, c) = Scalar::sin_cos(-0.0);
+        assert_eq!((s.to_bits(), c), ((-0.0f64).to_bits(), 1.0));
     }
 }

@@ -150,7 +150,10 @@ mod tests {
             let mut x = vec![1.0; n];
             let mut pivots = vec![0.0; n];
             solve(m, &mut x, &mut pivots);
-            assert!(pivots.iter().any(|&d| d <= 0.0 || d.is_nan()), "{m:?}: {pivots:?}");
+            assert!(
+                pivots.iter().any(|&d| d <= 0.0 || d.is_nan()),
+                "{m:?}: {pivots:?}"
+            );
         }
     }
 
