@@ -34,12 +34,12 @@ pub struct SweepCliArgs {
     /// Run only part I of N disjoint parts of the grid (1-based), e.g. `--shard 2/4`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Run points that can share lanes (the same robot and solver settings)
-    /// side by side, four at a time with SIMD arithmetic, each with its own
-    /// steps: every row is its point's run alone, bit for bit
-    /// (docs/performance.md says what it gains).
+    /// Run every point alone. By default points that can share lanes (the
+    /// same robot and solver settings) run side by side, four at a time
+    /// with SIMD arithmetic, each with its own steps; every row is the same
+    /// either way, bit for bit (docs/performance.md measures the gain).
     #[arg(long)]
-    pub lanes: bool,
+    pub alone: bool,
     /// Write the sweep as a page to open in a browser: any measure over the
     /// grid, and each point's row and the command that reruns it.
     #[arg(long, value_name = "FILE.html")]
@@ -90,7 +90,7 @@ pub(super) fn sweep_command(a: &SweepCliArgs) -> Result<(), CliError> {
         out,
         jobs,
         shard,
-        lanes: a.lanes,
+        lanes: !a.alone,
     };
     let start = std::time::Instant::now();
     let report = sweep::run_sweep(&args, &TerminalProgress::new()).map_err(CliError::Failed)?;

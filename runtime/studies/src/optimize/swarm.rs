@@ -1,6 +1,7 @@
 //! The search: argmin's particle swarm over the box folded into `[-0.5,
-//! 1.5]` per name, each generation's points run in parallel, rows written
-//! as they finish and rows already written reused.
+//! 1.5]` per name, each generation's points run in parallel batches on
+//! lanes (each particle's run bit for bit its run alone), rows written as
+//! their batch finishes and rows already written reused.
 
 use std::collections::HashMap;
 use std::io::Write;
@@ -17,7 +18,8 @@ use rayon::prelude::*;
 use crate::optimize::args::{OptimizeArgs, check};
 use crate::optimize::evaluations::{Record, header, open_rows, record, row, text, write_best};
 use crate::optimize::objective::{FAILED_COST, PENALTY, Verdict, cost};
-use crate::sweep::point::run_point;
+use crate::sweep::parallel::LANE_BATCH;
+use crate::sweep::point::{Outcome, run_batch};
 
 /// What a finished optimisation found.
 #[derive(Debug, Clone, PartialEq)]
@@ -111,14 +113,29 @@ impl CostFunction for Problem<'_> {
             n
         };
         let generation = first / params.len().max(1);
-        let points: Vec<&Vec<f64>> = params.iter().map(|p| p.borrow()).collect();
-        let costs: Vec<f64> = self.pool.install(|| {
-            points
-                .par_iter()
-                .enumerate()
-                .map(|(i, p)| self.evaluate(first + i, generation, p))
+        // The particles already known cost nothing; the others run in
+        // batches on lanes, the batches in parallel, as many as there are
+        // workers (a sweep's batch at most).
+        let mut costs = vec![f64::NAN; params.len()];
+        let mut pending = Vec::new();
+        for (i, p) in params.iter().enumerate() {
+            let (values, point) = self.point(p.borrow());
+            match self.known(first + i, &values, &point) {
+                Some(c) => costs[i] = c,
+                None => pending.push((i, values, point)),
+            }
+        }
+        let workers = self.pool.current_num_threads().max(1);
+        let size = pending.len().div_ceil(workers).clamp(1, LANE_BATCH);
+        let ran: Vec<Vec<(usize, f64)>> = self.pool.install(|| {
+            pending
+                .par_chunks(size)
+                .map(|batch| self.run(first, generation, batch))
                 .collect()
         });
+        for (i, c) in ran.into_iter().flatten() {
+            costs[i] = c;
+        }
         let s = self.state.lock().map_err(|_| anyhow("a worker panicked"))?;
         if let Some(e) = &s.error {
             return Err(anyhow(e));
@@ -131,42 +148,79 @@ fn anyhow(m: &str) -> ArgminError {
     ArgminError::msg(m.to_string())
 }
 
+/// A particle to run: its place in the generation, its values and their
+/// text.
+type Pending = (usize, Vec<f64>, Vec<String>);
+
 impl Problem<'_> {
-    fn evaluate(&self, index: usize, generation: usize, p: &[f64]) -> f64 {
+    /// A particle's values (the box's fold of `p`) and their text.
+    fn point(&self, p: &[f64]) -> (Vec<f64>, Vec<String>) {
         let values: Vec<f64> = p
             .iter()
             .zip(&self.args.vary)
             .map(|(u, v)| v.low + (v.high - v.low) * reflect(*u))
             .collect();
-        let point: Vec<String> = values.iter().map(|v| text(*v)).collect();
+        let point = values.iter().map(|v| text(*v)).collect();
+        (values, point)
+    }
+
+    /// The cost of evaluation `index` at `values` where it is already
+    /// known: a row of the file, or a point this run already ran.
+    fn known(&self, index: usize, values: &[f64], point: &[String]) -> Option<f64> {
         let known = self
             .done
-            .get(&point)
+            .get(point)
             .map(|r| (r.cost, r.verdict == "failed"));
         // The same point proposed again in this run (a swarm that
         // converged) is not run twice either.
         let again = || {
             let s = self.state.lock().ok()?;
-            let (_, _, c) = s.seen.iter().find(|(_, v, _)| *v == values)?;
+            let (_, _, c) = s.seen.iter().find(|(_, v, _)| v == values)?;
             Some((*c, *c >= FAILED_COST))
         };
-        if let Some((c, failed)) = known.or_else(again) {
-            if let Ok(mut s) = self.state.lock() {
-                s.reused += usize::from(known.is_some());
-                s.repeated += usize::from(known.is_none());
-                s.failed += usize::from(failed);
-                s.seen.push((index, values, c));
-                s.best = s.best.min(c);
-            }
-            self.progress.advance(1);
-            return c;
+        let (c, failed) = known.or_else(again)?;
+        if let Ok(mut s) = self.state.lock() {
+            s.reused += usize::from(known.is_some());
+            s.repeated += usize::from(known.is_none());
+            s.failed += usize::from(failed);
+            s.seen.push((index, values.to_vec(), c));
+            s.best = s.best.min(c);
         }
+        self.progress.advance(1);
+        Some(c)
+    }
+
+    /// Run a batch of particles of the generation that starts at
+    /// evaluation `first` side by side, write their rows, and give each
+    /// one's place and cost.
+    fn run(&self, first: usize, generation: usize, batch: &[Pending]) -> Vec<(usize, f64)> {
         let start = Instant::now();
-        let outcome = run_point(&self.args.base, &self.names, &point);
-        let wall = start.elapsed().as_secs_f64();
-        let judged = cost(&outcome, &self.args.objective, &self.args.constraints);
+        let points: Vec<&[String]> = batch.iter().map(|(_, _, p)| p.as_slice()).collect();
+        let outcomes = run_batch(&self.args.base, &self.names, &points, true);
+        let wall = start.elapsed().as_secs_f64() / batch.len() as f64;
+        batch
+            .iter()
+            .zip(outcomes)
+            .map(|((i, values, point), outcome)| {
+                let c = self.write(first + i, generation, values, point, &outcome, wall);
+                (*i, c)
+            })
+            .collect()
+    }
+
+    /// Judge evaluation `index`'s outcome, write its row, and give its cost.
+    fn write(
+        &self,
+        index: usize,
+        generation: usize,
+        values: &[f64],
+        point: &[String],
+        outcome: &Outcome,
+        wall: f64,
+    ) -> f64 {
+        let judged = cost(outcome, &self.args.objective, &self.args.constraints);
         let (c, verdict, _) = judged;
-        let line = row(index, generation, &point, judged, &outcome, wall);
+        let line = row(index, generation, point, judged, outcome, wall);
         if let Ok(mut s) = self.state.lock() {
             let written = s
                 .file
@@ -178,7 +232,7 @@ impl Problem<'_> {
                 s.error = Some(format!("cannot write a row to the evaluations file: {e}"));
             }
             s.failed += usize::from(verdict == Verdict::Failed);
-            s.seen.push((index, values, c));
+            s.seen.push((index, values.to_vec(), c));
             s.best = s.best.min(c);
             if s.best < PENALTY {
                 self.progress.note(&format!("best cost {:.6}", s.best));

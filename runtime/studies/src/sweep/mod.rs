@@ -38,7 +38,7 @@
 pub(crate) mod csv;
 mod grid;
 mod merge;
-mod parallel;
+pub(crate) mod parallel;
 pub(crate) mod point;
 pub(crate) mod resume;
 

@@ -31,11 +31,6 @@ pub(crate) fn point_scenario(
     Ok(sc)
 }
 
-/// Run one point alone, as the optimiser does.
-pub(crate) fn run_point(base: &Scenario, names: &[&str], point: &[String]) -> Outcome {
-    run_batch(base, names, &[point], false).remove(0)
-}
-
 /// Run `points`, side by side where they can share lanes when `lanes` is
 /// set ([`crate::run::settle_lanes`]), else one by one
 /// ([`crate::run::settle`]); a panic fails every point of the batch with
