@@ -20,6 +20,14 @@
 //!   argument parsing and the progress bars), and these re-exports so a user
 //!   of the library finds every layer in one place.
 
+/// mimalloc serves every allocation of the command, the benchmarks and the
+/// Python package: a summary-only run still allocates a state for each of
+/// its 2,001 output samples, and with glibc's allocator their allocation
+/// and release were some 6 % of a sweep's wall time (docs/performance.md,
+/// "The allocator").
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 pub use boxfish_exchange as exchange;
 pub use boxfish_figures as figures;
 pub use boxfish_reference::{reference, verify};

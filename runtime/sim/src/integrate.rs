@@ -100,7 +100,7 @@ where
     OVector<f64, D>: std::ops::Mul<f64, Output = OVector<f64, D>>,
 {
     let ws = RefCell::new(Workspace::new(ev.layout));
-    let mut samples: Vec<Sample> = Vec::new();
+    let mut samples: Vec<Sample> = Vec::with_capacity(settings.grid_len());
     let mut gaits: Vec<(usize, Gait)> = Vec::new();
     let mut counts = Counts::default();
     let end = settings.duration;

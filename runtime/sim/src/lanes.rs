@@ -402,7 +402,11 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
                 t1: 0.0,
                 grid: GridTimes::new(0.0, 0.0, self.settings.output_interval),
                 grid_broken: false,
-                samples: vec![first],
+                samples: {
+                    let mut samples = Vec::with_capacity(self.settings.grid_len());
+                    samples.push(first);
+                    samples
+                },
                 gaits: vec![(0, gait)],
                 counts: Counts::default(),
             });

@@ -46,6 +46,20 @@ pub enum Detail {
 pub const DEFAULT_RTOL: f64 = 3e-6;
 pub const DEFAULT_ATOL: f64 = 3e-9;
 
+impl Settings {
+    /// How many samples the output grid of a run holds (its start, every
+    /// `output_interval`, its end), to reserve room for them once; at most
+    /// a million, should the settings ask for more.
+    pub fn grid_len(&self) -> usize {
+        let steps = (self.duration / self.output_interval).ceil();
+        if steps.is_finite() && steps >= 0.0 {
+            (steps as usize).saturating_add(2).min(1 << 20)
+        } else {
+            0
+        }
+    }
+}
+
 impl Default for Settings {
     fn default() -> Self {
         Settings {

@@ -518,7 +518,9 @@ mod tests {
             let k = s0[state_index(i, AMPLITUDE)];
             let x = s0[state_index(i, OFFSET)];
             let z = s0[state_index(i, PHASE)];
-            assert_eq!(sig.theta[i], x + k * z.sin());
+            // glibc's sine here; the CPG's is the vector one (within 2 ulp).
+            let theta = x + k * z.sin();
+            assert!((sig.theta[i] - theta).abs() <= 4.0 * f64::EPSILON * (x.abs() + k.abs()));
             let td = d[state_index(i, OFFSET)]
                 + d[state_index(i, AMPLITUDE)] * z.sin()
                 + k * z.cos() * d[state_index(i, PHASE)];

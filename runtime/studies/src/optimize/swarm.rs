@@ -116,13 +116,19 @@ impl CostFunction for Problem<'_> {
         // The particles already known cost nothing; the others run in
         // batches on lanes, the batches in parallel, as many as there are
         // workers (a sweep's batch at most).
+        // A point proposed twice in the generation runs once: the second
+        // particle is its twin's repeat.
         let mut costs = vec![f64::NAN; params.len()];
-        let mut pending = Vec::new();
+        let mut pending: Vec<Pending> = Vec::new();
+        let mut twins = Vec::new();
         for (i, p) in params.iter().enumerate() {
             let (values, point) = self.point(p.borrow());
-            match self.known(first + i, &values, &point) {
-                Some(c) => costs[i] = c,
-                None => pending.push((i, values, point)),
+            if let Some(c) = self.known(first + i, &values, &point) {
+                costs[i] = c;
+            } else if let Some(k) = pending.iter().position(|(_, v, _)| *v == values) {
+                twins.push((i, k));
+            } else {
+                pending.push((i, values, point));
             }
         }
         let workers = self.pool.current_num_threads().max(1);
@@ -135,6 +141,16 @@ impl CostFunction for Problem<'_> {
         });
         for (i, c) in ran.into_iter().flatten() {
             costs[i] = c;
+        }
+        for (i, k) in twins {
+            let (twin, values, _) = &pending[k];
+            costs[i] = costs[*twin];
+            self.count(
+                first + i,
+                values,
+                (costs[i], costs[i] >= FAILED_COST),
+                false,
+            );
         }
         let s = self.state.lock().map_err(|_| anyhow("a worker panicked"))?;
         if let Some(e) = &s.error {
@@ -179,15 +195,22 @@ impl Problem<'_> {
             Some((*c, *c >= FAILED_COST))
         };
         let (c, failed) = known.or_else(again)?;
+        self.count(index, values, (c, failed), known.is_some());
+        Some(c)
+    }
+
+    /// Count evaluation `index`, not run: its point's cost `c` (and
+    /// whether its run failed) is the file's (`from_file`) or that of a
+    /// point this run ran.
+    fn count(&self, index: usize, values: &[f64], (c, failed): (f64, bool), from_file: bool) {
         if let Ok(mut s) = self.state.lock() {
-            s.reused += usize::from(known.is_some());
-            s.repeated += usize::from(known.is_none());
+            s.reused += usize::from(from_file);
+            s.repeated += usize::from(!from_file);
             s.failed += usize::from(failed);
             s.seen.push((index, values.to_vec(), c));
             s.best = s.best.min(c);
         }
         self.progress.advance(1);
-        Some(c)
     }
 
     /// Run a batch of particles of the generation that starts at
