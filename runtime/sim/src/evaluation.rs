@@ -166,6 +166,17 @@ impl Workspace {
     }
 }
 
+/// Refuses a pitch (and its cosine, [`Evaluator::pitch`]) at the
+/// singularity of the root's Euler angles.
+pub(crate) fn check_pitch(pitch: Option<(f64, f64)>) -> Result<(), DynamicsError> {
+    match pitch {
+        Some((theta, cos)) if cos.abs() < PITCH_SINGULARITY => {
+            Err(DynamicsError::PitchSingular { theta })
+        }
+        _ => Ok(()),
+    }
+}
+
 /// What the checks of one solve found, lane by lane: the verdict of
 /// [`SolveChecks::verdict`], in one order for a run alone and a lane.
 #[derive(Debug, Clone, Copy)]
@@ -266,7 +277,7 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         large: &mut Option<(DMatrix<f64>, DVector<f64>)>,
     ) -> Result<(), DynamicsError> {
         let n = self.layout.n;
-        self.check_pitch(x.q, 0)?;
+        check_pitch(self.pitch(x.q))?;
         if n == 0 {
             return Ok(());
         }
@@ -305,19 +316,11 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
         result
     }
 
-    /// Refuses lane `lane` of coordinates `q` at the singularity of the
-    /// root's Euler angles.
-    pub(crate) fn check_pitch<S: LaneNumber>(
-        &self,
-        q: &[S],
-        lane: usize,
-    ) -> Result<(), DynamicsError> {
-        match self.pitch.map(|c| q[c].lane(lane)) {
-            Some(theta) if theta.cos().abs() < PITCH_SINGULARITY => {
-                Err(DynamicsError::PitchSingular { theta })
-            }
-            _ => Ok(()),
-        }
+    /// The pitch (the middle angle of the root's three rotations) of
+    /// coordinates `q` and its cosine, in every lane; `None` for a root
+    /// without three rotations.
+    pub(crate) fn pitch<S: LaneNumber>(&self, q: &[S]) -> Option<(S, S)> {
+        self.pitch.map(|c| (q[c], q[c].cos()))
     }
 
     /// `M qdd = rhs` solved in place of `rhs`, for a model of at most

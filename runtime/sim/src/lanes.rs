@@ -22,8 +22,8 @@ use boxfish_model::{LANES, Lanes, Model, Point};
 use crate::cpg::{self, Gait, Schedule};
 use crate::dopri5::{Event, LaneSystem, Stepper};
 use crate::evaluation::{
-    DynamicsError, Evaluator, STATIC_COORDINATES, SolveChecks, Workspace, finite_state, finite_sum,
-    solve_checked,
+    DynamicsError, Evaluator, STATIC_COORDINATES, SolveChecks, Workspace, check_pitch,
+    finite_state, finite_sum, solve_checked,
 };
 use crate::lane_number::LaneNumber;
 use crate::output::{Initial, Run, Sample, Settings};
@@ -184,6 +184,7 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
         // The state's checks, in the run alone's order: finite, then the
         // pitch.
         let finite = finite_sum(y);
+        let pitch = self.ev.pitch(&y[l.q()]);
         let mut live = [false; LANES];
         let mut failed = [false; LANES];
         for i in 0..LANES {
@@ -191,7 +192,7 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
                 continue;
             }
             let check = if finite.lane(i) == 0.0 {
-                self.ev.check_pitch(&y[l.q()], i)
+                check_pitch(pitch.map(|(theta, cos)| (theta.lane(i), cos.lane(i))))
             } else {
                 finite_state(&lane_of(y, i))
             };

@@ -160,11 +160,11 @@ pub fn settle(sc: &Scenario, schedule: &Schedule) -> Result<Settled, String> {
 /// The settled measures of a state-only run of `sc`.
 fn measure_states(sc: &Scenario, schedule: &Schedule, mut run: Run) -> Result<Settled, String> {
     let f = crate::measure::beat_frequency(schedule.gait_at(sc.settings.duration));
-    let from = crate::measure::first_detailed(&run.samples, f)?;
+    let window = crate::measure::window(&run.samples, f)?;
     let all = run.samples.len();
-    run.complete(&sc.model, from..all)
+    run.complete(&sc.model, window.detailed_from()..all)
         .map_err(|e| format!("the run's window cannot be evaluated: {e}"))?;
-    let m = crate::measure::settled(&run.samples, f)?;
+    let m = crate::measure::settled_in(&run.samples, window)?;
     Ok(m.with_mass(sc.model.mass()))
 }
 

@@ -132,10 +132,14 @@ impl Settled {
 }
 
 /// The cycles a settled measure averages over, found from the states alone,
-/// with the sample times and speeds it was found from.
-struct Window {
+/// with the sample times and speeds it was found from: found once by a
+/// summary-only run ([`window`]) before it completes the window's samples,
+/// and measured after ([`settled_in`]).
+pub struct Window {
     t: Vec<f64>,
     speed: Vec<f64>,
+    /// The tail's frequency, Hz, and its period, s.
+    f: f64,
     period: f64,
     steady_from: Option<f64>,
     cycles: usize,
@@ -145,7 +149,7 @@ struct Window {
 }
 
 /// The window of a run whose tail beats at `f` Hz, from its speed.
-fn window(samples: &[Sample], f: f64) -> Result<Window, String> {
+pub fn window(samples: &[Sample], f: f64) -> Result<Window, String> {
     if !(f.is_finite() && f > 0.0) {
         return Err(format!("the gait frequency must be positive, found {f} Hz"));
     }
@@ -178,6 +182,7 @@ fn window(samples: &[Sample], f: f64) -> Result<Window, String> {
     Ok(Window {
         t,
         speed,
+        f,
         period,
         steady_from,
         cycles,
@@ -189,7 +194,7 @@ fn window(samples: &[Sample], f: f64) -> Result<Window, String> {
 impl Window {
     /// The first sample whose forces, torques and signals are read: the one
     /// before the window, for the cycle means' interpolation at its start.
-    fn detailed_from(&self) -> usize {
+    pub fn detailed_from(&self) -> usize {
         self.first.saturating_sub(1)
     }
 }
@@ -209,11 +214,16 @@ pub fn first_detailed(samples: &[Sample], f: f64) -> Result<usize, String> {
 /// Fails for a record shorter than one whole cycle, a non-positive
 /// frequency, or non-finite samples.
 pub fn settled(samples: &[Sample], f: f64) -> Result<Settled, String> {
-    let w = window(samples, f)?;
+    settled_in(samples, window(samples, f)?)
+}
+
+/// [`settled`] over the window `w` found from these samples' states.
+pub fn settled_in(samples: &[Sample], w: Window) -> Result<Settled, String> {
     let lo = w.detailed_from();
     let Window {
         t,
         speed,
+        f,
         period,
         steady_from,
         cycles,
