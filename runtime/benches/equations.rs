@@ -1,5 +1,5 @@
 //! One evaluation of the equations of motion — mass matrix, forcing,
-//! generalized forces and the 6x6 Cholesky solve — with the generated code
+//! generalized forces and the 6x6 mass-matrix solve (L D L^T) — with the generated code
 //! and with the numeric automatic-differentiation reference, at the same state.
 
 use boxfish::cpg::Signals;
@@ -73,7 +73,7 @@ fn equations(c: &mut Criterion) {
         );
     }
     group.bench_function(
-        "generated, with the Cholesky solve (Robot::accelerations)",
+        "generated, with the mass-matrix solve (Robot::accelerations)",
         |b| {
             b.iter(|| {
                 let x = Point {

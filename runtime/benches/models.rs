@@ -2,7 +2,7 @@
 //! of docs/performance.md (scripts/nlink-cost.sh adds the N-link family to a
 //! copy of the workspace and runs this bench there):
 //!
-//! - one evaluation of the generated equations (M, rhs, Cholesky solve);
+//! - one evaluation of the generated equations (M, rhs, the L D L^T solve);
 //! - one evaluation of the numeric reference's M and forcing (num-dual
 //!   Hessian of the same Lagrangian, read from the spec), the recursive
 //!   numeric alternative the symbolic route is weighed against;

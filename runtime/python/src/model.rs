@@ -257,7 +257,7 @@ impl PyModel {
     }
 
     /// The accelerations qdd, solving `M qdd = rhs` as the simulator does
-    /// (Cholesky); the same numbers as the simulator's qdd at that state.
+    /// (L D L^T); the same numbers as the simulator's qdd at that state.
     /// Raises SimulationError where M is singular or a value is not finite.
     #[pyo3(signature = (q, qd = None, u = None, ud = None, udd = None))]
     fn accelerations<'py>(
