@@ -20,9 +20,9 @@ use nalgebra::{Cholesky, DMatrix, DVector};
 
 use crate::cpg::{self, Gains, Gait, Signals};
 
-/// Models of up to this many coordinates are solved on the stack with a
-/// statically sized matrix; larger ones in the workspace's matrix.
-pub const STATIC_COORDINATES: usize = 12;
+/// Models of up to this many coordinates are solved on the stack
+/// ([`ldlt`]); larger ones in the workspace's matrix.
+pub const STATIC_COORDINATES: usize = ldlt::LARGEST;
 
 /// How close to +-90 deg the middle Euler angle (the pitch of a swimming
 /// body) may come before the angles are called singular (|cos| below this).

@@ -1,5 +1,5 @@
-//! `M qdd = rhs` for the mass matrix of a run of at most
-//! [`STATIC_COORDINATES`] coordinates: M = L D L^T, L unit lower triangular
+//! `M qdd = rhs` for the mass matrix of a run of at most [`LARGEST`]
+//! coordinates: M = L D L^T, L unit lower triangular
 //! and D diagonal, then two triangular solves.
 //!
 //! Written here, not taken from nalgebra, for two reasons. It is generic
@@ -15,7 +15,9 @@
 
 use boxfish_model::Scalar;
 
-use crate::evaluation::STATIC_COORDINATES;
+/// The most unknowns the solve takes (the sizes it is compiled for); the
+/// evaluation solves larger models with nalgebra's Cholesky.
+pub const LARGEST: usize = 12;
 
 /// `M x = rhs` solved in place of `rhs` (`n = rhs.len()` unknowns, M
 /// row-major `n x n`, of which only the lower triangle is read), and D's
@@ -25,14 +27,14 @@ use crate::evaluation::STATIC_COORDINATES;
 ///
 /// # Panics
 ///
-/// When `n` is 0 or more than [`STATIC_COORDINATES`], or the slices'
+/// When `n` is 0 or more than [`LARGEST`], or the slices'
 /// lengths disagree with it.
 pub fn solve<S: Scalar>(mass: &[S], rhs: &mut [S], pivots: &mut [S]) {
     macro_rules! sizes {
         ($($k:literal)*) => {
             match rhs.len() {
                 $($k => solve_n::<S, $k>(mass, rhs, pivots),)*
-                n => panic!("ldlt::solve takes 1 to {STATIC_COORDINATES} unknowns, not {n}"),
+                n => panic!("ldlt::solve takes 1 to {LARGEST} unknowns, not {n}"),
             }
         };
     }
@@ -117,7 +119,7 @@ mod tests {
     /// takes; every pivot is positive.
     #[test]
     fn the_solve_agrees_with_nalgebra_s_cholesky() {
-        for n in 1..=STATIC_COORDINATES {
+        for n in 1..=LARGEST {
             for seed in 0..20 {
                 let (m, b) = spd(n, seed + 100 * n as u64);
                 let mut x = b.as_slice().to_vec();
