@@ -179,13 +179,13 @@ pub fn evaluate(
         let mut sin = [0.0; STACK_OSCILLATORS * (STACK_OSCILLATORS + 1)];
         let mut cos = [0.0; STACK_OSCILLATORS * (STACK_OSCILLATORS + 1)];
         let gait = Commands::of(gait);
-        evaluate_with(
+        evaluate_sized(
             state, gait, gains, theta, thetad, thetadd, d, &mut sin, &mut cos,
         );
     } else {
         let (mut sin, mut cos) = (vec![0.0; n * (n + 1)], vec![0.0; n * (n + 1)]);
         let gait = Commands::of(gait);
-        evaluate_with(
+        evaluate_sized(
             state, gait, gains, theta, thetad, thetadd, d, &mut sin, &mut cos,
         );
     }
@@ -243,11 +243,15 @@ pub fn evaluate_lanes<S: LaneNumber>(
     scratch: &mut Scratch<S>,
 ) {
     let Scratch { sin, cos } = scratch;
-    evaluate_with(state, gait, gains, theta, thetad, thetadd, d, sin, cos);
+    evaluate_sized(state, gait, gains, theta, thetad, thetadd, d, sin, cos);
 }
 
+/// [`evaluate_with`] compiled for each oscillator count up to
+/// [`STACK_OSCILLATORS`], so that its loops over the oscillators have
+/// constant bounds (unrolled, without bounds checks), and for any count
+/// beyond.
 #[allow(clippy::too_many_arguments)]
-fn evaluate_with<S: LaneNumber>(
+fn evaluate_sized<S: LaneNumber>(
     state: &[S],
     gait: Commands<S>,
     gains: &Gains,
@@ -258,7 +262,33 @@ fn evaluate_with<S: LaneNumber>(
     sin: &mut [S],
     cos: &mut [S],
 ) {
-    let n = gait.f.len();
+    macro_rules! sizes {
+        ($($k:literal)*) => {
+            match gait.f.len() {
+                $($k => evaluate_with::<S, $k>(state, gait, gains, theta, thetad, thetadd, d, sin, cos),)*
+                _ => evaluate_with::<S, 0>(state, gait, gains, theta, thetad, thetadd, d, sin, cos),
+            }
+        };
+    }
+    sizes!(1 2 3 4 5 6 7 8);
+}
+
+/// The CPG's evaluation for `N` oscillators (`N = 0`: as many as the gait
+/// has).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn evaluate_with<S: LaneNumber, const N: usize>(
+    state: &[S],
+    gait: Commands<S>,
+    gains: &Gains,
+    theta: &mut [S],
+    thetad: &mut [S],
+    thetadd: &mut [S],
+    d: Option<&mut [S]>,
+    sin: &mut [S],
+    cos: &mut [S],
+) {
+    let n = if N == 0 { gait.f.len() } else { N };
     let (theta, thetad, thetadd) = (&mut theta[..n], &mut thetad[..n], &mut thetadd[..n]);
     // The state's blocks, one slice for the bounds checks to test once.
     let oscs = &state[..STATES_PER_OSCILLATOR * n];
