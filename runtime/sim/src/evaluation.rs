@@ -13,12 +13,11 @@
 use std::ops::Range;
 
 use boxfish_model::{Model, Point};
-
-use crate::lane_number::LaneNumber;
-use crate::ldlt;
 use nalgebra::{Cholesky, DMatrix, DVector};
 
 use crate::cpg::{self, Gains, Gait, Signals};
+use crate::lane_number::LaneNumber;
+use crate::ldlt;
 
 /// Models of up to this many coordinates are solved on the stack
 /// ([`ldlt`]); larger ones in the workspace's matrix.
@@ -188,6 +187,14 @@ pub(crate) struct SolveChecks {
 }
 
 impl SolveChecks {
+    /// Nothing checked yet: every check failed.
+    pub(crate) const NONE: SolveChecks = SolveChecks {
+        rhs_finite: false,
+        mass_finite: false,
+        positive_definite: false,
+        accelerations_finite: false,
+    };
+
     /// The first check that failed, as an error.
     pub(crate) fn verdict(self) -> Result<(), DynamicsError> {
         let non_finite = |what| Err(DynamicsError::NonFinite { what });
@@ -327,12 +334,7 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
     /// [`STATIC_COORDINATES`] coordinates (M row-major, symmetric).
     pub(crate) fn solve_small(&self, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
         let mut pivots = [0.0; STATIC_COORDINATES];
-        let mut checks = [SolveChecks {
-            rhs_finite: false,
-            mass_finite: false,
-            positive_definite: false,
-            accelerations_finite: false,
-        }];
+        let mut checks = [SolveChecks::NONE];
         solve_checked(mass, rhs, &mut pivots[..self.layout.n], &mut checks);
         checks[0].verdict()
     }

@@ -235,12 +235,7 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
         self.ev
             .equations
             .equations_of_motion_lanes(&x, &mut self.mass, &mut self.rhs);
-        let mut checks = [SolveChecks {
-            rhs_finite: false,
-            mass_finite: false,
-            positive_definite: false,
-            accelerations_finite: false,
-        }; LANES];
+        let mut checks = [SolveChecks::NONE; LANES];
         solve_checked(&self.mass, &mut self.rhs, &mut self.pivots, &mut checks);
         dy[n..2 * n].copy_from_slice(&self.rhs);
         for i in 0..LANES {
