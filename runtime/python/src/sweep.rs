@@ -125,7 +125,9 @@ pub(crate) fn sweep<'py>(
     let rows = std::thread::scope(|s| -> PyResult<Vec<rsweep::SweepRow>> {
         let (lock, cv) = &state;
         let worker = s.spawn(|| {
-            let r = rsweep::sweep_rows(&base, &axes, jobs, shard, false, &stop, |done, total| {
+            // On lanes, as `boxfish sweep` runs by default: the same rows.
+            let lanes = true;
+            let r = rsweep::sweep_rows(&base, &axes, jobs, shard, lanes, &stop, |done, total| {
                 if let Ok(mut p) = lock.lock() {
                     p.done = done;
                     p.total = total;

@@ -113,11 +113,10 @@ impl CostFunction for Problem<'_> {
             n
         };
         let generation = first / params.len().max(1);
-        // The particles already known cost nothing; the others run in
-        // batches on lanes, the batches in parallel, as many as there are
-        // workers (a sweep's batch at most).
-        // A point proposed twice in the generation runs once: the second
-        // particle is its twin's repeat.
+        // The particles already known cost nothing, and a point proposed
+        // twice in the generation runs once (the second particle is its
+        // twin's repeat). The others run in batches on lanes, the batches
+        // in parallel, one per worker (a sweep's batch at most).
         let mut costs = vec![f64::NAN; params.len()];
         let mut pending: Vec<Pending> = Vec::new();
         let mut twins = Vec::new();
