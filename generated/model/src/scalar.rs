@@ -35,14 +35,16 @@ pub trait Scalar:
     /// `f` applied to each pair of lanes of `self` and `other`.
     fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self;
 
+    /// The sine and cosine of each lane: [`vector_sin_cos`] for every
+    /// number type, so that a lane's are its run's alone.
+    fn sin_cos(self) -> (Self, Self);
+    #[inline(always)]
     fn sin(self) -> Self {
-        self.map(f64::sin)
+        self.sin_cos().0
     }
+    #[inline(always)]
     fn cos(self) -> Self {
-        self.map(f64::cos)
-    }
-    fn sin_cos(self) -> (Self, Self) {
-        (self.sin(), self.cos())
+        self.sin_cos().1
     }
     fn sqrt(self) -> Self {
         self.map(f64::sqrt)
@@ -85,14 +87,6 @@ impl Scalar for f64 {
     #[inline(always)]
     fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
         f(self, other)
-    }
-    #[inline(always)]
-    fn sin(self) -> Self {
-        Scalar::sin_cos(self).0
-    }
-    #[inline(always)]
-    fn cos(self) -> Self {
-        Scalar::sin_cos(self).1
     }
     /// Lane 0 of [`vector_sin_cos`] of `self` in every lane: the same
     /// arithmetic as each lane of a [`Lanes`] sine.
@@ -222,14 +216,6 @@ impl Scalar for Lanes {
     #[inline(always)]
     fn abs(self) -> Self {
         Lanes(self.0.abs())
-    }
-    #[inline(always)]
-    fn sin(self) -> Self {
-        Scalar::sin_cos(self).0
-    }
-    #[inline(always)]
-    fn cos(self) -> Self {
-        Scalar::sin_cos(self).1
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
