@@ -192,24 +192,19 @@ pub fn window(samples: &[Sample], f: f64) -> Result<Window, String> {
 }
 
 impl Window {
-    /// The first sample whose forces, torques and signals are read: the one
-    /// before the window, for the cycle means' interpolation at its start.
+    /// The first sample whose forces, torques and signals [`settled_in`]
+    /// reads (the one before the window, for the cycle means'
+    /// interpolation at its start): a summary-only run completes the
+    /// samples from there on ([`boxfish_sim::simulate::Run::complete`]) and
+    /// leaves the rest as states.
     pub fn detailed_from(&self) -> usize {
         self.first.saturating_sub(1)
     }
 }
 
-/// The first sample whose forces, torques and signals [`settled`] reads
-/// (the one before its window, for the interpolation at the window's
-/// start): a summary-only run completes the samples from there on
-/// ([`boxfish_sim::simulate::Run::complete`]) and leaves the rest as states.
-pub fn first_detailed(samples: &[Sample], f: f64) -> Result<usize, String> {
-    window(samples, f).map(|w| w.detailed_from())
-}
-
 /// Measure a run whose tail beats at `f` Hz (the gait's tail frequency).
 /// Every sample's state is read; forces, torques and signals only from
-/// [`first_detailed`] on.
+/// its window's [`Window::detailed_from`] on.
 ///
 /// Fails for a record shorter than one whole cycle, a non-positive
 /// frequency, or non-finite samples.
