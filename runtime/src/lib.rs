@@ -24,7 +24,7 @@
 /// Python package: a summary-only run still allocates a state for each of
 /// its 2,001 output samples, and with glibc's allocator their allocation
 /// and release were some 6 % of a sweep's wall time (docs/performance.md,
-/// "The allocator").
+/// "Lanes by default, an L D L^T solve, ...", item 5).
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 

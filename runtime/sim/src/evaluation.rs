@@ -332,7 +332,7 @@ impl<'a, E: Model + ?Sized> Evaluator<'a, E> {
 
     /// `M qdd = rhs` solved in place of `rhs`, for a model of at most
     /// [`STATIC_COORDINATES`] coordinates (M row-major, symmetric).
-    pub(crate) fn solve_small(&self, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
+    fn solve_small(&self, mass: &[f64], rhs: &mut [f64]) -> Result<(), DynamicsError> {
         let mut pivots = [0.0; STATIC_COORDINATES];
         let mut checks = [SolveChecks::NONE];
         solve_checked(mass, rhs, &mut pivots[..self.layout.n], &mut checks);

@@ -9,7 +9,8 @@
 //! column, whose reciprocal the factorization and the solve both multiply
 //! by, and no square root, where a Cholesky factorization's chain of
 //! square roots and divisions made the solve a quarter of a run's time
-//! (docs/performance.md, "The mass-matrix solve"). M of a robot is
+//! (docs/performance.md, "Lanes by default, an L D L^T solve, ...", item
+//! 2). M of a robot is
 //! symmetric positive definite, where L D L^T needs no pivoting; a matrix
 //! that is not shows as a pivot (an entry of D) that is not positive.
 
