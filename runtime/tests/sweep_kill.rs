@@ -7,9 +7,11 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-const GRID: [&str; 4] = ["--grid", "f=0.5:3:0.25", "--grid", "K_T=10,20"];
-/// 11 frequencies x 2 amplitudes.
-const POINTS: usize = 22;
+/// More points than one batch on lanes takes (32 where the CPU has eight
+/// lanes), so that the sweep writes rows before its end.
+const GRID: [&str; 4] = ["--grid", "f=0.5:3:0.25", "--grid", "K_T=10,15,20,25"];
+/// 11 frequencies x 4 amplitudes.
+const POINTS: usize = 44;
 
 fn sweep(out: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_boxfish"));

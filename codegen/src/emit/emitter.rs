@@ -151,10 +151,10 @@ impl Emitter<'_> {
     pub(crate) fn scalar_doc(&self) -> TokenStream {
         [
             "- `S`: the number of every state entry and result: `f64` for one run, or",
-            "  `boxfish_model::Lanes` for four runs side by side, one a lane (each lane bit",
-            "  for bit its own `f64` run); the parameters are `f64`, the same in every lane,",
-            "  splat once at the top as `p_NAME`, and a number read twice is bound once as",
-            "  `k_DIGITS` (`k_0_5` is 0.5)",
+            "  `boxfish_model::Lanes` for `boxfish_model::LANES` runs side by side, one a",
+            "  lane (each lane bit for bit its own `f64` run); the parameters are `f64`, the",
+            "  same in every lane, splat once at the top as `p_NAME`, and a number read twice",
+            "  is bound once as `k_DIGITS` (`k_0_5` is 0.5)",
         ]
         .iter()
         .map(|l| doc(l))

@@ -265,7 +265,7 @@ impl Emitter<'_> {
         docs.push(doc(""));
         docs.push(doc(&format!("Arguments: {}.", layout.join("; "))));
         docs.push(doc(
-            "Over any number `S`: `f64` for one run, `boxfish_model::Lanes` for four, one a lane; `p`'s values are the same in every lane, splat once where read (`p_NAME`).",
+            "Over any number `S`: `f64` for one run, `boxfish_model::Lanes` for `boxfish_model::LANES` runs, one a lane; `p`'s values are the same in every lane, splat once where read (`p_NAME`).",
         ));
         let name = &v.name;
         let (body, observed_body) = block.statements.split_at(split);

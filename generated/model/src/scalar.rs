@@ -92,7 +92,7 @@ impl Scalar for f64 {
     /// arithmetic as each lane of a [`Lanes`] sine.
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = vector_sin_cos(wide::f64x4::splat(self));
+        let (s, c) = vector_sin_cos(Vector::splat(self));
         (s.as_array()[0], c.as_array()[0])
     }
     #[inline(always)]
@@ -129,20 +129,30 @@ impl Scalar for f64 {
     }
 }
 
-/// How many runs a [`Lanes`] value carries.
-pub const LANES: usize = 4;
+/// The SIMD vector of a [`Lanes`] value: eight `f64` where the build has
+/// AVX-512 (one 512-bit register, one instruction an operation), four
+/// elsewhere (one AVX2 register in a build for x86-64-v3, two SSE2
+/// halves on a baseline x86-64). Eight lanes on AVX2 would be two
+/// registers an operation: no faster than four, and twice the waste in
+/// what a run does lane by lane (docs/performance.md, "Eight lanes on
+/// AVX-512").
+#[cfg(target_feature = "avx512f")]
+pub type Vector = wide::f64x8;
+#[cfg(not(target_feature = "avx512f"))]
+pub type Vector = wide::f64x4;
 
-/// [`LANES`] numbers, one per run, computed together (`wide::f64x4`: one
-/// AVX operation per arithmetic operation in this project's x86-64-v3
-/// build, two SSE2 operations on a baseline x86-64).
+/// How many runs a [`Lanes`] value carries: [`Vector`]'s width.
+pub const LANES: usize = std::mem::size_of::<Vector>() / std::mem::size_of::<f64>();
+
+/// [`LANES`] numbers, one per run, computed together.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Lanes(pub wide::f64x4);
+pub struct Lanes(pub Vector);
 
 impl Lanes {
     /// The lanes `v`.
     #[inline(always)]
     pub fn new(v: [f64; LANES]) -> Self {
-        Lanes(wide::f64x4::new(v))
+        Lanes(Vector::new(v))
     }
     /// Every lane's value.
     #[inline(always)]
@@ -197,7 +207,7 @@ impl Neg for Lanes {
 impl Scalar for Lanes {
     #[inline(always)]
     fn splat(x: f64) -> Self {
-        Lanes(wide::f64x4::splat(x))
+        Lanes(Vector::splat(x))
     }
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
@@ -232,12 +242,14 @@ impl Scalar for Lanes {
 /// lanes. On the angles a run meets it is within 2 ulp of glibc's sine
 /// (correctly rounded nearly always) and differs from it in about a fifth
 /// of them (test `vector_sines_are_within_two_ulp_of_libm`). It is inlined
-/// and four lanes cost one evaluation, where glibc's `sincos` is a call per
+/// and all lanes cost one evaluation, where glibc's `sincos` is a call per
 /// value that spills every vector register of the generated equations.
-/// With FMA (the build's x86-64-v3, `.cargo/config.toml`) its
-/// multiply-adds are fused; without, the last bits differ.
+/// With FMA (every x86-64-v3 CPU; the build is for the CPU it runs on,
+/// `.cargo/config.toml`) its multiply-adds are fused; without, the last
+/// bits differ. Its eight-wide and four-wide forms are the same
+/// operations, so the sines are the same with AVX-512 and without.
 #[inline(always)]
-fn vector_sin_cos(x: wide::f64x4) -> (wide::f64x4, wide::f64x4) {
+fn vector_sin_cos(x: Vector) -> (Vector, Vector) {
     x.sin_cos()
 }
 
@@ -248,12 +260,14 @@ mod tests {
     /// Each lane of every operation is the f64 operation, bit for bit.
     #[test]
     fn lanes_are_f64_lane_by_lane() {
-        let a = [0.3, -1.7, 2.5e-3, 4.0e2];
-        let b = [-0.9, 3.1, 7.0e-5, -2.0];
+        // Eight values each, of which the build's lanes take the first.
+        let some = |v: [f64; 8]| -> [f64; LANES] { std::array::from_fn(|i| v[i]) };
+        let a = some([0.3, -1.7, 2.5e-3, 4.0e2, -6.2e-7, 11.0, 1.5e5, -0.25]);
+        let b = some([-0.9, 3.1, 7.0e-5, -2.0, 0.8, -4.4e3, 2.0e-9, 13.0]);
         let (x, y) = (Lanes::new(a), Lanes::new(b));
         let bits = |v: Lanes| v.to_array().map(f64::to_bits);
         let each = |f: &dyn Fn(f64, f64) -> f64| {
-            std::array::from_fn::<u64, 4, _>(|i| f(a[i], b[i]).to_bits())
+            std::array::from_fn::<u64, LANES, _>(|i| f(a[i], b[i]).to_bits())
         };
         assert_eq!(bits(x + y), each(&|p, q| p + q));
         assert_eq!(bits(x - y), each(&|p, q| p - q));

@@ -127,17 +127,20 @@ pub mod lanewise {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Lanes;
+    use crate::{LANES, Lanes};
 
     /// Each lane of the helpers over `Lanes` is the `f64` helper's result.
     #[test]
     fn lanes_are_the_f64_helpers_lane_by_lane() {
-        let a = [0.3, -1.7, 0.0, f64::NAN];
-        let b = [-0.9, 0.0, 0.0, 2.0];
+        // Eight values each, of which the build's lanes take the first.
+        let some = |v: [f64; 8]| -> [f64; LANES] { std::array::from_fn(|i| v[i]) };
+        let a = some([0.3, -1.7, 0.0, f64::NAN, -0.0, 2.5, -4.0e3, 1.0e-9]);
+        let b = some([-0.9, 0.0, 0.0, 2.0, -1.0, -0.0, 7.5, 3.0]);
         let (x, y) = (Lanes::new(a), Lanes::new(b));
         let bits = |v: Lanes| v.to_array().map(f64::to_bits);
-        let each =
-            |f: fn(f64, f64) -> f64| std::array::from_fn::<u64, 4, _>(|i| f(a[i], b[i]).to_bits());
+        let each = |f: fn(f64, f64) -> f64| {
+            std::array::from_fn::<u64, LANES, _>(|i| f(a[i], b[i]).to_bits())
+        };
         assert_eq!(bits(lanewise::sgn(x)), each(|p, _| sgn(p)));
         assert_eq!(bits(lanewise::atan_folded(x, y)), each(atan_folded));
         assert_eq!(bits(lanewise::sin_2atan2(x, y)), each(sin_2atan2));
@@ -145,7 +148,7 @@ mod tests {
         let r = [[x, y, x], [y, x, y], [x, x, y]];
         let rf = |i: usize| [[a[i], b[i], a[i]], [b[i], a[i], b[i]], [a[i], a[i], b[i]]];
         let v = [y, x, y];
-        for i in 0..4 {
+        for i in 0..LANES {
             let vf = [b[i], a[i], b[i]];
             let (f, g) = (rotate(&rf(i), &vf), rotate_back(&rf(i), &vf));
             let (lf, lg) = (rotate(&r, &v), rotate_back(&r, &v));

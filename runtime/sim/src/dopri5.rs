@@ -20,6 +20,7 @@
 
 use crate::counts::Counts;
 use crate::lane_number::LaneNumber;
+use boxfish_model::LANES;
 
 /// Dormand-Prince 5(4): the stages' coefficients `a`, their times `c`, the
 /// dense output's `d` and the error estimate's `e` (the 4th-order
@@ -341,9 +342,9 @@ impl<S: LaneNumber> Stepper<S> {
         &mut self,
         sys: &mut impl LaneSystem<S>,
         mut accepted: impl FnMut(usize, &Dense<S>),
-    ) -> [Event; 4] {
-        let mut events = [Event::Idle; 4];
-        let mut hs = [0.0; 4];
+    ) -> [Event; LANES] {
+        let mut events = [Event::Idle; LANES];
+        let mut hs = [0.0; LANES];
         let mut any = false;
         for (i, c) in self.control.iter_mut().enumerate() {
             if !c.active {
@@ -372,12 +373,12 @@ impl<S: LaneNumber> Stepper<S> {
         }
         // An idle lane steps by 0 from where it is: its numbers are unused.
         let h = S::from_lanes(&hs[..S::COUNT]);
-        let mut xs = [0.0; 4];
+        let mut xs = [0.0; LANES];
         for (x, c) in xs.iter_mut().zip(&self.control) {
             *x = c.x;
         }
         self.stages(sys, S::from_lanes(&xs[..S::COUNT]), h);
-        let mut accept = [false; 4];
+        let mut accept = [false; LANES];
         for i in 0..S::COUNT {
             let c = &mut self.control[i];
             if !c.active {

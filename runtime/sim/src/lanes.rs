@@ -478,10 +478,11 @@ mod tests {
     use crate::robot::model_names;
     use crate::simulate::run;
 
-    /// Six gaits of a robot: every input beating, with run-dependent
-    /// frequency and amplitudes, and a gait change at a run's own time.
+    /// Two more gaits of a robot than there are lanes: every input
+    /// beating, with run-dependent frequency and amplitudes, and a gait
+    /// change at a run's own time.
     fn schedules(robot: &Robot) -> Vec<Schedule> {
-        (0..6)
+        (0..LANES + 2)
             .map(|i| {
                 let mut g = robot.still_gait();
                 for (j, k) in g.amplitude.iter_mut().enumerate() {
@@ -514,7 +515,7 @@ mod tests {
                 ..Settings::default()
             };
             let init = Initial::zero(l.n);
-            // Four states from four runs, so that no two lanes are alike.
+            // A state from a run a lane, so that no two lanes are alike.
             let scheds = &schedules(&robot)[..LANES];
             let states: Vec<Vec<f64>> = scheds
                 .iter()
@@ -555,7 +556,7 @@ mod tests {
                 output_interval: 0.02,
                 ..Settings::default()
             };
-            // Six runs on four lanes: two lanes take a second run.
+            // Two runs more than lanes: two lanes take a second run.
             let scheds = schedules(&robot);
             let runs: Vec<Lane> = scheds
                 .iter()
@@ -584,11 +585,15 @@ mod tests {
         let mut pitched = Initial::zero(n);
         pitched.q[robot.info().root_rotations[1].1] = std::f64::consts::FRAC_PI_2;
         let scheds = schedules(&robot);
-        let inits = [&fine, &pitched, &fine, &fine, &pitched, &fine];
+        // Every third run fails; the last runs on a lane a failed run left.
+        let fails = |i: usize| i % 3 == 1;
         let runs: Vec<Lane> = scheds
             .iter()
-            .zip(inits)
-            .map(|(schedule, init)| Lane { schedule, init })
+            .enumerate()
+            .map(|(i, schedule)| Lane {
+                schedule,
+                init: if fails(i) { &pitched } else { &fine },
+            })
             .collect();
         let settings = Settings {
             duration: 1.0,
@@ -596,9 +601,12 @@ mod tests {
         };
         let out = run_lanes(&robot, &runs, &settings).unwrap();
         let ran: Vec<bool> = out.iter().map(Option::is_some).collect();
-        assert_eq!(ran, [true, false, true, true, false, true]);
-        let alone = run(&robot, &scheds[5], &fine, &settings, |_| {}).unwrap();
-        assert_eq!(out[5].as_ref().unwrap().samples, alone.samples);
+        let expected: Vec<bool> = (0..runs.len()).map(|i| !fails(i)).collect();
+        assert_eq!(ran, expected);
+        let last = runs.len() - 1;
+        assert!(!fails(last));
+        let alone = run(&robot, &scheds[last], &fine, &settings, |_| {}).unwrap();
+        assert_eq!(out[last].as_ref().unwrap().samples, alone.samples);
         assert_eq!(
             run_lanes(&robot, &[], &settings).err(),
             Some(Unbatchable::Empty)

@@ -307,7 +307,7 @@ fn evaluate_with<S: LaneNumber, const N: usize>(
     // The diagonal is a_ii = 0; it holds sin and cos of w_i until the
     // off-diagonal entries have been formed.
     for i in 0..n {
-        let mut no_lag = [false; 4];
+        let mut no_lag = [false; boxfish_model::LANES];
         let no_lag = &mut no_lag[..S::COUNT];
         for (k, z) in no_lag.iter_mut().enumerate() {
             *z = gait.lag[i].lane(k) == 0.0;
