@@ -1,7 +1,7 @@
 //! The generated equations of motion over `Lanes` against `f64`: one
 //! `equations_of_motion` call (one run) and one `equations_of_motion_lanes`
-//! call (four runs side by side, one a lane), for the boxfish, the
-//! carangiform fish and the eel, at four swimming states of each model's
+//! call (`LANES` runs side by side, one a lane), for the boxfish, the
+//! carangiform fish and the eel, at `LANES` swimming states of each model's
 //! built-in forward run (2 s in and the samples before). The per-run time
 //! of the lanes call is its time over `boxfish_model::LANES`.
 
@@ -71,7 +71,7 @@ fn lanes(c: &mut Criterion) {
             b.iter(|| eqs.equations_of_motion(black_box(&points[0]), &mut mass, &mut rhs))
         });
         let (mut mass, mut rhs) = (vec![Lanes::default(); n * n], vec![Lanes::default(); n]);
-        group.bench_function("lanes, four runs", |b| {
+        group.bench_function(format!("lanes, {LANES} runs"), |b| {
             b.iter(|| eqs.equations_of_motion_lanes(black_box(&lanes_point), &mut mass, &mut rhs))
         });
         group.finish();

@@ -1,6 +1,6 @@
 //! Whole runs: the 20 s forward gait (Fig. 4) at two tolerances; each
 //! robot's 20 s forward gait as a sweep's row runs it (summary only, the
-//! default solver and tolerance), alone and four side by side; and a sweep
+//! default solver and tolerance), alone and `LANES` side by side; and a sweep
 //! of 32 gaits of 20 s with one and with two threads: once as a plain rayon
 //! iterator over the grid (which splits the list into halves, the cheap
 //! low-frequency half on one thread), and once through the sweep's own
@@ -11,6 +11,7 @@ use boxfish::catalog;
 use boxfish::scenario::Scenario;
 use boxfish::simulate::{Settings, run};
 use boxfish::sweep::sweep_rows;
+use boxfish_model::LANES;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -115,9 +116,9 @@ fn sweep(c: &mut Criterion) {
 }
 
 /// The built-in forward gait of `model`, 20 s, default solver settings,
-/// and three more with other frequencies and amplitudes.
-fn four_gaits(model: &str) -> Vec<Scenario> {
-    (0..4)
+/// and more with other frequencies: as many as the build has lanes.
+fn lane_gaits(model: &str) -> Vec<Scenario> {
+    (0..LANES)
         .map(|i| {
             let mut s = catalog::builtin(model, "forward").unwrap().unwrap();
             s.set("duration", "20").unwrap();
@@ -134,13 +135,13 @@ fn summary_only(c: &mut Criterion) {
     let mut group = c.benchmark_group("20 s forward gait, summary only");
     group.sample_size(20);
     for model in ["boxfish", "carangiform", "anguilliform"] {
-        let gaits = four_gaits(model);
+        let gaits = lane_gaits(model);
         let one = &gaits[0];
         let schedule = one.schedule();
         group.bench_function(format!("{model}, one run"), |b| {
             b.iter(|| boxfish::run::settle(black_box(one), &schedule).unwrap())
         });
-        group.bench_function(format!("{model}, four runs alone"), |b| {
+        group.bench_function(format!("{model}, {LANES} runs alone"), |b| {
             b.iter(|| {
                 gaits
                     .iter()
@@ -148,7 +149,7 @@ fn summary_only(c: &mut Criterion) {
                     .sum::<f64>()
             })
         });
-        group.bench_function(format!("{model}, four runs side by side"), |b| {
+        group.bench_function(format!("{model}, {LANES} runs side by side"), |b| {
             b.iter(|| {
                 boxfish::run::settle_lanes(black_box(&gaits))
                     .into_iter()

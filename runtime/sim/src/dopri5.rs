@@ -1,6 +1,6 @@
 //! The Dormand-Prince 5(4) stepper of `ode_solvers` 0.6 (its `Dopri5`,
 //! with its continuous output), reproduced operation for operation over
-//! [`LaneNumber`]s: one run on `f64`, or up to four runs on
+//! [`LaneNumber`]s: one run on `f64`, or up to [`boxfish_model::LANES`] runs on
 //! [`boxfish_model::Lanes`], **each lane with its own step size**, its own
 //! accepted and rejected steps and its own end. No crate steps lanes
 //! independently, and sharing steps made a batch as slow as its hardest
@@ -378,6 +378,7 @@ impl<S: LaneNumber> Stepper<S> {
             *x = c.x;
         }
         self.stages(sys, S::from_lanes(&xs[..S::COUNT]), h);
+        let errors = error_norm(&self.y, &self.y_next, &self.estimate, self.rtol, self.atol);
         let mut accept = [false; LANES];
         for i in 0..S::COUNT {
             let c = &mut self.control[i];
@@ -385,15 +386,7 @@ impl<S: LaneNumber> Stepper<S> {
                 continue;
             }
             c.counts.evaluations += 6;
-            let err = error_norm(
-                &self.y,
-                &self.y_next,
-                &self.estimate,
-                i,
-                self.rtol,
-                self.atol,
-            );
-            let (ok, h_new) = c.accept(err, c.h);
+            let (ok, h_new) = c.accept(errors.lane(i), c.h);
             if !ok {
                 c.last = false;
                 if c.counts.accepted_steps >= 1 {
@@ -557,23 +550,17 @@ fn weigh<S: LaneNumber>(k: &[Vec<S>; 7], w: &[f64; 6], h: S, out: &mut [S]) {
     }
 }
 
-/// The crate's error norm in lane `i`: the RMS of the error estimate over
-/// `atol + max(|y|, |y_next|) rtol`.
-fn error_norm<S: LaneNumber>(
-    y: &[S],
-    y_next: &[S],
-    est: &[S],
-    i: usize,
-    rtol: f64,
-    atol: f64,
-) -> f64 {
-    let mut err = 0.0;
-    for ((a, b), e) in y.iter().zip(y_next).zip(est) {
-        let sc = atol + a.lane(i).abs().max(b.lane(i).abs()) * rtol;
-        let e = e.lane(i);
+/// The crate's error norm in every lane: the RMS of the error estimate
+/// over `atol + max(|y|, |y_next|) rtol`, with the crate's operations in
+/// its order in each lane.
+fn error_norm<S: LaneNumber>(y: &[S], y_next: &[S], est: &[S], rtol: f64, atol: f64) -> S {
+    let (rtol, atol) = (S::splat(rtol), S::splat(atol));
+    let mut err = S::splat(0.0);
+    for ((&a, &b), &e) in y.iter().zip(y_next).zip(est) {
+        let sc = atol + a.abs().max(b.abs()) * rtol;
         err += (e / sc) * (e / sc);
     }
-    (err / y.len() as f64).sqrt()
+    (err / S::splat(y.len() as f64)).sqrt()
 }
 
 /// The crate's stiffness estimate `h |lambda|` in lane `i`.

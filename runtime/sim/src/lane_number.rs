@@ -1,5 +1,5 @@
 //! The numbers the stepper and the lanes' evaluation run on: `f64` (one
-//! run) or [`Lanes`] (up to four runs side by side), with what the
+//! run) or [`Lanes`] (up to [`LANES`] runs side by side), with what the
 //! generated equations' [`Scalar`] does not need: reading and writing one
 //! lane, and choosing lanes from two values.
 
@@ -17,6 +17,8 @@ pub trait LaneNumber: Scalar {
     fn from_lanes(v: &[f64]) -> Self;
     /// Lane by lane, `a` where `take` is true, else `b`.
     fn select(take: &[bool], a: Self, b: Self) -> Self;
+    /// Lane by lane, `f64::max` (where one of the two is NaN, the other).
+    fn max(self, other: Self) -> Self;
 }
 
 impl LaneNumber for f64 {
@@ -36,6 +38,10 @@ impl LaneNumber for f64 {
     #[inline(always)]
     fn select(take: &[bool], a: Self, b: Self) -> Self {
         if take[0] { a } else { b }
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f64::max(self, other)
     }
 }
 
@@ -59,5 +65,10 @@ impl LaneNumber for Lanes {
     fn select(take: &[bool], a: Self, b: Self) -> Self {
         let (a, b) = (a.to_array(), b.to_array());
         Lanes::new(std::array::from_fn(|i| if take[i] { a[i] } else { b[i] }))
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        // `wide`'s max takes `self` where `other` is NaN, as f64::max does.
+        Lanes(self.0.max(other.0))
     }
 }

@@ -1,7 +1,7 @@
 //! Runs side by side: open-loop runs of one robot (the same equations,
 //! parameters, laws, CPG gains and solver settings; each its own gait
 //! schedule and initial state) integrated on [`LANES`] lanes, so that
-//! every evaluation of the equations of motion computes four runs at once
+//! every evaluation of the equations of motion computes [`LANES`] runs at once
 //! on [`Lanes`] ([`Model::equations_of_motion_lanes`]: SIMD arithmetic
 //! where the model is generated generic over its number type).
 //!
@@ -63,8 +63,8 @@ impl std::fmt::Display for Unbatchable {
     }
 }
 
-/// Integrate every run of `runs` of `robot` for `settings.duration`, four
-/// at a time on lanes that each take the next run when theirs ends: each
+/// Integrate every run of `runs` of `robot` for `settings.duration`,
+/// [`LANES`] at a time on lanes that each take the next run when theirs ends: each
 /// run's result, or `None` for a run that failed (run it alone for the
 /// failure's report).
 pub fn run_lanes(
@@ -112,13 +112,10 @@ struct LanesSystem<'a, E: Model + ?Sized> {
     idle: [bool; LANES],
     errors: Vec<LaneError>,
     scalar: Workspace,
-    q: Vec<Lanes>,
-    qd: Vec<Lanes>,
     u: Vec<Lanes>,
     ud: Vec<Lanes>,
     udd: Vec<Lanes>,
     mass: Vec<Lanes>,
-    rhs: Vec<Lanes>,
     /// D's diagonal of the last solve.
     pivots: Vec<Lanes>,
 }
@@ -135,13 +132,10 @@ impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
             idle: [true; LANES],
             errors: vec![None; LANES],
             scalar: Workspace::new(l),
-            q: zeros(l.n),
-            qd: zeros(l.n),
             u: zeros(l.m),
             ud: zeros(l.m),
             udd: zeros(l.m),
             mass: zeros(l.n * l.n),
-            rhs: zeros(l.n),
             pivots: zeros(l.n),
         }
     }
@@ -221,23 +215,23 @@ impl<E: Model + ?Sized> LaneSystem<Lanes> for LanesSystem<'_, E> {
             Some(&mut dy[l.cpg()]),
             &mut self.cpg,
         );
-        // dq = qd in every lane at once.
-        dy[..n].copy_from_slice(&y[n..2 * n]);
-        self.q.copy_from_slice(&y[..n]);
-        self.qd.copy_from_slice(&y[n..2 * n]);
+        // dq = qd in every lane at once; the accelerations are solved in
+        // place of the right-hand side, in dy.
+        let (dq, rest) = dy.split_at_mut(n);
+        let qdd = &mut rest[..n];
+        dq.copy_from_slice(&y[n..2 * n]);
         let x = Point {
-            q: &self.q,
-            qd: &self.qd,
+            q: &y[..n],
+            qd: &y[n..2 * n],
             u: &self.u,
             ud: &self.ud,
             udd: &self.udd,
         };
         self.ev
             .equations
-            .equations_of_motion_lanes(&x, &mut self.mass, &mut self.rhs);
+            .equations_of_motion_lanes(&x, &mut self.mass, qdd);
         let mut checks = [SolveChecks::NONE; LANES];
-        solve_checked(&self.mass, &mut self.rhs, &mut self.pivots, &mut checks);
-        dy[n..2 * n].copy_from_slice(&self.rhs);
+        solve_checked(&self.mass, qdd, &mut self.pivots, &mut checks);
         for i in 0..LANES {
             if !live[i] {
                 continue;

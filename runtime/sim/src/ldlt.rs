@@ -3,7 +3,7 @@
 //! and D diagonal, then two triangular solves.
 //!
 //! Written here, not taken from nalgebra, for two reasons. It is generic
-//! over the number type, so the lanes solve their four matrices at once
+//! over the number type, so the lanes solve their matrices at once
 //! with the operations of a run alone (each lane bit for bit its run's, as
 //! the equations' lanes are). And it is short on latency: one division a
 //! column, whose reciprocal the factorization and the solve both multiply

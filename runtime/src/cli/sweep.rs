@@ -35,8 +35,8 @@ pub struct SweepCliArgs {
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
     /// Run every point alone. By default points that can share lanes (the
-    /// same robot and solver settings) run side by side, four at a time
-    /// with SIMD arithmetic, each with its own steps; every row is the same
+    /// same robot and solver settings) run side by side, four or eight at
+    /// a time (the CPU's vector width) with SIMD arithmetic, each with its own steps; every row is the same
     /// either way, bit for bit (docs/performance.md measures the gain).
     #[arg(long)]
     pub alone: bool,
