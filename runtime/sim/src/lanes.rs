@@ -102,26 +102,28 @@ type LaneError = Option<(f64, Vec<f64>, DynamicsError)>;
 
 /// The system of every lane: each lane's gait and first failure, and what
 /// an evaluation writes besides its outputs (made once per batch).
-struct LanesSystem<'a, E: Model + ?Sized> {
+pub(crate) struct LanesSystem<'a, E: Model + ?Sized> {
     ev: Evaluator<'a, E>,
     gaits: Vec<Gait>,
     /// The gaits' commands a lane each: `f`, `amplitude`, `offset`, `lag`.
     commands: [Vec<Lanes>; 4],
     cpg: cpg::Scratch<Lanes>,
     /// Lanes without a run: not evaluated, their derivative zero.
-    idle: [bool; LANES],
-    errors: Vec<LaneError>,
+    pub(crate) idle: [bool; LANES],
+    pub(crate) errors: Vec<LaneError>,
     scalar: Workspace,
-    u: Vec<Lanes>,
-    ud: Vec<Lanes>,
-    udd: Vec<Lanes>,
+    /// The joint signals of the last evaluation: `theta`, `thetad`,
+    /// `thetadd` (docs/model.md 5), an input a value.
+    pub(crate) u: Vec<Lanes>,
+    pub(crate) ud: Vec<Lanes>,
+    pub(crate) udd: Vec<Lanes>,
     mass: Vec<Lanes>,
     /// D's diagonal of the last solve.
     pivots: Vec<Lanes>,
 }
 
 impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
-    fn new(ev: Evaluator<'a, E>) -> Self {
+    pub(crate) fn new(ev: Evaluator<'a, E>) -> Self {
         let l = ev.layout;
         let zeros = |k: usize| vec![Lanes::default(); k];
         LanesSystem {
@@ -141,7 +143,7 @@ impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
     }
 
     /// Lane `i` runs under `gait` from now on.
-    fn set_gait(&mut self, i: usize, gait: &Gait) {
+    pub(crate) fn set_gait(&mut self, i: usize, gait: &Gait) {
         let fields = [&gait.f, &gait.amplitude, &gait.offset, &gait.lag];
         for (lanes, values) in self.commands.iter_mut().zip(fields) {
             for (l, &v) in lanes.iter_mut().zip(values) {

@@ -131,8 +131,13 @@ pub struct Run {
 impl Run {
     /// The gait sample `i` was computed under.
     pub fn gait_of(&self, i: usize) -> &Gait {
+        &self.gaits[self.segment_of(i)].1
+    }
+
+    /// The index in `gaits` of sample `i`'s gait segment.
+    pub fn segment_of(&self, i: usize) -> usize {
         let k = self.gaits.partition_point(|(first, _)| *first <= i);
-        &self.gaits[k.saturating_sub(1)].1
+        k.saturating_sub(1)
     }
 }
 

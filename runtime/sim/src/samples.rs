@@ -1,15 +1,11 @@
 //! Output samples from states: a full sample (joint signals, accelerations,
-//! observed outputs, joint torques) or the state alone, and a run's
-//! state-only samples completed on demand for the measures that read them.
-
-use std::ops::Range;
+//! observed outputs, joint torques) or the state alone.
 
 use boxfish_model::Model;
 
 use crate::cpg::{Gait, Signals};
 use crate::evaluation::{DynamicsError, Evaluator, Workspace, finite_state, point};
-use crate::output::{Detail, Run, Sample};
-use crate::robot::Robot;
+use crate::output::{Detail, Sample};
 
 /// The full sample of state `y` at `t` under `gait`: the signals once, for
 /// the accelerations, the observed outputs and the torques.
@@ -22,17 +18,30 @@ pub(crate) fn full<E: Model + ?Sized>(
 ) -> Result<Sample, DynamicsError> {
     finite_state(&y)?;
     let l = ev.layout;
-    let info = ev.equations.info();
     let mut signals = Signals::zero(l.m);
     ev.signals_in(&y, gait, &mut signals, None, &mut ws.coupling);
-    let x = point(&y, &l, &signals);
     let mut qdd = vec![0.0; l.n];
-    ev.accelerations_into(&x, &mut qdd, ws)?;
+    ev.accelerations_into(&point(&y, &l, &signals), &mut qdd, ws)?;
+    Ok(with_outputs(ev, t, y, signals, qdd))
+}
+
+/// The full sample of state `y` at `t` whose joint signals and
+/// accelerations are known: its observed outputs and joint torques.
+pub(crate) fn with_outputs<E: Model + ?Sized>(
+    ev: &Evaluator<E>,
+    t: f64,
+    y: Vec<f64>,
+    signals: Signals,
+    qdd: Vec<f64>,
+) -> Sample {
+    let l = ev.layout;
+    let info = ev.equations.info();
+    let x = point(&y, &l, &signals);
     let mut observed = vec![0.0; info.observed_len()];
     ev.equations.observe(&x, &mut observed);
     let mut torques = vec![0.0; l.m];
     ev.equations.joint_torques(&x, &qdd, &mut torques);
-    Ok(Sample {
+    Sample {
         t,
         y,
         qdd,
@@ -40,7 +49,7 @@ pub(crate) fn full<E: Model + ?Sized>(
         observed,
         torques,
         info,
-    })
+    }
 }
 
 /// The sample of state `y` at `t` under `gait` on the output grid, with
@@ -86,22 +95,4 @@ pub(crate) fn state_only<E: Model + ?Sized>(
         torques: Vec::new(),
         info: ev.equations.info(),
     })
-}
-
-impl Run {
-    /// Complete the samples of `range` that carry the state only, under the
-    /// gait each was computed with: the same values a full run gives them.
-    pub fn complete(&mut self, robot: &Robot, range: Range<usize>) -> Result<(), DynamicsError> {
-        let ev = robot.evaluator();
-        let mut ws = Workspace::new(ev.layout);
-        for i in range {
-            let s = &self.samples[i];
-            if s.is_complete() {
-                continue;
-            }
-            let done = full(&ev, self.gait_of(i), s.t, s.y.clone(), &mut ws)?;
-            self.samples[i] = done;
-        }
-        Ok(())
-    }
 }
