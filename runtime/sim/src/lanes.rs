@@ -72,6 +72,20 @@ pub fn run_lanes(
     runs: &[Lane],
     settings: &Settings,
 ) -> Result<Vec<Option<Run>>, Unbatchable> {
+    let mut results = vec![None; runs.len()];
+    run_lanes_each(robot, runs, settings, &mut |i, run| results[i] = run)?;
+    Ok(results)
+}
+
+/// [`run_lanes`], each run handed to `on_run` with its index in `runs` as
+/// soon as it ends (`None`: it failed), so that a caller that measures
+/// and drops it holds a run a lane at a time, not the whole batch.
+pub fn run_lanes_each(
+    robot: &Robot,
+    runs: &[Lane],
+    settings: &Settings,
+    on_run: &mut dyn FnMut(usize, Option<Run>),
+) -> Result<(), Unbatchable> {
     if runs.is_empty() {
         return Err(Unbatchable::Empty);
     }
@@ -87,14 +101,16 @@ pub fn run_lanes(
             $(
                 if let Some(equations) = robot.equations.as_any().downcast_ref::<$ty>() {
                     let ev = Evaluator::new(equations, &robot.gains);
-                    return Ok(Queue::new(ev, robot, runs, settings).run());
+                    Queue::new(ev, robot, runs, settings, on_run).run();
+                    return Ok(());
                 }
             )*
         };
     }
     boxfish_generated::for_each_model!(static_path);
     let ev: Evaluator<dyn Model> = robot.evaluator();
-    Ok(Queue::new(ev, robot, runs, settings).run())
+    Queue::new(ev, robot, runs, settings, on_run).run();
+    Ok(())
 }
 
 /// A lane's first failure: the time, its state, why.
@@ -297,7 +313,8 @@ struct Queue<'a, 'r, E: Model + ?Sized> {
     /// The next run to start.
     next: usize,
     lanes: [Option<Job>; LANES],
-    results: Vec<Option<Run>>,
+    /// Where each ended run goes.
+    on_run: &'r mut dyn FnMut(usize, Option<Run>),
     /// Samples' scratch: one lane's state.
     state: Vec<f64>,
     ws: Workspace,
@@ -309,6 +326,7 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
         robot: &'r Robot,
         runs: &'r [Lane<'r>],
         settings: &'r Settings,
+        on_run: &'r mut dyn FnMut(usize, Option<Run>),
     ) -> Self {
         let layout = ev.layout;
         Queue {
@@ -319,14 +337,14 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
             robot,
             next: 0,
             lanes: std::array::from_fn(|_| None),
-            results: vec![None; runs.len()],
+            on_run,
             state: vec![0.0; layout.len()],
             ws: Workspace::new(layout),
         }
     }
 
     /// Every run, to its end or its failure.
-    fn run(mut self) -> Vec<Option<Run>> {
+    fn run(mut self) {
         for i in 0..LANES {
             self.refill(i);
         }
@@ -365,7 +383,6 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
                 }
             }
         }
-        self.results
     }
 
     /// Lane `i` takes the next run of the queue, if any: its first sample
@@ -385,6 +402,7 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
             let y = initial_state(self.robot, run.init, run.schedule.initial());
             let ev = self.sys.ev;
             let Ok(first) = sample::full(&ev, &gait, 0.0, y.clone(), &mut self.ws) else {
+                (self.on_run)(index, None);
                 continue;
             };
             self.lanes[i] = Some(Job {
@@ -448,11 +466,14 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
         }
         if job.bounds.is_empty() {
             let job = self.lanes[i].take().expect("a lane with a run");
-            self.results[job.index] = Some(Run {
-                samples: job.samples,
-                counts: job.counts,
-                gaits: job.gaits,
-            });
+            (self.on_run)(
+                job.index,
+                Some(Run {
+                    samples: job.samples,
+                    counts: job.counts,
+                    gaits: job.gaits,
+                }),
+            );
             return self.refill(i);
         }
         job.t0 = t1;
@@ -464,6 +485,9 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
     /// Lane `i`'s run failed: `None`, and the lane takes the next run.
     fn drop_lane(&mut self, i: usize) {
         self.stepper.stop(i);
+        if let Some(job) = self.lanes[i].take() {
+            (self.on_run)(job.index, None);
+        }
         self.refill(i);
     }
 }

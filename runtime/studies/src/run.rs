@@ -202,15 +202,22 @@ pub fn settle_lanes(scs: &[Scenario]) -> Vec<Result<Settled, String>> {
         .collect();
     let mut settings = first.settings;
     settings.detail = simulate::Detail::States;
-    let Ok(runs) = lanes::run_lanes(&first.model, &lanes, &settings) else {
-        return alone();
-    };
-    runs.into_iter()
-        .zip(scs.iter().zip(&schedules))
-        .map(|(run, (sc, schedule))| match run {
+    // Each run is measured as it ends and its samples dropped, so that a
+    // batch holds a run a lane, not all of its runs.
+    let mut measured: Vec<Option<Result<Settled, String>>> = vec![None; scs.len()];
+    let mut on_run = |i: usize, run: Option<Run>| {
+        let (sc, schedule) = (&scs[i], &schedules[i]);
+        measured[i] = Some(match run {
             Some(run) => measure_states(sc, schedule, run),
             None => settle(sc, schedule),
-        })
+        });
+    };
+    if lanes::run_lanes_each(&first.model, &lanes, &settings, &mut on_run).is_err() {
+        return alone();
+    }
+    measured
+        .into_iter()
+        .map(|m| m.unwrap_or_else(|| Err("a run on lanes was never reported: a bug".into())))
         .collect()
 }
 
