@@ -63,8 +63,10 @@ impl LaneNumber for Lanes {
     }
     #[inline(always)]
     fn select(take: &[bool], a: Self, b: Self) -> Self {
-        let (a, b) = (a.to_array(), b.to_array());
-        Lanes::new(std::array::from_fn(|i| if take[i] { a[i] } else { b[i] }))
+        // A vector blend: a lane of all one bits takes `a`, of zero bits `b`.
+        let ones = f64::from_bits(u64::MAX);
+        let mask = Lanes::new(std::array::from_fn(|i| if take[i] { ones } else { 0.0 }));
+        Lanes(mask.0.select(a.0, b.0))
     }
     #[inline(always)]
     fn max(self, other: Self) -> Self {
