@@ -343,7 +343,8 @@ impl<'a, 'r, E: Model + ?Sized> Queue<'a, 'r, E> {
         }
     }
 
-    /// Every run, to its end or its failure.
+    /// Every run, to its end or its failure, each handed to `on_run` as it
+    /// ends.
     fn run(mut self) {
         for i in 0..LANES {
             self.refill(i);
