@@ -27,7 +27,9 @@ impl Run {
     /// (the samples before it are complete).
     pub fn complete(&mut self, robot: &Robot, range: Range<usize>) -> Result<(), DynamicsError> {
         let pending: Vec<usize> = range.filter(|&i| !self.samples[i].is_complete()).collect();
-        if robot.info().n() > STATIC_COORDINATES {
+        // The lanes' solve takes 1 to STATIC_COORDINATES coordinates.
+        let n = robot.info().n();
+        if n == 0 || n > STATIC_COORDINATES {
             return self.complete_alone(robot, &pending);
         }
         let ev = robot.evaluator();

@@ -44,6 +44,9 @@ pub struct Lane<'a> {
 pub enum Unbatchable {
     /// No run at all.
     Empty,
+    /// A robot without free coordinates: no mass matrix to solve (a run
+    /// alone skips the solve).
+    NoCoordinates,
     /// More coordinates than the lanes' stack solve takes.
     TooManyCoordinates(usize),
     /// A solver other than Dopri5 (only [`Stepper`] steps lanes).
@@ -54,6 +57,9 @@ impl std::fmt::Display for Unbatchable {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Unbatchable::Empty => write!(f, "no run to batch"),
+            Unbatchable::NoCoordinates => {
+                write!(f, "no free coordinate: nothing to solve on lanes")
+            }
             Unbatchable::TooManyCoordinates(n) => write!(
                 f,
                 "{n} coordinates: batches take at most {STATIC_COORDINATES}"
@@ -90,6 +96,9 @@ pub fn run_lanes_each(
         return Err(Unbatchable::Empty);
     }
     let n = robot.info().n();
+    if n == 0 {
+        return Err(Unbatchable::NoCoordinates);
+    }
     if n > STATIC_COORDINATES {
         return Err(Unbatchable::TooManyCoordinates(n));
     }
