@@ -14,8 +14,8 @@ use boxfish_model::{LANES, Lanes};
 
 use crate::cpg::Signals;
 use crate::dopri5::LaneSystem;
-use crate::evaluation::{DynamicsError, STATIC_COORDINATES, Workspace};
-use crate::lanes::LanesSystem;
+use crate::evaluation::{DynamicsError, Workspace};
+use crate::lanes::{LanesSystem, coordinates_fit};
 use crate::output::Run;
 use crate::robot::Robot;
 use crate::samples::{full, with_outputs};
@@ -27,9 +27,7 @@ impl Run {
     /// (the samples before it are complete).
     pub fn complete(&mut self, robot: &Robot, range: Range<usize>) -> Result<(), DynamicsError> {
         let pending: Vec<usize> = range.filter(|&i| !self.samples[i].is_complete()).collect();
-        // The lanes' solve takes 1 to STATIC_COORDINATES coordinates.
-        let n = robot.info().n();
-        if n == 0 || n > STATIC_COORDINATES {
+        if coordinates_fit(robot.info().n()).is_err() {
             return self.complete_alone(robot, &pending);
         }
         let ev = robot.evaluator();
@@ -93,29 +91,17 @@ impl Run {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cpg::{Gait, Schedule};
-    use crate::output::{Detail, Initial, Settings};
+    use crate::output::Detail;
     use crate::robot::model_names;
     use crate::simulate::run;
+    use crate::simulate::tests::beating;
 
-    /// A summary-only run of `name` with a gait change half way: its
-    /// samples inside each segment carry the state only.
+    /// A summary-only run of `name` with a gait change half way (the
+    /// simulator's test run, sampled every 0.01 s): its samples inside
+    /// each segment carry the state only.
     fn lean(name: &str) -> (Robot, Run) {
-        let robot = Robot::new(name).unwrap();
-        let mut gait: Gait = robot.still_gait();
-        for (i, k) in gait.amplitude.iter_mut().enumerate() {
-            *k = 0.25 + 0.05 * i as f64;
-        }
-        let mut faster = gait.clone();
-        faster.f.iter_mut().for_each(|f| *f *= 1.3);
-        let schedule = Schedule::new(gait, vec![(0.61, faster)]).unwrap();
-        let settings = Settings {
-            duration: 1.2,
-            output_interval: 0.01,
-            detail: Detail::States,
-            ..Settings::default()
-        };
-        let init = Initial::zero(robot.info().n());
+        let (robot, schedule, init, mut settings) = beating(name, Detail::States);
+        settings.output_interval = 0.01;
         let r = run(&robot, &schedule, &init, &settings, |_| {}).unwrap();
         (robot, r)
     }

@@ -95,13 +95,7 @@ pub fn run_lanes_each(
     if runs.is_empty() {
         return Err(Unbatchable::Empty);
     }
-    let n = robot.info().n();
-    if n == 0 {
-        return Err(Unbatchable::NoCoordinates);
-    }
-    if n > STATIC_COORDINATES {
-        return Err(Unbatchable::TooManyCoordinates(n));
-    }
+    coordinates_fit(robot.info().n())?;
     if settings.solver != Solver::Dopri5 {
         return Err(Unbatchable::Solver(settings.solver));
     }
@@ -120,6 +114,17 @@ pub fn run_lanes_each(
     let ev: Evaluator<dyn Model> = robot.evaluator();
     Queue::new(ev, robot, runs, settings, on_run).run();
     Ok(())
+}
+
+/// Whether the lanes take a robot of `n` coordinates: their solve takes 1
+/// to [`STATIC_COORDINATES`] unknowns (a run alone skips the solve of a
+/// robot without any, and solves a larger one with nalgebra).
+pub(crate) fn coordinates_fit(n: usize) -> Result<(), Unbatchable> {
+    match n {
+        0 => Err(Unbatchable::NoCoordinates),
+        n if n > STATIC_COORDINATES => Err(Unbatchable::TooManyCoordinates(n)),
+        _ => Ok(()),
+    }
 }
 
 /// A lane's first failure: the time, its state, why.

@@ -132,7 +132,7 @@ fn state_names(model: &Robot) -> Vec<(String, String)> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::robot::model_names;
 
@@ -167,7 +167,7 @@ mod tests {
 
     /// A short run of every model's first input beating, with a gait
     /// change half way.
-    fn beating(name: &str, detail: Detail) -> (Robot, Schedule, Initial, Settings) {
+    pub(crate) fn beating(name: &str, detail: Detail) -> (Robot, Schedule, Initial, Settings) {
         let model = Robot::new(name).unwrap();
         let mut gait = model.still_gait();
         for (i, k) in gait.amplitude.iter_mut().enumerate() {
