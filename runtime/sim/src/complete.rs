@@ -15,7 +15,7 @@ use boxfish_model::{LANES, Lanes};
 use crate::cpg::Signals;
 use crate::dopri5::LaneSystem;
 use crate::evaluation::{DynamicsError, Workspace};
-use crate::lanes::{LanesSystem, coordinates_fit};
+use crate::lanes::{LanesSystem, coordinates_fit, lane_of};
 use crate::output::Run;
 use crate::robot::Robot;
 use crate::samples::{full, with_outputs};
@@ -60,13 +60,12 @@ impl Run {
                 let done = if sys.errors[k].is_some() {
                     full(&ev, self.gait_of(i), s.t, s.y.clone(), &mut ws)?
                 } else {
-                    let lane = |v: &[Lanes]| -> Vec<f64> { v.iter().map(|x| x.lane(k)).collect() };
                     let signals = Signals {
-                        theta: lane(&sys.u),
-                        thetad: lane(&sys.ud),
-                        thetadd: lane(&sys.udd),
+                        theta: lane_of(&sys.u, k),
+                        thetad: lane_of(&sys.ud, k),
+                        thetadd: lane_of(&sys.udd, k),
                     };
-                    let qdd = lane(&dy[l.qd()]);
+                    let qdd = lane_of(&dy[l.qd()], k);
                     with_outputs(&ev, s.t, s.y.clone(), signals, qdd)
                 };
                 self.samples[i] = done;

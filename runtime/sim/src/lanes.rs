@@ -192,7 +192,7 @@ impl<'a, E: Model + ?Sized> LanesSystem<'a, E> {
 }
 
 /// Lane `i` of every value of `y`.
-fn lane_of(y: &[Lanes], i: usize) -> Vec<f64> {
+pub(crate) fn lane_of(y: &[Lanes], i: usize) -> Vec<f64> {
     y.iter().map(|v| v.lane(i)).collect()
 }
 
